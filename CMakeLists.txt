@@ -1,0 +1,160 @@
+cmake_minimum_required(VERSION 3.16)
+project(erfinv_stage)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+add_compile_options(-Wall -Wextra)
+
+set(ROS_DEPS
+  roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
+  visualization_msgs diagnostic_msgs diagnostic_updater actionlib actionlib_msgs tf2 tf2_ros
+  tf2_geometry_msgs image_transport cv_bridge message_filters dynamic_reconfigure rosbag)
+
+find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS} message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(Boost REQUIRED COMPONENTS program_options)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(VISP REQUIRED COMPONENTS visp_core visp_tt visp_klt visp_vision visp_io)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+
+# ---- messages, services, actions, dynamic_reconfigure (all globbed from their folders) ----
+add_message_files(DIRECTORY msg)
+add_service_files(DIRECTORY srv)
+add_action_files(DIRECTORY action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs nav_msgs actionlib_msgs)
+
+file(GLOB ERFINV_CFGS RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS cfg/*.cfg)
+if(ERFINV_CFGS)
+  generate_dynamic_reconfigure_options(${ERFINV_CFGS})
+endif()
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES erfinv_stage_core
+  CATKIN_DEPENDS ${ROS_DEPS} message_runtime)
+
+# ---- ROS-free core: one library per component, src/<component>/*.cpp ----
+# Components link only what they need, so a component stays ROS-free and testable alone.
+set(ERFINV_COMPONENTS "")
+function(erfinv_component name)
+  cmake_parse_arguments(C "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_library(erfinv_stage_${name} ${srcs})
+  target_include_directories(erfinv_stage_${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_include_directories(erfinv_stage_${name} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(erfinv_stage_${name} PUBLIC ${C_DEPS})
+  set(ERFINV_COMPONENTS ${ERFINV_COMPONENTS} ${name} PARENT_SCOPE)
+endfunction()
+
+erfinv_component(core DEPS Eigen3::Eigen Boost::boost ${OpenCV_LIBS})
+erfinv_component(timing DEPS erfinv_stage_core PkgConfig::GPIOD Threads::Threads)
+erfinv_component(deconvolution DEPS erfinv_stage_core ${OpenCV_LIBS} Threads::Threads)
+erfinv_component(imaging DEPS erfinv_stage_core ${OpenCV_LIBS})
+erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
+if(TARGET erfinv_stage_motion)
+  target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
+endif()
+erfinv_component(experiment DEPS erfinv_stage_core)
+foreach(c deconvolution imaging)
+  if(TARGET erfinv_stage_experiment AND TARGET erfinv_stage_${c})
+    target_link_libraries(erfinv_stage_experiment PUBLIC erfinv_stage_${c})
+  endif()
+endforeach()
+
+set(ERFINV_ALL_LIBS "")
+foreach(c ${ERFINV_COMPONENTS})
+  list(APPEND ERFINV_ALL_LIBS erfinv_stage_${c})
+endforeach()
+
+# ---- ROS layer: the nodelet plugin library and one plain node per nodelet ----
+file(GLOB NODELET_SRCS CONFIGURE_DEPENDS src/nodelets/*.cpp)
+if(NODELET_SRCS)
+  add_library(erfinv_stage_nodelets ${NODELET_SRCS})
+  target_include_directories(erfinv_stage_nodelets PUBLIC include ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  target_link_libraries(erfinv_stage_nodelets ${ERFINV_ALL_LIBS} ${catkin_LIBRARIES})
+  add_dependencies(erfinv_stage_nodelets ${PROJECT_NAME}_generate_messages_cpp
+    ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
+endif()
+
+file(GLOB NODE_SRCS CONFIGURE_DEPENDS src/nodes/*_node.cpp)
+foreach(src ${NODE_SRCS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PUBLIC include ${catkin_INCLUDE_DIRS})
+  target_link_libraries(${name} ${catkin_LIBRARIES})
+endforeach()
+
+# ---- tools and benchmarks: devel/lib/erfinv_stage/<name> ----
+file(GLOB TOOL_SRCS CONFIGURE_DEPENDS tools/*.cpp)
+foreach(src ${TOOL_SRCS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} ${ERFINV_ALL_LIBS} Boost::program_options)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
+
+find_package(benchmark QUIET)
+file(GLOB BENCH_SRCS CONFIGURE_DEPENDS bench/*.cpp)
+foreach(src ${BENCH_SRCS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} ${ERFINV_ALL_LIBS} Boost::program_options)
+  if(benchmark_FOUND)
+    target_link_libraries(${name} benchmark::benchmark)
+  endif()
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
+
+install(TARGETS ${ERFINV_ALL_LIBS}
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---- tests ----
+# test/unit/<component>/*.cpp: one gtest binary per component, with the shared main.
+# test/<name>.test + test/ros/<name>.cpp: a rostest with a gtest node of that name.
+# test/<name>.test alone: a rostest of its own nodes. test/checks/*.sh: a plain ctest check.
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  foreach(c ${ERFINV_COMPONENTS})
+    file(GLOB tsrcs CONFIGURE_DEPENDS test/unit/${c}/*.cpp)
+    if(tsrcs)
+      catkin_add_gtest(test_${c} test/unit/gtest_main.cpp ${tsrcs}
+        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/test)
+      target_link_libraries(test_${c} erfinv_stage_${c})
+      target_compile_definitions(test_${c} PRIVATE
+        ERFINV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data")
+    endif()
+  endforeach()
+
+  file(GLOB ROSTESTS CONFIGURE_DEPENDS test/*.test)
+  foreach(t ${ROSTESTS})
+    get_filename_component(name ${t} NAME_WE)
+    if(EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${name}.cpp)
+      add_rostest_gtest(${name}_rostest test/${name}.test test/ros/${name}.cpp)
+      target_include_directories(${name}_rostest PUBLIC include ${catkin_INCLUDE_DIRS})
+      target_link_libraries(${name}_rostest ${ERFINV_ALL_LIBS} ${catkin_LIBRARIES})
+      add_dependencies(${name}_rostest ${PROJECT_NAME}_generate_messages_cpp erfinv_stage_nodelets)
+    else()
+      add_rostest(test/${name}.test)
+    endif()
+  endforeach()
+
+  file(GLOB CHECKS CONFIGURE_DEPENDS test/checks/*.sh)
+  foreach(s ${CHECKS})
+    get_filename_component(name ${s} NAME_WE)
+    add_test(NAME check_${name} COMMAND bash ${s} ${CMAKE_BINARY_DIR})
+  endforeach()
+endif()

@@ -1,0 +1,18 @@
+# The outcome of one capture: plan -> execute -> image -> refine PSF -> deblur.
+bool success
+string message            # why it failed, or a short summary
+string trajectory_id
+string profile
+float64 delta
+float64 t_final
+float64 control_effort
+TimingStats timing
+ExposureEvent exposure
+string[] psf_sources      # e.g. expected, measured (fallback: ...)
+float64 mse_blurred       # NaN when no latent view is known
+float64 mse_restored_expected
+float64 mse_restored_refined
+float64 psnr_blurred
+float64 psnr_restored_expected
+float64 psnr_restored_refined
+string[] saved_files
