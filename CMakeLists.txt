@@ -85,12 +85,13 @@ if(NODELET_SRCS)
     ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
 endif()
 
-file(GLOB NODE_SRCS CONFIGURE_DEPENDS src/nodes/*_node.cpp)
+file(GLOB NODE_SRCS CONFIGURE_DEPENDS src/nodes/*.cpp)
 foreach(src ${NODE_SRCS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PUBLIC include ${catkin_INCLUDE_DIRS})
-  target_link_libraries(${name} ${catkin_LIBRARIES})
+  target_link_libraries(${name} ${catkin_LIBRARIES} Boost::program_options)
+  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
 endforeach()
 
 # ---- tools and benchmarks: devel/lib/erfinv_stage/<name> ----

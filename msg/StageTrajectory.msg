@@ -8,7 +8,7 @@ Header header          # stamp: the time t = 0 of the samples (for a plan, when 
 string trajectory_id
 uint8 kind
 CaptureSpec spec
-StageLimits limits
+StageLimitsMsg limits
 
 float64[] t            # s, relative to header.stamp
 float64[] x            # mm

@@ -39,7 +39,8 @@ struct CapturePlan {
   double entry_accel = 0;                                // mm/s^2
   double control_effort = 0;       // E over the window, mm s^-1.5
   double control_effort_move = 0;  // E over the whole move
-  bool feasible = true;
+  bool feasible = true;     // every limit that applies was checked and met
+  bool executable = true;   // false for paper_timing: it starts and ends at speed v_e
 };
 
 // Throws InvalidArgument naming the violated bound and, where one exists, the nearest

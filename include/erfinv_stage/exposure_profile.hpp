@@ -40,10 +40,24 @@ class ExposureProfile {
   // Gaussian-RTD parameters for reports; 0 where they do not apply.
   virtual double delta() const { return 0.0; }
   virtual double amplitude() const { return 0.0; }
+
+ protected:
+  // Arguments outside the window are clamped to it (the profile holds its end states there);
+  // NaN throws InvalidArgument.
+  double clamp_time(double s) const;
+  double clamp_position(double y) const;
 };
 
-// What to build. `name` is one of profile_names(). For erfinv/gaussian give entry_speed
-// (delta is solved) or delta. `table_y`/`table_value` define the "table" RTD shape.
+// What to build. `name` is one of profile_names():
+//   linear, parabolic, uniform: tau, gamma (their entry speed is their own; entry_speed is
+//     ignored: the planner changes speed outside the window);
+//   erfinv (closed form), gaussian (general engine): entry_speed > 2 gamma/tau (delta is
+//     solved) or delta; if both are given they must agree (else InvalidArgument);
+//   dwell: entry_speed >= 4 gamma/tau (constant deceleration over gamma, rest, mirror);
+//   parabolic_rtd: tau_r = c - b y^2 matched to entry_speed > 2 gamma/(3 tau) (so c > 0);
+//   table: the RTD shape sampled at table_y (strictly ascending, either spanning
+//     [-gamma, gamma] symmetrically or [0, gamma] and mirrored) with table_value > 0
+//     (any scale; joined linearly, scaled to integrate to tau).
 struct ProfileSpec {
   std::string name = "erfinv";
   double tau = 0.5;          // s

@@ -1,11 +1,17 @@
 // The motion-blur PSF: the RTD integrated over each pixel, divided by tau (MATH.md).
 // 1-D kernel (1 x N, N odd) at 0 degrees; 2-D otherwise. Centre pixel c = (N-1)/2 is centred
 // on x_eps; pixel k covers [(k-c-1/2)/px_per_mm, (k-c+1/2)/px_per_mm] mm around it.
-// Positive x maps to increasing column; angle_deg rotates that direction in the image.
+// Positive x maps to increasing column; angle_deg rotates that direction in the image, from
+// +columns towards +rows (image coordinates: 90 deg = down the columns, a column kernel).
+// The 2-D kernel is the same definition on the pixel grid: the motion is a line through the
+// kernel centre, and each pixel holds the residence time of the part of that line inside its
+// square (exact, by differencing the CDF at the line's crossings of the pixel edges). So it
+// sums to 1, and at 0 deg it is exactly the 1-D row kernel.
 #pragma once
 
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -36,5 +42,11 @@ Psf psf_from_samples(const std::vector<double>& t, const std::vector<double>& x,
 // Throws InvalidArgument unless the kernel is non-empty, finite, non-negative and sums to 1
 // within `tolerance`.
 void validate_psf(const cv::Mat& kernel, double tolerance = 1e-4);
+
+// The rasteriser behind both: `cdf(y)` is the time spent at positions <= y (mm from x_eps),
+// 0 below y_lo, its total at y_hi. Returns the CV_64F kernel of residence times (not
+// normalised); rows x cols are odd and just cover [y_lo, y_hi] along the direction.
+cv::Mat rasterize_line_measure(const std::function<double(double)>& cdf, double y_lo, double y_hi,
+                               double px_per_mm, double angle_deg);
 
 }  // namespace erfinv_stage

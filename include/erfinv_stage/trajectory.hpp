@@ -22,6 +22,13 @@ class TrajectorySegment {
   // The time in [t_begin, t_end] at which the segment is at x (between its end positions).
   virtual double time_at(double x) const = 0;
   virtual bool in_exposure() const = 0;  // part of the exposure window
+  // Largest |v| and |a| over the segment. The defaults sample densely; segments with a closed
+  // form override them.
+  virtual double peak_speed() const;
+  virtual double peak_acceleration() const;
+  // Integral of a(t)^2 over the segment (for the control effort, eq. 15), by adaptive
+  // Gauss-Kronrod quadrature unless overridden.
+  virtual double acceleration_squared_integral() const;
 };
 
 class Trajectory {
@@ -33,6 +40,10 @@ class Trajectory {
   double t_end() const;
   TrajectoryState state(double t) const;  // clamped to [t_begin, t_end]
   std::vector<TrajectoryState> sample(double dt) const;  // includes both end points
+  double peak_speed() const;         // max |v| over the move, mm/s
+  double peak_acceleration() const;  // max |a| over the move, mm/s^2
+  // E = sqrt(integral of a^2 dt) over the whole move, mm s^-1.5 (eq. 15 applied to the move).
+  double control_effort() const;
   const std::vector<std::shared_ptr<const TrajectorySegment>>& segments() const { return segments_; }
 
  private:

@@ -1,0 +1,25 @@
+// Real-time settings of the calling thread: SCHED_FIFO priority and mlockall. Where the OS does
+// not permit them the caller gets the reason and carries on (timing is then only measured).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace erfinv_stage {
+
+struct RealtimeConfig {
+  bool enabled = true;  // try SCHED_FIFO + mlockall at all
+  int priority = 80;    // SCHED_FIFO priority (1..99)
+  bool lock_memory = true;
+};
+
+struct RealtimeStatus {
+  bool fifo = false, locked = false;
+  std::vector<std::string> warnings;
+  bool realtime() const { return fifo && locked; }
+};
+
+// Applies to the calling thread (priority) and the process (mlockall, MCL_CURRENT|MCL_FUTURE).
+RealtimeStatus make_thread_realtime(const RealtimeConfig& config);
+
+}  // namespace erfinv_stage

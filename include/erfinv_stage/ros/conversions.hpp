@@ -1,0 +1,73 @@
+// ROS message <-> core conversions shared by the nodelets (planner, stage driver, mock camera,
+// motion estimator, deblur, coordinator). Add a function here when you need one; never write a
+// second copy of one in a nodelet.
+//
+// The message erfinv_stage/StageLimitsMsg is the core struct erfinv_stage::StageLimits on the
+// wire (the names differ so that both live in one namespace).
+//
+// Units: every message field is in the core's units (mm, s, mm/s, mm/s^2), except geometry
+// for rviz/tf (nav_msgs/Path, markers, tf), which is in metres as ROS expects:
+// ROS x [m] = stage x [mm] * kMetresPerMm, along +x of the stage_base frame.
+#pragma once
+
+#include <nav_msgs/Path.h>
+#include <ros/time.h>
+
+#include <string>
+#include <vector>
+
+#include "erfinv_stage/ros/messages.hpp"
+
+#include "erfinv_stage/capture_planner.hpp"
+#include "erfinv_stage/exposure_profile.hpp"
+#include "erfinv_stage/psf.hpp"
+
+namespace erfinv_stage {
+
+constexpr double kMetresPerMm = 1e-3;
+
+// ---- StageLimits ----
+// Travel: the message cannot carry "no limit" comfortably from YAML or the command line, so
+// travel_min == travel_max == 0 means "no travel limit" (core: -inf, +inf). Infinite values are
+// also accepted as they are. A core limit with both ends infinite becomes (0, 0); an end that is
+// infinite alone is sent as +-inf. v_max, a_max, j_max: 0 = no limit in both.
+StageLimitsMsg to_msg(const StageLimits& limits);
+// Throws InvalidArgument on NaN, negative v/a/j limits, or travel_min >= travel_max.
+StageLimits from_msg(const StageLimitsMsg& msg);
+
+// ---- CaptureSpec <-> CaptureRequest / ProfileSpec ----
+// Straight field copies; the core validates (plan_capture / make_profile throw).
+ProfileSpec to_profile_spec(const CaptureSpec& spec);
+CaptureRequest to_request(const CaptureSpec& spec, const StageLimits& limits);
+CaptureSpec to_msg(const CaptureRequest& request);
+
+// ---- CapturePlan <-> StageTrajectory ----
+// A planned move (kind KIND_PLANNED) sampled every sample_dt seconds (both end points
+// included): t (the plan's own time base, t0 .. t_final), x, v, a; the exposure window (times and
+// the exact window edges x_eps -+ gamma), t_center, t_final, delta, A, E (window and move), peaks,
+// and the spec and limits it was planned from. header is left default (stamp 0 = not yet
+// executed; the stage driver re-stamps it) except header.frame_id, left to the caller.
+// Throws InvalidArgument when sample_dt is not positive or would give more than kMaxSamples.
+constexpr std::size_t kMaxTrajectorySamples = 2000000;
+StageTrajectory to_msg(const CapturePlan& plan, double sample_dt, const std::string& trajectory_id);
+// The request a StageTrajectory was planned from: plan_capture(to_request(msg)) rebuilds the exact
+// analytic move (what the stage driver executes).
+CaptureRequest to_request(const StageTrajectory& msg);
+
+// ---- Psf <-> PSF ----
+// header and trajectory_id are left to the caller (the message's stamp and id).
+PSF to_msg(const Psf& psf);
+// Throws InvalidArgument unless width * height == kernel.size() > 0, the source is known,
+// px_per_mm > 0, and the kernel is finite, non-negative and sums to 1 (validate_psf).
+Psf from_msg(const PSF& msg);
+PsfSource psf_source_from_msg(uint8_t source);
+uint8_t to_msg(PsfSource source);
+
+// ---- nav_msgs/Path ----
+// Positions x (mm) at times t (s, relative to stamp) -> poses along +x of `frame`, in metres,
+// each stamped stamp + t, identity orientation. Throws InvalidArgument on a size mismatch,
+// non-finite values, or a pose time before ROS time 0.
+nav_msgs::Path to_path(const std::vector<double>& t, const std::vector<double>& x,
+                       const std::string& frame, const ros::Time& stamp);
+
+}  // namespace erfinv_stage

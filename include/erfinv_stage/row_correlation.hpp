@@ -1,0 +1,29 @@
+// 1-D valid correlation y[i] = sum_m a[m] x[i + m], i < n_out, the inner loop of the row
+// engine: direct (register-blocked, vectorised, AVX2/FMA when the CPU has it) for short
+// kernels, and by FFT (OpenCV's DFT, precomputed kernel spectrum) for long ones.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace erfinv_stage {
+
+// x has n_out + k - 1 values.
+void correlate_valid(const float* x, int n_out, const float* a, int k, float* y);
+
+// Fixed row length n and kernel a (k taps); one instance per thread (it owns scratch buffers).
+class RowFftCorrelator {
+ public:
+  RowFftCorrelator(int n, const cv::Mat& a /* 1 x k CV_32F */);
+  // y[0 .. n) = valid correlation of x[0 .. n + k - 1) with a.
+  void correlate(const float* x, float* y);
+  // w[0 .. n + k - 1) = full convolution of r[0 .. n) with a.
+  void convolve_full(const float* r, float* w);
+  int dft_size() const { return m_; }
+
+ private:
+  int n_, k_, m_;
+  cv::Mat spectrum_;  // DFT of a, zero-padded to m_, CCS-packed
+  cv::Mat buf_, freq_, out_;
+};
+
+}  // namespace erfinv_stage

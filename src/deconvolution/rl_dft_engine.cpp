@@ -1,0 +1,139 @@
+// 2-D engine: the forward model and its adjoint as products with the kernel spectrum, which
+// is computed once at OpenCV's optimal DFT size of the extended image (image + kernel - 1,
+// so the circular products equal the linear ones; periodic data comes from the wrap-around
+// extension, not from the DFT's own periodicity).
+#include <opencv2/imgproc.hpp>
+
+#include "erfinv_stage/rl_acceleration.hpp"
+#include "erfinv_stage/rl_boundary.hpp"
+#include "erfinv_stage/rl_engine.hpp"
+#include "erfinv_stage/rl_step.hpp"
+
+namespace erfinv_stage {
+namespace {
+
+class DftModel {
+ public:
+  DftModel(cv::Size image, const cv::Mat& kernel, RlBoundary boundary)
+      : h_(image.height), w_(image.width), kh_(kernel.rows), kw_(kernel.cols),
+        cy_((kh_ - 1) / 2), cx_((kw_ - 1) / 2), ly_(kh_ - 1 - cy_), lx_(kw_ - 1 - cx_),
+        hext_(h_ + kh_ - 1), wext_(w_ + kw_ - 1), boundary_(boundary),
+        border_(opencv_border(boundary)) {
+    const int mh = cv::getOptimalDFTSize(hext_), mw = cv::getOptimalDFTSize(wext_);
+    cv::Mat a;
+    cv::flip(kernel, a, -1);  // the forward model as a correlation with the reversed kernel
+    cv::Mat padded = cv::Mat::zeros(mh, mw, CV_32F);
+    a.copyTo(padded(cv::Rect(0, 0, kw_, kh_)));
+    cv::dft(padded, spectrum_, 0, kh_);
+    ext_ = cv::Mat::zeros(mh, mw, CV_32F);
+    rbuf_ = cv::Mat::zeros(mh, mw, CV_32F);
+    fold_cols_.create(hext_, w_, CV_32F);
+  }
+
+  // reblurred (h x w) = H u
+  void forward(const cv::Mat& u, cv::Mat& reblurred) {
+    cv::Mat roi = ext_(cv::Rect(0, 0, wext_, hext_));
+    cv::copyMakeBorder(u, roi, ly_, cy_, lx_, cx_, border_, cv::Scalar(0));
+    cv::dft(ext_, freq_, 0, hext_);
+    cv::mulSpectrums(freq_, spectrum_, freq_, 0, true);
+    cv::dft(freq_, out_, cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, h_);
+    out_(cv::Rect(0, 0, w_, h_)).copyTo(reblurred);
+  }
+
+  // back (h x w) = H^T r
+  void backward(const cv::Mat& r, cv::Mat& back) {
+    r.copyTo(rbuf_(cv::Rect(0, 0, w_, h_)));  // the rest of rbuf_ stays zero
+    cv::dft(rbuf_, freq_, 0, h_);
+    cv::mulSpectrums(freq_, spectrum_, freq_, 0, false);
+    cv::dft(freq_, out_, cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, hext_);
+    if (boundary_ == RlBoundary::Zero) {  // scikit-image's 'same' crop (offset c)
+      out_(cv::Rect(cx_, cy_, w_, h_)).copyTo(back);
+      return;
+    }
+    fold(out_(cv::Rect(0, 0, wext_, hext_)), back);
+  }
+
+ private:
+  // The adjoint of copyMakeBorder: every halo value is added at the pixel it came from.
+  void fold(const cv::Mat& full, cv::Mat& out) {
+    for (int t = 0; t < hext_; ++t) {
+      const float* src = full.ptr<float>(t);
+      float* dst = fold_cols_.ptr<float>(t);
+      std::copy(src + lx_, src + lx_ + w_, dst);
+      for (int s = 0; s < lx_; ++s) dst[cv::borderInterpolate(s - lx_, w_, border_)] += src[s];
+      for (int s = lx_ + w_; s < wext_; ++s)
+        dst[cv::borderInterpolate(s - lx_, w_, border_)] += src[s];
+    }
+    out.create(h_, w_, CV_32F);
+    fold_cols_(cv::Rect(0, ly_, w_, h_)).copyTo(out);
+    for (int t = 0; t < hext_; ++t) {
+      if (t >= ly_ && t < ly_ + h_) continue;
+      cv::Mat dst = out.row(cv::borderInterpolate(t - ly_, h_, border_));
+      dst += fold_cols_.row(t);
+    }
+  }
+
+  int h_, w_, kh_, kw_, cy_, cx_, ly_, lx_, hext_, wext_;
+  RlBoundary boundary_;
+  int border_;
+  cv::Mat spectrum_, ext_, rbuf_, freq_, out_, fold_cols_;
+};
+
+}  // namespace
+
+RlChannelResult rl_dft_engine(const RlChannelProblem& pb, const RlOptions& o) {
+  const RlBoundary boundary = o.boundary == RlBoundary::Taper ? RlBoundary::Periodic : o.boundary;
+  DftModel model(pb.observed.size(), pb.kernel, boundary);
+  const RlPointwise p(o);
+  const int n = static_cast<int>(pb.observed.total());
+  const cv::Size size = pb.observed.size();
+
+  cv::Mat wdata(size, CV_32F), reblur, ratio(size, CV_32F), back, scale;
+  rl_weighted_data(pb.observed.ptr<float>(), pb.weights.empty() ? nullptr : pb.weights.ptr<float>(),
+                   n, p, wdata.ptr<float>());
+  if (!pb.weights.empty() || boundary == RlBoundary::Symmetric) {
+    model.backward(pb.weights.empty() ? cv::Mat::ones(size, CV_32F) : pb.weights, scale);
+  }
+  const float* sp = scale.empty() ? nullptr : scale.ptr<float>();
+
+  cv::Mat x = pb.init.clone(), y(size, CV_32F), xnew(size, CV_32F);
+  VectorAcceleration acc(o.accelerate ? n : 0);
+  RlChannelResult res;
+  res.engine = "dft";
+  auto step = [&](const cv::Mat& from, cv::Mat& to) {
+    model.forward(from, reblur);
+    rl_ratio(reblur.ptr<float>(), wdata.ptr<float>(), n, p, ratio.ptr<float>());
+    model.backward(ratio, back);
+    rl_update(from.ptr<float>(), back.ptr<float>(), sp, n, o.non_negative, to.ptr<float>());
+  };
+  for (int it = 0; it < o.iterations;) {
+    const cv::Mat* from = &x;
+    if (o.accelerate) {
+      acc.predict(x.ptr<float>(), y.ptr<float>(), o.non_negative);
+      from = &y;
+    }
+    step(*from, xnew);
+    if (o.accelerate) {
+      if (acc.lambda() > 0 && !rl_all_finite(xnew.ptr<float>(), n)) {
+        ++res.acceleration_fallbacks;
+        acc.reset();
+        x.copyTo(y);
+        step(y, xnew);
+      }
+      acc.record(x.ptr<float>(), from->ptr<float>(), xnew.ptr<float>());
+    }
+    const double change = o.stop_relative_change > 0
+                              ? rl_relative_change(xnew.ptr<float>(), x.ptr<float>(), n)
+                              : 1.0;
+    std::swap(x, xnew);
+    res.iterations = ++it;
+    if (change < o.stop_relative_change) {
+      res.converged = true;
+      break;
+    }
+  }
+  res.estimate = x;
+  return res;
+}
+
+}  // namespace erfinv_stage

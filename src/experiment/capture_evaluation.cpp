@@ -1,0 +1,75 @@
+#include "erfinv_stage/capture_evaluation.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <chrono>
+#include <filesystem>
+
+#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/image_io.hpp"
+#include "erfinv_stage/image_quality.hpp"
+#include "erfinv_stage/richardson_lucy.hpp"
+
+namespace erfinv_stage {
+namespace {
+
+Restoration restore(const cv::Mat& blurred, const cv::Mat& latent, const cv::Mat& psf,
+                    const std::string& source, const RlOptions& options) {
+  Restoration r;
+  r.psf_source = source;
+  const auto start = std::chrono::steady_clock::now();
+  RlResult rl = richardson_lucy(blurred, psf, options);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // As scikit-image's default clip: the restored image lives on the sensor's [0, 1].
+  cv::min(cv::max(rl.image, 0.0), 1.0, r.image);
+  r.iterations = rl.iterations;
+  r.warnings = rl.warnings;
+  if (!latent.empty()) {
+    r.mse = mean_squared_error(r.image, latent);
+    r.psnr = psnr_from_mse(r.mse);
+  }
+  return r;
+}
+
+}  // namespace
+
+CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent,
+                                   const cv::Mat& psf_expected, const std::string& expected_source,
+                                   const cv::Mat& psf_refined, const std::string& refined_source,
+                                   const RlOptions& options) {
+  if (blurred.empty()) throw InvalidArgument("exposure pixels", 0, "the exposure image is empty");
+  if (blurred.type() != CV_32FC1)
+    throw InvalidArgument("exposure type", blurred.type(), "must be CV_32FC1 (" +
+                          number(CV_32FC1) + ")");
+  if (!latent.empty() && latent.size() != blurred.size())
+    throw InvalidArgument("latent width", latent.cols,
+                          "the latent view must match the exposure, " + number(blurred.cols) +
+                              " x " + number(blurred.rows) + " px");
+  CaptureEvaluation e;
+  if (!latent.empty()) {
+    e.mse_blurred = mean_squared_error(blurred, latent);
+    e.psnr_blurred = psnr_from_mse(e.mse_blurred);
+  }
+  e.restorations.push_back(restore(blurred, latent, psf_expected, expected_source, options));
+  if (!psf_refined.empty())
+    e.restorations.push_back(restore(blurred, latent, psf_refined, refined_source, options));
+  return e;
+}
+
+std::vector<std::string> save_capture_images(const std::string& dir, const cv::Mat& blurred,
+                                             const cv::Mat& latent,
+                                             const CaptureEvaluation& evaluation) {
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> paths;
+  auto save = [&](const std::string& name, const cv::Mat& image) {
+    const std::string path = (std::filesystem::path(dir) / name).string();
+    write_image(path, image);
+    paths.push_back(path);
+  };
+  if (!latent.empty()) save("latent.png", latent);
+  save("blurred.png", blurred);
+  for (const Restoration& r : evaluation.restorations) save("restored_" + r.psf_source + ".png", r.image);
+  return paths;
+}
+
+}  // namespace erfinv_stage

@@ -1,0 +1,70 @@
+#include "erfinv_stage/camera_model.hpp"
+
+#include <cmath>
+
+#include "erfinv_stage/errors.hpp"
+
+namespace erfinv_stage {
+
+double px_per_mm(double focal_length_px, double working_distance_mm) {
+  require_positive("focal_length_px", focal_length_px);
+  require_positive("working_distance_mm", working_distance_mm);
+  return focal_length_px / working_distance_mm;
+}
+
+double CameraModel::px_per_mm() const {
+  return erfinv_stage::px_per_mm(focal_length_px, working_distance_mm);
+}
+
+cv::Rect CameraModel::effective_roi() const {
+  return roi.empty() ? cv::Rect(0, 0, sensor_width, sensor_height) : roi;
+}
+
+cv::Point2d CameraModel::image_motion_direction() const {
+  const double a = motion_angle_deg * M_PI / 180.0;
+  // Exact axes for the common angles, so that a 0/180 degree motion has no row component.
+  double c = std::cos(a), s = std::sin(a);
+  if (std::abs(c) < 1e-12) c = 0;
+  if (std::abs(s) < 1e-12) s = 0;
+  return {c, s};
+}
+
+void CameraModel::validate() const {
+  px_per_mm();
+  require_at_least("sensor_width", sensor_width, 1);
+  require_at_least("sensor_height", sensor_height, 1);
+  require_finite("motion_angle_deg", motion_angle_deg);
+  max_digital_number(bit_depth);
+  if (!roi.empty()) {
+    require_in_range("roi.x", roi.x, 0, sensor_width - 1);
+    require_in_range("roi.y", roi.y, 0, sensor_height - 1);
+    require_in_range("roi.width", roi.width, 1, sensor_width - roi.x);
+    require_in_range("roi.height", roi.height, 1, sensor_height - roi.y);
+  } else if (roi.width != 0 || roi.height != 0) {
+    throw InvalidArgument("roi.width", roi.width,
+                          "must be > 0 with roi.height > 0 (or both 0 for the full sensor)");
+  }
+}
+
+int max_digital_number(int bit_depth) {
+  if (bit_depth != 8 && bit_depth != 12 && bit_depth != 16)
+    throw InvalidArgument("bit_depth", bit_depth, "must be 8, 12 or 16");
+  return (1 << bit_depth) - 1;
+}
+
+cv::Mat quantize(const cv::Mat& image, int bit_depth) {
+  const double levels = max_digital_number(bit_depth);
+  if (image.empty()) throw InvalidArgument("image size", 0, "must not be empty");
+  if (image.type() != CV_32FC1)
+    throw InvalidArgument("image type", image.type(), "must be CV_32FC1 (" + number(CV_32FC1) + ")");
+  if (cv::countNonZero(image != image) > 0)
+    throw InvalidArgument("image pixel", NAN, "must not be NaN");
+  cv::Mat out;
+  cv::min(cv::max(image, 0.0), 1.0, out);  // saturation and clipping (inf included)
+  out.forEach<float>([levels](float& v, const int*) {
+    v = static_cast<float>(std::nearbyint(v * levels) / levels);
+  });
+  return out;
+}
+
+}  // namespace erfinv_stage

@@ -1,0 +1,166 @@
+#include "erfinv_stage/motion_estimate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "erfinv_stage/errors.hpp"
+
+namespace erfinv_stage {
+
+std::string to_string(MotionStatus status) {
+  switch (status) {
+    case MotionStatus::Ok: return "ok";
+    case MotionStatus::TooFewFrames: return "too_few_frames";
+    case MotionStatus::Textureless: return "textureless";
+    case MotionStatus::TrackingLost: return "tracking_lost";
+    case MotionStatus::PoorFit: return "poor_fit";
+    case MotionStatus::InvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Residuals averaged over `width` neighbouring frames, then joined linearly in time and held
+// constant beyond the first and last frame.
+class ResidualCorrection {
+ public:
+  ResidualCorrection(const std::vector<double>& t, const std::vector<double>& r, int width)
+      : t_(t), r_(r.size()) {
+    const int n = static_cast<int>(r.size()), h = std::max(0, width / 2);
+    for (int i = 0; i < n; ++i) {
+      const int a = std::max(0, i - h), b = std::min(n - 1, i + h);
+      double s = 0;
+      for (int j = a; j <= b; ++j) s += r[j];
+      r_[i] = s / (b - a + 1);
+    }
+  }
+  double operator()(double time) const {
+    if (t_.empty()) return 0.0;
+    if (time <= t_.front()) return r_.front();
+    if (time >= t_.back()) return r_.back();
+    const size_t k = std::upper_bound(t_.begin(), t_.end(), time) - t_.begin();
+    const double w = (time - t_[k - 1]) / (t_[k] - t_[k - 1]);
+    return (1 - w) * r_[k - 1] + w * r_[k];
+  }
+
+ private:
+  std::vector<double> t_, r_;
+};
+
+MotionEstimate fail(MotionEstimate e, MotionStatus s, const std::string& reason) {
+  e.status = s;
+  e.reason = reason;
+  return e;
+}
+
+}  // namespace
+
+MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Trajectory& commanded,
+                               const ExposureWindow& window, const ImageToStage& geometry,
+                               const MotionEstimateOptions& options, int reinitialisations) {
+  MotionEstimate e;
+  e.frames = static_cast<int>(frames.size());
+  e.reinitialisations = reinitialisations;
+  try {
+    geometry.validate();
+    require_finite("exposure.begin", window.begin);
+    require_finite("exposure.end", window.end);
+    require_finite("exposure.x_eps", window.x_eps);
+    if (!(window.end > window.begin))
+      throw InvalidArgument("exposure.end", window.end,
+                            "must be > exposure.begin = " + number(window.begin) + " s");
+    require_positive("output_dt", options.output_dt);
+    require_in_range("max_lost_fraction", options.max_lost_fraction, 0.0, 1.0);
+    require_positive("max_residual_rms", options.max_residual_rms);
+    if (commanded.segments().empty())
+      throw InvalidArgument("commanded.segments", 0, "no commanded trajectory");
+  } catch (const std::exception& ex) {
+    return fail(e, MotionStatus::InvalidInput, ex.what());
+  }
+
+  std::vector<TrackedDisplacement> samples;
+  double cross = 0;
+  std::string last_loss;
+  for (const TrackedFrame& f : frames) {
+    if (!f.translation.ok || !std::isfinite(f.t)) {
+      ++e.frames_lost;
+      last_loss = f.translation.reason;
+      continue;
+    }
+    samples.push_back({f.t, geometry.along_track_mm(f.translation.dx, f.translation.dy)});
+    const double c = geometry.cross_track_px(f.translation.dx, f.translation.dy);
+    cross += c * c;
+    if (f.t >= window.begin && f.t <= window.end) ++e.frames_in_window;
+  }
+  e.frames_tracked = static_cast<int>(samples.size());
+  if (e.frames_tracked) e.cross_track_rms_px = std::sqrt(cross / e.frames_tracked);
+
+  std::ostringstream why;
+  if (e.frames > 0 && e.frames_lost > options.max_lost_fraction * e.frames) {
+    why << "tracking lost in " << e.frames_lost << " of " << e.frames << " frames (> "
+        << options.max_lost_fraction * 100 << "%); last: " << last_loss;
+    return fail(e, MotionStatus::TrackingLost, why.str());
+  }
+  const int min_frames = std::max(options.min_frames, options.fit.min_samples);
+  if (e.frames_tracked < min_frames) {
+    why << "too few frames: " << e.frames_tracked << " tracked of " << e.frames
+        << " received, need >= " << min_frames;
+    return fail(e, MotionStatus::TooFewFrames, why.str());
+  }
+  if (e.frames_in_window < options.min_frames_in_window) {
+    why << "too few frames in the exposure window [" << window.begin << ", " << window.end
+        << "] s: " << e.frames_in_window << ", need >= " << options.min_frames_in_window;
+    return fail(e, MotionStatus::TooFewFrames, why.str());
+  }
+
+  try {
+    e.fit = fit_motion(commanded, samples, options.fit);
+  } catch (const std::exception& ex) {
+    return fail(e, MotionStatus::InvalidInput, std::string("motion fit: ") + ex.what());
+  }
+  e.fitted = true;
+
+  // The measured trajectory, densely over the window (jump instants kept as sample times).
+  const ResidualCorrection correction(e.fit.t, e.fit.residual,
+                                      options.residual_correction ? options.residual_smoothing : 0);
+  const int n = std::max(2, static_cast<int>(std::ceil((window.end - window.begin) /
+                                                       options.output_dt)) + 1);
+  for (int i = 0; i < n; ++i) {
+    const double t = i + 1 == n ? window.end
+                                : window.begin + (window.end - window.begin) * i / (n - 1);
+    e.t.push_back(t);
+    e.x.push_back(e.fit.position(commanded, t) +
+                  (options.residual_correction ? correction(t) : 0.0));
+  }
+
+  if (e.fit.residual_rms > options.max_residual_rms) {
+    why << "poor fit: residual RMS " << e.fit.residual_rms << " mm > max_residual_rms "
+        << options.max_residual_rms << " mm over " << e.fit.samples_used << " frames";
+    return fail(e, MotionStatus::PoorFit, why.str());
+  }
+  try {
+    e.psf = psf_from_samples(e.t, e.x, window.begin, window.end, window.x_eps, geometry.px_per_mm,
+                             geometry.angle_deg, PsfSource::Measured);
+  } catch (const std::exception& ex) {
+    return fail(e, MotionStatus::InvalidInput, std::string("measured PSF: ") + ex.what());
+  }
+  e.status = MotionStatus::Ok;
+  return e;
+}
+
+PsfChoice choose_psf(const MotionEstimate& estimate, const Psf& expected) {
+  PsfChoice c;
+  if (estimate.ok() && !estimate.psf.kernel.empty()) {
+    c.psf = estimate.psf;
+    return c;
+  }
+  c.psf = expected;
+  c.fallback = true;
+  c.reason = to_string(estimate.status) + ": " +
+             (estimate.reason.empty() ? "no measured PSF" : estimate.reason);
+  return c;
+}
+
+}  // namespace erfinv_stage

@@ -1,0 +1,192 @@
+#include "erfinv_stage/motion_fit.hpp"
+
+#include <Eigen/Dense>
+#include <boost/math/tools/minima.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "erfinv_stage/errors.hpp"
+
+namespace erfinv_stage {
+
+namespace {
+
+struct LinearSolution {
+  double sse = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd coef;  // [s (if fitted), k, a_1..a_m]
+  Eigen::VectorXd residual;
+};
+
+class Problem {
+ public:
+  Problem(const Trajectory& commanded, const std::vector<TrackedDisplacement>& s,
+          const MotionFitOptions& o, double pivot)
+      : cmd_(commanded), samples_(s), options_(o), pivot_(pivot) {}
+
+  // Jumps are given as the index of the first sample after them.
+  LinearSolution solve(double latency, const std::vector<int>& jumps) const {
+    const int n = static_cast<int>(samples_.size());
+    const int scale_cols = options_.fit_scale ? 1 : 0;
+    Eigen::MatrixXd A(n, scale_cols + 1 + static_cast<int>(jumps.size()));
+    Eigen::VectorXd b(n);
+    for (int i = 0; i < n; ++i) {
+      const double c = cmd_.state(samples_[i].t - latency).x - pivot_;
+      b(i) = samples_[i].d;
+      if (scale_cols) A(i, 0) = c;
+      else b(i) -= c;
+      A(i, scale_cols) = 1.0;
+      for (size_t j = 0; j < jumps.size(); ++j)
+        A(i, scale_cols + 1 + static_cast<int>(j)) = i >= jumps[j] ? 1.0 : 0.0;
+    }
+    LinearSolution out;
+    out.coef = A.colPivHouseholderQr().solve(b);
+    out.residual = b - A * out.coef;
+    out.sse = out.residual.squaredNorm();
+    return out;
+  }
+
+  double best_latency(const std::vector<int>& jumps) const {
+    const double lmax = options_.max_latency, step = options_.latency_grid;
+    double best = 0, best_sse = std::numeric_limits<double>::infinity();
+    for (double l = -lmax; l <= lmax + 1e-12; l += step) {
+      const double sse = solve(l, jumps).sse;
+      if (sse < best_sse) {
+        best_sse = sse;
+        best = l;
+      }
+    }
+    const auto r = boost::math::tools::brent_find_minima(
+        [&](double l) { return solve(l, jumps).sse; }, std::max(-lmax, best - step),
+        std::min(lmax, best + step), 40);
+    return r.second <= best_sse ? r.first : best;
+  }
+
+ private:
+  const Trajectory& cmd_;
+  const std::vector<TrackedDisplacement>& samples_;
+  const MotionFitOptions& options_;
+  double pivot_;
+};
+
+}  // namespace
+
+double MotionFit::jump_total(double time) const {
+  double j = 0;
+  for (const PositionJump& p : jumps)
+    if (time >= p.t) j += p.size;
+  return j;
+}
+
+double MotionFit::position(const Trajectory& commanded, double time) const {
+  return pivot + scale * (commanded.state(time - latency).x - pivot) + jump_total(time);
+}
+
+MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacement> samples,
+                     const MotionFitOptions& options) {
+  require_positive("motion_fit.max_latency", options.max_latency);
+  require_positive("motion_fit.latency_grid", options.latency_grid);
+  require_at_least("motion_fit.min_samples", options.min_samples, 3);
+  require_non_negative("motion_fit.min_jump", options.min_jump);
+  require_non_negative("motion_fit.jump_threshold", options.jump_threshold);
+  if (commanded.segments().empty())
+    throw InvalidArgument("commanded.segments", 0.0, "a commanded trajectory must not be empty");
+  if (static_cast<int>(samples.size()) < options.min_samples)
+    throw InvalidArgument("motion_fit.samples", static_cast<double>(samples.size()),
+                          "needs at least min_samples = " + number(options.min_samples) +
+                              " tracked frames");
+  for (const TrackedDisplacement& s : samples) {
+    require_finite("motion_fit.sample.t", s.t);
+    require_finite("motion_fit.sample.d", s.d);
+  }
+  std::sort(samples.begin(), samples.end(),
+            [](const TrackedDisplacement& a, const TrackedDisplacement& b) { return a.t < b.t; });
+
+  MotionFit fit;
+  fit.pivot = options.use_scale_pivot ? options.scale_pivot
+                                      : commanded.state(commanded.t_begin()).x;
+  const Problem problem(commanded, samples, options, fit.pivot);
+  const int n = static_cast<int>(samples.size());
+  const int scale_cols = options.fit_scale ? 1 : 0;
+
+  std::vector<int> jumps;
+  double latency = problem.best_latency(jumps);
+  LinearSolution sol = problem.solve(latency, jumps);
+  while (static_cast<int>(jumps.size()) < options.max_jumps) {
+    // The step that best explains the residual: for a step regressor orthogonal to the
+    // constant, the cost drops by S_b^2 n / (b (n - b)), S_b the residual sum after b.
+    const Eigen::VectorXd& r = sol.residual;
+    double tail = r.sum(), best_gain = 0;
+    int best_b = -1;
+    for (int b = 1; b < n; ++b) {
+      tail -= r(b - 1);
+      if (std::find(jumps.begin(), jumps.end(), b) != jumps.end()) continue;
+      const double gain = tail * tail * n / (static_cast<double>(b) * (n - b));
+      if (gain > best_gain) {
+        best_gain = gain;
+        best_b = b;
+      }
+    }
+    if (best_b < 0) break;
+    std::vector<int> trial = jumps;
+    trial.push_back(best_b);
+    std::sort(trial.begin(), trial.end());
+    const double trial_latency = problem.best_latency(trial);
+    const LinearSolution trial_sol = problem.solve(trial_latency, trial);
+    const int dof = n - static_cast<int>(trial_sol.coef.size()) - 1;
+    if (dof < 1) break;
+    const double sigma2 = std::max(trial_sol.sse / dof, 1e-30);
+    const int col = scale_cols + 1 +
+                    static_cast<int>(std::find(trial.begin(), trial.end(), best_b) - trial.begin());
+    const double size = trial_sol.coef(col);
+    if (std::abs(size) < options.min_jump ||
+        sol.sse - trial_sol.sse < options.jump_threshold * options.jump_threshold * sigma2)
+      break;
+    jumps = trial;
+    latency = trial_latency;
+    sol = trial_sol;
+  }
+
+  fit.latency = latency;
+  fit.scale = options.fit_scale ? sol.coef(0) : 1.0;
+  fit.offset = sol.coef(scale_cols);
+  for (size_t j = 0; j < jumps.size(); ++j) {
+    const int b = jumps[j];
+    fit.jumps.push_back({0.5 * (samples[b - 1].t + samples[b].t),
+                         sol.coef(scale_cols + 1 + static_cast<int>(j))});
+  }
+  fit.samples_used = n;
+  for (int i = 0; i < n; ++i) {
+    fit.t.push_back(samples[i].t);
+    fit.residual.push_back(sol.residual(i));
+  }
+  fit.residual_rms = std::sqrt(sol.sse / n);
+
+  // Standard errors from the Jacobian in (L, s): d/dL = -s v_c(t - L), d/ds = x_c - x_p.
+  const int p = static_cast<int>(sol.coef.size()) + 1;
+  if (n > p) {
+    Eigen::MatrixXd J(n, p);
+    for (int i = 0; i < n; ++i) {
+      const TrajectoryState c = commanded.state(samples[i].t - latency);
+      J(i, 0) = -fit.scale * c.v;
+      int col = 1;
+      if (scale_cols) J(i, col++) = c.x - fit.pivot;
+      J(i, col++) = 1.0;
+      for (int b : jumps) J(i, col++) = i >= b ? 1.0 : 0.0;
+    }
+    const double sigma2 = sol.sse / (n - p);
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(JtJ);
+    if (lu.isInvertible()) {
+      const Eigen::MatrixXd cov = lu.inverse() * sigma2;
+      fit.latency_stderr = std::sqrt(std::max(0.0, cov(0, 0)));
+      if (scale_cols) fit.scale_stderr = std::sqrt(std::max(0.0, cov(1, 1)));
+    } else {
+      fit.latency_stderr = std::numeric_limits<double>::infinity();
+    }
+  }
+  return fit;
+}
+
+}  // namespace erfinv_stage

@@ -1,0 +1,434 @@
+// erfinv_stage/MockCameraNodelet: what a camera on the carriage would record, rendered from the
+// stage driver's executed (mock: ground-truth) motion and exposure events, so that the whole
+// system runs with no hardware. A real camera driver publishes the same topics.
+//
+// Inputs (public handle, relative names, remappable):
+//   stage_driver/exposure   erfinv_stage/ExposureEvent (trigger: start, end, trajectory id)
+//   stage_driver/executed   erfinv_stage/StageTrajectory (dense samples, header.stamp = ROS time
+//                           of t = 0 of the samples)
+// When both have arrived for the same trajectory id, a worker thread (never the callback thread)
+// renders the capture and publishes, in this order (public handle, image_transport names):
+//   stream/image_raw + stream/camera_info  short-exposure frames at ~stream_rate during the move
+//                        (the exposure window +- ~stream_margin, or the whole move), each rendered
+//                        as a ~stream_exposure exposure centred on its own time and stamped with
+//                        that time (the time whose carriage position it shows);
+//   camera/image_raw + camera/camera_info  the long exposure over [start, end] with the noise model,
+//                        quantized to ~bit_depth, stamped at the exposure start, frame ~frame_id;
+//   camera/latent        the sharp view (32FC1, noiseless, unquantized) at the exposure centre
+//                        x_eps (from the executed message's spec; the position at the exposure's
+//                        mid time when x_eps is not inside the window's motion), same stamp;
+//   camera/exposure      the ExposureEvent echoed (trajectory id, same stamp). Published last: it
+//                        says that the capture's images are all out.
+// Stream subscribers must queue a whole capture's frames (they come in a burst after the move):
+// ~stream_rate * span frames, e.g. 120 for the default window.
+// Image formation (core, exposure_renderer.hpp): B = K (x) L with K the PSF of the executed
+// motion at px_per_mm = focal_length_px / working_distance_mm and ~motion_angle_deg (default
+// 180: a camera moving +x sees the scene move to -columns; the deblur must use the same angle).
+// A capture whose exposure would leave the scene is refused with an error saying by how much (a
+// stream span that leaves it: no stream, the exposure is still published). Parameters:
+// config/mock_camera.yaml, checked at start-up (a bad value stops the nodelet naming it).
+#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+
+#include <cv_bridge/cv_bridge.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <image_transport/image_transport.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/image_encodings.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "erfinv_stage/camera_model.hpp"
+#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/exposure_renderer.hpp"
+#include "erfinv_stage/noise_model.hpp"
+#include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/scene.hpp"
+
+namespace erfinv_stage {
+
+class MockCameraNodelet : public nodelet::Nodelet {
+ public:
+  ~MockCameraNodelet() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+    }
+    wake_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+
+ private:
+  struct Job {
+    ExposureEvent exposure;
+    StageTrajectory executed;
+  };
+
+  struct Settings {
+    CameraModel camera;
+    std::string encoding = "mono16";
+    std::string frame_id = "camera";
+    bool center_scene_on_exposure = true;
+    double scene_center_x = 60.0;
+    NoiseModel noise, stream_noise;
+    std::uint64_t seed = 1;
+    std::string render_mode = "fast";
+    double reference_max_step_px = 0.02;
+    bool stream_enabled = true;
+    double stream_rate = 200.0;
+    double stream_exposure = 0.001;
+    std::string stream_span = "window";
+    double stream_margin = 0.05;
+  };
+
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    try {
+      load_parameters(pnh);
+    } catch (const std::exception& e) {
+      NODELET_FATAL_STREAM("mock camera cannot start: " << e.what());
+      throw;
+    }
+    it_ = std::make_unique<image_transport::ImageTransport>(nh);
+    const int stream_queue = params::get_int_in_range(pnh, "stream_queue_size", 2000, 1, 1000000);
+    camera_pub_ = it_->advertiseCamera("camera/image_raw", 4);
+    stream_pub_ = it_->advertiseCamera("stream/image_raw", stream_queue);
+    latent_pub_ = it_->advertise("camera/latent", 4);
+    exposure_pub_ = nh.advertise<ExposureEvent>("camera/exposure", 16);
+
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+    updater_->setHardwareID("mock_camera");
+    updater_->add("mock camera", this, &MockCameraNodelet::diagnose);
+    diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
+
+    worker_ = std::thread([this] { work(); });
+    exposure_sub_ = nh.subscribe("stage_driver/exposure", 16, &MockCameraNodelet::on_exposure, this);
+    executed_sub_ = nh.subscribe("stage_driver/executed", 4, &MockCameraNodelet::on_executed, this);
+    const cv::Rect roi = settings_.camera.effective_roi();
+    NODELET_INFO_STREAM("mock camera ready: " << roi.width << "x" << roi.height << " "
+                        << settings_.encoding << " (" << settings_.camera.bit_depth << " bit), "
+                        << settings_.camera.px_per_mm() << " px/mm, motion "
+                        << settings_.camera.motion_angle_deg << " deg, scene " << scene_.cols << "x"
+                        << scene_.rows << ", stream " << (settings_.stream_enabled ? settings_.stream_rate : 0.0)
+                        << " Hz");
+  }
+
+  void load_parameters(const ros::NodeHandle& pnh) {
+    Settings s;
+    CameraModel& cam = s.camera;
+    cam.focal_length_px = params::get_positive(pnh, "focal_length_px", cam.focal_length_px);
+    cam.working_distance_mm = params::get_positive(pnh, "working_distance_mm", cam.working_distance_mm);
+    cam.sensor_width = params::get_int_in_range(pnh, "sensor_width", cam.sensor_width, 1, 100000);
+    cam.sensor_height = params::get_int_in_range(pnh, "sensor_height", cam.sensor_height, 1, 100000);
+    cam.roi.x = params::get_int_in_range(pnh, "roi_x", 0, 0, cam.sensor_width - 1);
+    cam.roi.y = params::get_int_in_range(pnh, "roi_y", 0, 0, cam.sensor_height - 1);
+    cam.roi.width = params::get_int_in_range(pnh, "roi_width", 0, 0, cam.sensor_width - cam.roi.x);
+    cam.roi.height = params::get_int_in_range(pnh, "roi_height", 0, 0, cam.sensor_height - cam.roi.y);
+    if (cam.roi.width == 0 || cam.roi.height == 0) {
+      if (cam.roi.x != 0 || cam.roi.y != 0 || cam.roi.width != cam.roi.height)
+        throw InvalidParameter(pnh.resolveName("roi_width"), std::to_string(cam.roi.width),
+                               "roi_width and roi_height must both be > 0, or all roi_* 0 (full sensor)");
+      cam.roi = cv::Rect();
+    }
+    cam.motion_angle_deg = params::get_in_range(pnh, "motion_angle_deg", cam.motion_angle_deg, -360, 360);
+    cam.bit_depth = params::get_int_in_range(pnh, "bit_depth", cam.bit_depth, 8, 16);
+    try {
+      cam.validate();
+    } catch (const InvalidArgument& e) {
+      throw InvalidParameter(pnh.resolveName(e.parameter()), number(e.value()), e.bound());
+    }
+    s.encoding = params::get_one_of(pnh, "encoding", s.encoding,
+                                    {sensor_msgs::image_encodings::MONO8,
+                                     sensor_msgs::image_encodings::MONO16,
+                                     sensor_msgs::image_encodings::TYPE_32FC1});
+    if (s.encoding == sensor_msgs::image_encodings::MONO8 && cam.bit_depth != 8)
+      throw InvalidParameter(pnh.resolveName("encoding"), "'mono8'",
+                             "needs bit_depth 8 (bit_depth is " + std::to_string(cam.bit_depth) +
+                                 "; use mono16 or 32FC1)");
+    s.frame_id = params::get_string(pnh, "frame_id", s.frame_id);
+
+    // The scene: a file (default: visp-images-data's Solvay) or a generated one.
+    const std::string generator =
+        params::get_one_of(pnh, "scene_generator", "none", {"none", "texture", "checkerboard", "bars"});
+    const double scale = params::get_in_range(pnh, "scene_scale", 1.0, 1e-3, 100.0);
+    const int seed = params::get_int_in_range(pnh, "seed", 1, 0, 2147483647);
+    s.seed = static_cast<std::uint64_t>(seed);
+    if (generator == "none") {
+      const std::string path = params::get_string(pnh, "scene", default_scene_path());
+      scene_ = load_scene(path, scale);
+    } else {
+      const cv::Rect roi = cam.effective_roi();
+      const int w = params::get_int_in_range(pnh, "scene_width", roi.width + 400, 1, 100000);
+      const int h = params::get_int_in_range(pnh, "scene_height", roi.height + 200, 1, 100000);
+      scene_ = generate_scene(generator, cv::Size(w, h), s.seed);
+    }
+    s.center_scene_on_exposure = params::get_bool(pnh, "center_scene_on_exposure", true);
+    s.scene_center_x = params::get_double(pnh, "scene_center_x", s.scene_center_x);
+
+    auto noise = [&](const std::string& prefix, NoiseModel& m) {
+      m.lambda = params::get_non_negative(pnh, prefix + "shot_noise_lambda", 10000.0);
+      m.sigma = params::get_non_negative(pnh, prefix + "read_noise_sigma", 0.002);
+      m.mode = noise_mode_from_string(
+          params::get_one_of(pnh, prefix + "noise_mode", "sampled", {"sampled", "alpha"}));
+      const bool fixed = params::get_bool(pnh, prefix + "noise_alpha_fixed", false);
+      const double alpha = params::get_double(pnh, prefix + "noise_alpha", 1.0);
+      m.alpha = fixed ? alpha : NAN;
+      m.validate();
+    };
+    noise("", s.noise);
+    noise("stream_", s.stream_noise);
+
+    s.render_mode = params::get_one_of(pnh, "render_mode", s.render_mode, {"fast", "reference"});
+    s.reference_max_step_px = params::get_in_range(pnh, "reference_max_step_px", 0.02, 1e-4, 1.0);
+    s.stream_enabled = params::get_bool(pnh, "stream_enabled", true);
+    s.stream_rate = params::get_in_range(pnh, "stream_rate", s.stream_rate, 0.1, 10000.0);
+    s.stream_exposure = params::get_in_range(pnh, "stream_exposure", s.stream_exposure, 0.0, 1.0);
+    if (s.stream_exposure > 1.0 / s.stream_rate)
+      throw InvalidParameter(pnh.resolveName("stream_exposure"), number(s.stream_exposure),
+                             "must be <= 1 / stream_rate = " + number(1.0 / s.stream_rate) + " s");
+    s.stream_span = params::get_one_of(pnh, "stream_span", s.stream_span, {"window", "move"});
+    s.stream_margin = params::get_in_range(pnh, "stream_margin", s.stream_margin, 0.0, 100.0);
+    settings_ = s;
+    // The camera info is fixed: full-sensor intrinsics, the ROI in roi (REP 104).
+    const cv::Rect roi = cam.effective_roi();
+    info_.width = cam.sensor_width;
+    info_.height = cam.sensor_height;
+    info_.distortion_model = "plumb_bob";
+    info_.D.assign(5, 0.0);
+    const double f = cam.focal_length_px, cx = (cam.sensor_width - 1) / 2.0,
+                 cy = (cam.sensor_height - 1) / 2.0;
+    info_.K = {f, 0, cx, 0, f, cy, 0, 0, 1};
+    info_.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    info_.P = {f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0};
+    if (!cam.roi.empty()) {
+      info_.roi.x_offset = roi.x;
+      info_.roi.y_offset = roi.y;
+      info_.roi.width = roi.width;
+      info_.roi.height = roi.height;
+    }
+  }
+
+  // ---- pairing of exposure events and executed motions by trajectory id ----
+  void on_exposure(const ExposureEvent::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = executed_.find(msg->trajectory_id);
+    if (it != executed_.end()) {
+      enqueue({*msg, it->second});
+      executed_.erase(it);
+    } else {
+      remember(exposures_, msg->trajectory_id, *msg);
+    }
+  }
+
+  void on_executed(const StageTrajectory::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = exposures_.find(msg->trajectory_id);
+    if (it != exposures_.end()) {
+      enqueue({it->second, *msg});
+      exposures_.erase(it);
+    } else {
+      remember(executed_, msg->trajectory_id, *msg);
+    }
+  }
+
+  // Keeps the last few unmatched messages (a move without a trigger, or the reverse, must not
+  // grow memory).
+  template <class M>
+  void remember(std::map<std::string, M>& pending, const std::string& id, const M& msg) {
+    constexpr std::size_t kMaxPending = 8;
+    pending[id] = msg;
+    while (pending.size() > kMaxPending) pending.erase(pending.begin());
+  }
+
+  void enqueue(Job job) {  // mutex_ held
+    jobs_.push_back(std::move(job));
+    wake_.notify_one();
+  }
+
+  void work() {
+    for (;;) {
+      Job job;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
+        if (stopping_) return;
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      try {
+        render(job);
+      } catch (const std::exception& e) {
+        NODELET_ERROR_STREAM("mock camera: capture '" << job.exposure.trajectory_id
+                             << "' not rendered: " << e.what());
+        std::lock_guard<std::mutex> lock(status_mutex_);
+        ++failures_;
+        last_error_ = e.what();
+      }
+    }
+  }
+
+  sensor_msgs::ImagePtr to_image(const cv::Mat& image01, const std_msgs::Header& header,
+                                 const std::string& encoding) const {
+    cv::Mat out;
+    if (encoding == sensor_msgs::image_encodings::MONO8)
+      image01.convertTo(out, CV_8U, 255.0);
+    else if (encoding == sensor_msgs::image_encodings::MONO16)
+      image01.convertTo(out, CV_16U, 65535.0);  // 12-bit levels spread over the 16-bit range
+    else
+      out = image01;
+    return cv_bridge::CvImage(header, encoding, out).toImageMsg();
+  }
+
+  void publish_camera(image_transport::CameraPublisher& pub, const cv::Mat& image,
+                      const std_msgs::Header& header) {
+    sensor_msgs::CameraInfoPtr info = boost::make_shared<sensor_msgs::CameraInfo>(info_);
+    info->header = header;
+    pub.publish(to_image(image, header, settings_.encoding), info);
+  }
+
+  void render(const Job& job) {
+    const auto t_start = std::chrono::steady_clock::now();
+    const Settings& s = settings_;
+    const ExposureEvent& ev = job.exposure;
+    const StageTrajectory& tr = job.executed;
+    const SampledMotion motion(tr.t, tr.x);
+    const double t_begin = (ev.start - tr.header.stamp).toSec();
+    const double t_end = (ev.end - tr.header.stamp).toSec();
+    if (!(t_end > t_begin))
+      throw InvalidArgument("exposure end - start", t_end - t_begin, "must be > 0 s");
+    if (t_begin < motion.t_begin() - 1e-9 || t_end > motion.t_end() + 1e-9)
+      throw InvalidArgument("exposure start (s after t = 0 of the executed samples)", t_begin,
+                            "the exposure [" + number(t_begin) + ", " + number(t_end) +
+                                "] s must lie within the executed samples [" +
+                                number(motion.t_begin()) + ", " + number(motion.t_end()) + "] s");
+    const auto [x_lo, x_hi] = motion.range(t_begin, t_end);
+    const double x_ref = (tr.spec.x_eps >= x_lo && tr.spec.x_eps <= x_hi)
+                             ? tr.spec.x_eps
+                             : motion.position(0.5 * (t_begin + t_end));
+    const ExposureRenderer renderer(scene_, s.camera,
+                                    s.center_scene_on_exposure ? x_ref : s.scene_center_x);
+    renderer.check_in_scene(x_lo, x_hi);  // nothing is published for an exposure off the scene
+
+    const std::uint64_t capture_seed =
+        derive_seed(s.seed, std::hash<std::string>()(ev.trajectory_id));
+    std_msgs::Header header;
+    header.frame_id = s.frame_id;
+
+    // The short-exposure stream first.
+    std::size_t frames = 0;
+    if (s.stream_enabled) {
+      double a = motion.t_begin(), b = motion.t_end();
+      if (s.stream_span == "window") {
+        a = std::max(a, t_begin - s.stream_margin);
+        b = std::min(b, t_end + s.stream_margin);
+      }
+      const double half = s.stream_exposure / 2;
+      const auto [s_lo, s_hi] = motion.range(a - half, b + half);
+      try {
+        renderer.check_in_scene(s_lo, s_hi);
+        const double period = 1.0 / s.stream_rate;
+        const auto n = static_cast<std::size_t>(std::floor((b - a) / period + 1e-9)) + 1;
+        for (std::size_t k = 0; k < n && ros::ok(); ++k) {
+          const double t = a + k * period;
+          cv::Mat frame = renderer.render_short(motion, t, s.stream_exposure);
+          frame = quantize(apply_noise(frame, s.stream_noise, derive_seed(capture_seed, k + 1)),
+                           s.camera.bit_depth);
+          header.stamp = tr.header.stamp + ros::Duration(t);
+          publish_camera(stream_pub_, frame, header);
+          ++frames;
+        }
+      } catch (const InvalidArgument& e) {
+        NODELET_ERROR_STREAM("mock camera: no frame stream for '" << ev.trajectory_id
+                             << "' (stream_span " << s.stream_span << "): " << e.what());
+        std::lock_guard<std::mutex> lock(status_mutex_);
+        ++failures_;
+        last_error_ = std::string("stream: ") + e.what();
+      }
+    }
+
+    // The long exposure, the latent view, and the exposure echo last.
+    cv::Mat blurred = s.render_mode == "fast"
+                          ? renderer.render_fast(motion, t_begin, t_end, x_ref)
+                          : renderer.render_reference(motion, t_begin, t_end, s.reference_max_step_px);
+    blurred = quantize(apply_noise(blurred, s.noise, derive_seed(capture_seed, 0)), s.camera.bit_depth);
+    header.stamp = ev.start;
+    publish_camera(camera_pub_, blurred, header);
+    latent_pub_.publish(cv_bridge::CvImage(header, sensor_msgs::image_encodings::TYPE_32FC1,
+                                           renderer.view(x_ref)).toImageMsg());
+    ExposureEvent echo = ev;
+    echo.header = header;
+    exposure_pub_.publish(echo);
+
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' exposure " << (t_end - t_begin)
+                        << " s over x [" << x_lo << ", " << x_hi << "] mm, " << frames
+                        << " stream frames, rendered in " << seconds << " s");
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    ++captures_;
+    stream_frames_ += frames;
+    last_render_s_ = seconds;
+    last_id_ = ev.trajectory_id;
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::size_t pending_exposures = 0, pending_executed = 0, queued = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending_exposures = exposures_.size();
+      pending_executed = executed_.size();
+      queued = jobs_.size();
+    }
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    if (last_error_.empty())
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "rendering");
+    else
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "last failure: " + last_error_);
+    stat.add("captures rendered", captures_);
+    stat.add("failures", failures_);
+    stat.add("stream frames", stream_frames_);
+    stat.add("last trajectory id", last_id_);
+    stat.add("last render time (s)", last_render_s_);
+    stat.add("queued captures", queued);
+    stat.add("exposure events waiting for motion", pending_exposures);
+    stat.add("executed motions waiting for an exposure", pending_executed);
+  }
+
+  Settings settings_;
+  cv::Mat scene_;
+  sensor_msgs::CameraInfo info_;
+
+  std::unique_ptr<image_transport::ImageTransport> it_;
+  image_transport::CameraPublisher camera_pub_, stream_pub_;
+  image_transport::Publisher latent_pub_;
+  ros::Publisher exposure_pub_;
+  ros::Subscriber exposure_sub_, executed_sub_;
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  ros::Timer diag_timer_;
+
+  std::mutex mutex_;  // pending messages and the job queue
+  std::condition_variable wake_;
+  std::map<std::string, ExposureEvent> exposures_;
+  std::map<std::string, StageTrajectory> executed_;
+  std::deque<Job> jobs_;
+  bool stopping_ = false;
+  std::thread worker_;
+
+  std::mutex status_mutex_;
+  std::size_t captures_ = 0, failures_ = 0, stream_frames_ = 0;
+  double last_render_s_ = 0;
+  std::string last_id_, last_error_;
+};
+
+}  // namespace erfinv_stage
+
+PLUGINLIB_EXPORT_CLASS(erfinv_stage::MockCameraNodelet, nodelet::Nodelet)

@@ -1,0 +1,175 @@
+// erfinv_capture: asks the capture coordinator for one capture per profile, prints one table
+// and writes a JSON report. The client behind scripts/demo; usable against the lab stack too.
+//
+//   rosrun erfinv_stage erfinv_capture --profiles linear,parabolic,erfinv,dwell --out out
+#include "erfinv_stage/ros/messages.hpp"
+
+#include <actionlib/client/simple_action_client.h>
+#include <ros/ros.h>
+
+#include <boost/algorithm/string.hpp>
+#include <boost/program_options.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace po = boost::program_options;
+using Client = actionlib::SimpleActionClient<erfinv_stage::CaptureAction>;
+
+namespace {
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string cell(double v, int precision = 4) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream os;
+  os << std::setprecision(precision) << v;
+  return os.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "erfinv_capture", ros::init_options::AnonymousName);
+  std::string profiles, out, action, boundary;
+  double entry_speed, gamma, tau, x0, xf, x_eps, timeout;
+  int iterations;
+  bool no_refine = false;
+  po::options_description opts("erfinv_capture options");
+  opts.add_options()("help,h", "show this help")(
+      "profiles", po::value(&profiles)->default_value("linear,parabolic,erfinv,dwell"),
+      "comma list of profiles, one capture each")(
+      "entry-speed", po::value(&entry_speed)->default_value(50.0), "v_e, mm/s")(
+      "gamma", po::value(&gamma)->default_value(3.0), "window half-length, mm")(
+      "tau", po::value(&tau)->default_value(0.5), "exposure, s")(
+      "x0", po::value(&x0)->default_value(0.0), "start, mm")(
+      "xf", po::value(&xf)->default_value(120.0), "end, mm")(
+      "x-eps", po::value(&x_eps)->default_value(60.0), "exposure position, mm")(
+      "iterations", po::value(&iterations)->default_value(30), "Richardson-Lucy iterations")(
+      "boundary", po::value(&boundary)->default_value(""), "RL boundary (default: coordinator's)")(
+      "no-refine", po::bool_switch(&no_refine), "restore with the expected PSF only")(
+      "out", po::value(&out)->default_value(""), "folder for report.json and images")(
+      "action", po::value(&action)->default_value("coordinator/capture"), "capture action")(
+      "timeout", po::value(&timeout)->default_value(120.0), "seconds per capture");
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, opts), vm);
+    po::notify(vm);
+  } catch (const std::exception& e) {
+    std::cerr << "erfinv_capture: " << e.what() << "\n";
+    return 2;
+  }
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  std::vector<std::string> names;
+  boost::split(names, profiles, boost::is_any_of(","), boost::token_compress_on);
+
+  Client client(action, true);
+  if (!client.waitForServer(ros::Duration(30.0))) {
+    std::cerr << "erfinv_capture: action " << action << " is not available after 30 s\n";
+    return 1;
+  }
+
+  std::vector<erfinv_stage::CaptureReport> reports;
+  bool all_ok = true;
+  for (const std::string& name : names) {
+    erfinv_stage::CaptureGoal goal;
+    goal.spec.profile = name;
+    goal.spec.x0 = x0;
+    goal.spec.xf = xf;
+    goal.spec.x_eps = x_eps;
+    goal.spec.tau = tau;
+    goal.spec.gamma = gamma;
+    goal.spec.entry_speed = entry_speed;
+    goal.refine_psf = !no_refine;
+    goal.iterations = static_cast<uint32_t>(iterations);
+    goal.boundary = boundary;
+    if (!out.empty()) goal.save_dir = (std::filesystem::path(out) / name).string();
+    client.sendGoal(goal);
+    if (!client.waitForResult(ros::Duration(timeout))) {
+      client.cancelGoal();
+      client.waitForResult(ros::Duration(10.0));
+      std::cerr << "erfinv_capture: " << name << " did not finish within " << timeout << " s\n";
+    }
+    auto result = client.getResult();
+    erfinv_stage::CaptureReport report = result ? result->report : erfinv_stage::CaptureReport();
+    if (report.profile.empty()) report.profile = name;
+    if (!report.success) {
+      all_ok = false;
+      std::cerr << "erfinv_capture: " << name << " failed: " << report.message << "\n";
+    }
+    reports.push_back(report);
+  }
+
+  std::printf("\n%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", "profile", "delta_mm", "t_f_s",
+              "E", "p99_us", "mse_blurred", "mse_expected", "mse_refined", "psf");
+  for (const auto& r : reports) {
+    std::printf("%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", r.profile.c_str(),
+                cell(r.delta, 6).c_str(), cell(r.t_final).c_str(), cell(r.control_effort).c_str(),
+                cell(r.timing.p99_us).c_str(), cell(r.mse_blurred).c_str(),
+                cell(r.mse_restored_expected).c_str(), cell(r.mse_restored_refined).c_str(),
+                r.success ? boost::join(r.psf_sources, "+").c_str() : ("FAILED: " + r.message).c_str());
+  }
+
+  if (!out.empty()) {
+    std::filesystem::create_directories(out);
+    const std::string path = (std::filesystem::path(out) / "report.json").string();
+    std::ofstream f(path);
+    f << "{\"entry_speed_mm_s\": " << json_number(entry_speed)
+      << ", \"gamma_mm\": " << json_number(gamma) << ", \"tau_s\": " << json_number(tau)
+      << ", \"captures\": [";
+    for (std::size_t i = 0; i < reports.size(); ++i) {
+      const auto& r = reports[i];
+      f << (i ? ",\n  " : "\n  ") << "{\"profile\": " << json_string(r.profile)
+        << ", \"success\": " << (r.success ? "true" : "false")
+        << ", \"message\": " << json_string(r.message)
+        << ", \"trajectory_id\": " << json_string(r.trajectory_id)
+        << ", \"delta_mm\": " << json_number(r.delta)
+        << ", \"t_final_s\": " << json_number(r.t_final)
+        << ", \"control_effort\": " << json_number(r.control_effort)
+        << ", \"lateness_p50_us\": " << json_number(r.timing.p50_us)
+        << ", \"lateness_p99_us\": " << json_number(r.timing.p99_us)
+        << ", \"lateness_max_us\": " << json_number(r.timing.max_us)
+        << ", \"mse_blurred\": " << json_number(r.mse_blurred)
+        << ", \"mse_restored_expected\": " << json_number(r.mse_restored_expected)
+        << ", \"mse_restored_refined\": " << json_number(r.mse_restored_refined)
+        << ", \"psf_sources\": [";
+      for (std::size_t k = 0; k < r.psf_sources.size(); ++k)
+        f << (k ? ", " : "") << json_string(r.psf_sources[k]);
+      f << "], \"saved_files\": [";
+      for (std::size_t k = 0; k < r.saved_files.size(); ++k)
+        f << (k ? ", " : "") << json_string(r.saved_files[k]);
+      f << "]}";
+    }
+    f << "\n]}\n";
+    std::printf("\nreport: %s\n", path.c_str());
+  }
+  return all_ok ? 0 : 1;
+}

@@ -1,0 +1,33 @@
+#include "erfinv_stage/drive_config.hpp"
+
+#include <algorithm>
+
+#include "erfinv_stage/errors.hpp"
+
+namespace erfinv_stage {
+
+DriveConfig DriveConfig::from_motor(double motor_steps_per_rev, double microsteps, double lead_mm) {
+  require_positive("motor_steps_per_rev", motor_steps_per_rev);
+  require_positive("microsteps", microsteps);
+  require_positive("lead_mm", lead_mm);
+  DriveConfig c;
+  c.steps_per_mm = motor_steps_per_rev * microsteps / lead_mm;
+  return c;
+}
+
+double DriveConfig::min_step_interval() const {
+  return std::max(1.0 / max_step_rate, step_pulse_width + min_pulse_width);
+}
+
+void DriveConfig::validate() const {
+  require_positive("steps_per_mm", steps_per_mm);
+  if (direction_polarity != 1 && direction_polarity != -1)
+    throw InvalidArgument("direction_polarity", direction_polarity, "must be +1 or -1");
+  require_positive("min_pulse_width", min_pulse_width);
+  require_at_least("step_pulse_width", step_pulse_width, min_pulse_width);
+  require_non_negative("dir_setup", dir_setup);
+  require_non_negative("dir_hold", dir_hold);
+  require_positive("max_step_rate", max_step_rate);
+}
+
+}  // namespace erfinv_stage

@@ -1,0 +1,148 @@
+// Noise statistics against lambda and sigma: the sample mean within a normal confidence bound
+// and the sample variance within a chi-squared one, both at a 1e-6 two-sided level, over 65536
+// pixels of a flat image.
+#include <gtest/gtest.h>
+
+#include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/distributions/normal.hpp>
+
+#include <cmath>
+
+#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/noise_model.hpp"
+
+using namespace erfinv_stage;
+
+namespace {
+
+constexpr double kLevel = 1e-6;  // chance of a false failure per bound
+
+struct Moments {
+  double mean, variance;
+  std::size_t n;
+};
+
+Moments moments(const cv::Mat& img) {
+  cv::Scalar m, sd;
+  cv::meanStdDev(img, m, sd);
+  const double n = img.total();
+  return {m[0], sd[0] * sd[0] * n / (n - 1), img.total()};
+}
+
+void expect_mean_and_variance(const cv::Mat& img, double mean, double variance, const char* what) {
+  const Moments s = moments(img);
+  const double z = boost::math::quantile(boost::math::normal(), 1 - kLevel / 2);
+  EXPECT_NEAR(s.mean, mean, z * std::sqrt(variance / s.n)) << what;
+  boost::math::chi_squared chi2(static_cast<double>(s.n - 1));
+  const double lo = variance * boost::math::quantile(chi2, kLevel / 2) / (s.n - 1);
+  const double hi = variance * boost::math::quantile(chi2, 1 - kLevel / 2) / (s.n - 1);
+  EXPECT_GT(s.variance, lo) << what << ": expected variance " << variance;
+  EXPECT_LT(s.variance, hi) << what << ": expected variance " << variance;
+}
+
+cv::Mat flat(double b) { return cv::Mat(256, 256, CV_32FC1, cv::Scalar(b)); }
+
+}  // namespace
+
+TEST(NoiseModel, ShotNoiseHasMeanBAndVarianceBOverLambda) {
+  for (double lambda : {20.0, 1000.0, 20000.0}) {
+    for (double b : {0.1, 0.7}) {
+      NoiseModel m;
+      m.lambda = lambda;
+      cv::Mat out = apply_noise(flat(b), m, 7);
+      expect_mean_and_variance(out, b, b / lambda, "shot");
+    }
+  }
+}
+
+TEST(NoiseModel, ShotNoiseIsPoissonCountsOverLambda) {
+  NoiseModel m;
+  m.lambda = 20;
+  cv::Mat out = apply_noise(flat(0.3), m, 3);
+  for (auto it = out.begin<float>(); it != out.end<float>(); ++it)
+    ASSERT_NEAR(*it * 20.0, std::round(*it * 20.0), 1e-4);  // whole photo-electrons
+}
+
+TEST(NoiseModel, ReadNoiseHasVarianceSigmaSquared) {
+  NoiseModel m;
+  m.sigma = 0.002;  // the paper's sigma
+  expect_mean_and_variance(apply_noise(flat(0.5), m, 11), 0.5, 0.002 * 0.002, "read");
+}
+
+TEST(NoiseModel, ShotAndReadNoiseAdd) {
+  NoiseModel m;
+  m.lambda = 500;
+  m.sigma = 0.01;
+  expect_mean_and_variance(apply_noise(flat(0.4), m, 5), 0.4, 0.4 / 500 + 1e-4, "shot+read");
+}
+
+TEST(NoiseModel, AlphaSamplingMatchesEq5) {
+  NoiseModel m;
+  m.lambda = 500;
+  m.sigma = 0.01;
+  m.mode = NoiseMode::AlphaSampling;
+  expect_mean_and_variance(apply_noise(flat(0.4), m, 5), 0.4, 0.4 / 500 + 1e-4, "alpha per pixel");
+  // A fixed alpha: I* = B + alpha sqrt(B / lambda + sigma^2) exactly.
+  m.alpha = -1.0;
+  cv::Mat b = (cv::Mat_<float>(1, 3) << 0.0f, 0.25f, 1.0f);
+  cv::Mat out = apply_noise(b, m, 1);
+  for (int i = 0; i < 3; ++i) {
+    const double bi = b.at<float>(i);
+    EXPECT_NEAR(out.at<float>(i), bi - std::sqrt(bi / 500 + 1e-4), 1e-6);
+  }
+}
+
+TEST(NoiseModel, LambdaZeroMeansNoShotNoise) {
+  NoiseModel m;  // lambda 0, sigma 0
+  cv::Mat b = flat(0.3);
+  EXPECT_EQ(cv::norm(apply_noise(b, m, 1), b, cv::NORM_INF), 0.0);
+  m.sigma = 0.01;  // read noise only: variance sigma^2 whatever B is
+  expect_mean_and_variance(apply_noise(flat(0.9), m, 2), 0.9, 1e-4, "read only");
+  m.mode = NoiseMode::AlphaSampling;
+  expect_mean_and_variance(apply_noise(flat(0.9), m, 2), 0.9, 1e-4, "alpha, read only");
+}
+
+TEST(NoiseModel, SeedsAreDeterministic) {
+  NoiseModel m;
+  m.lambda = 1000;
+  m.sigma = 0.005;
+  cv::Mat b = flat(0.5);
+  cv::Mat a1 = apply_noise(b, m, 42), a2 = apply_noise(b, m, 42), c = apply_noise(b, m, 43);
+  EXPECT_EQ(cv::norm(a1, a2, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a1, c, cv::NORM_INF), 0.0);
+  // Rows are independent streams: no two rows alike.
+  EXPECT_GT(cv::norm(a1.row(0), a1.row(1), cv::NORM_INF), 0.0);
+  EXPECT_NE(derive_seed(1, 0), derive_seed(1, 1));
+  EXPECT_NE(derive_seed(1, 0), derive_seed(2, 0));
+}
+
+TEST(NoiseModel, RejectsBadParametersAndImages) {
+  NoiseModel m;
+  m.lambda = -1;
+  EXPECT_THROW(apply_noise(flat(0.5), m, 1), InvalidArgument);
+  m.lambda = 100;
+  m.sigma = -0.1;
+  EXPECT_THROW(apply_noise(flat(0.5), m, 1), InvalidArgument);
+  m.sigma = NAN;
+  EXPECT_THROW(m.validate(), InvalidArgument);
+  m.sigma = 0.01;
+  m.alpha = INFINITY;
+  EXPECT_THROW(m.validate(), InvalidArgument);
+  m.alpha = NAN;
+  EXPECT_THROW(apply_noise(cv::Mat(), m, 1), InvalidArgument);
+  EXPECT_THROW(apply_noise(cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)), m, 1), InvalidArgument);
+  EXPECT_THROW(apply_noise(flat(-0.1), m, 1), InvalidArgument);
+  cv::Mat nan = flat(0.5);
+  nan.at<float>(3, 3) = NAN;
+  EXPECT_THROW(apply_noise(nan, m, 1), InvalidArgument);
+  try {
+    NoiseModel bad;
+    bad.lambda = -2;
+    bad.validate();
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("lambda = -2"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(noise_mode_from_string("alpha"), NoiseMode::AlphaSampling);
+  EXPECT_THROW(noise_mode_from_string("gauss"), InvalidArgument);
+}

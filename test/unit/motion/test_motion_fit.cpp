@@ -1,0 +1,92 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "erfinv_stage/capture_planner.hpp"
+#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/motion_fit.hpp"
+
+#include "motion_faults.hpp"
+
+namespace erfinv_stage {
+namespace {
+
+using test::FaultyMotion;
+
+std::vector<TrackedDisplacement> observe(const FaultyMotion& m, double t0, double t1, double fps,
+                                         double noise_mm, int seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_mm);
+  std::vector<TrackedDisplacement> out;
+  const double ref = m.x(t0);
+  for (double t = t0; t <= t1; t += 1.0 / fps) out.push_back({t, m.x(t) - ref + noise(rng)});
+  return out;
+}
+
+TEST(MotionFit, RecoversLagScaleAndMissedSteps) {
+  const CapturePlan plan = test::lab_plan();
+  FaultyMotion m(plan.move);
+  m.lag = 0.020;
+  m.scale = 1.0 / 1.02;  // true steps_per_mm 2% above nominal
+  m.jump_t = plan.exposure_start + 0.1;
+  m.jump = -10.0 / 160.0;  // 10 missed 1/160 mm steps
+  // 0.02 px tracking noise at 8 px/mm.
+  const auto samples = observe(m, plan.exposure_start - 0.25, plan.exposure_end + 0.25, 200.0,
+                               0.02 / 8.0, 3);
+  const MotionFit fit = fit_motion(plan.move, samples);
+  std::printf("latency %.5f s (+-%.5f), scale %.6f (+-%.6f), %zu jumps, rms %.5f mm\n",
+              fit.latency, fit.latency_stderr, fit.scale, fit.scale_stderr, fit.jumps.size(),
+              fit.residual_rms);
+  EXPECT_NEAR(fit.latency, 0.020, 0.001);
+  EXPECT_NEAR(fit.scale / m.scale, 1.0, 0.005);
+  ASSERT_EQ(fit.jumps.size(), 1u);
+  EXPECT_NEAR(fit.jumps[0].size, m.jump, 0.01);
+  EXPECT_NEAR(fit.jumps[0].t, m.jump_t, 0.006);
+  EXPECT_LT(fit.residual_rms, 0.004);
+  EXPECT_EQ(fit.samples_used, static_cast<int>(samples.size()));
+  // The model's absolute position is the true one (pivot = the start of the move).
+  for (double t = plan.exposure_start; t <= plan.exposure_end; t += 0.05)
+    EXPECT_NEAR(fit.position(plan.move, t), m.x(t), 0.01) << t << " jump at " << fit.jumps[0].t << " true " << m.jump_t << " cmd " << plan.move.state(t).x << " lagged " << plan.move.state(t - 0.02).x << " pivot " << fit.pivot;
+}
+
+TEST(MotionFit, NoFaultGivesIdentityAndNoFalseJumps) {
+  const CapturePlan plan = test::lab_plan();
+  FaultyMotion m(plan.move);
+  const auto samples = observe(m, 0.0, plan.t_final, 100.0, 0.05 / 8.0, 5);
+  const MotionFit fit = fit_motion(plan.move, samples);
+  EXPECT_NEAR(fit.latency, 0.0, 0.001);
+  EXPECT_NEAR(fit.scale, 1.0, 0.001);
+  EXPECT_TRUE(fit.jumps.empty()) << fit.jumps.size() << " jumps, first " << fit.jumps[0].size;
+}
+
+TEST(MotionFit, NegativeLatencyAndFixedScale) {
+  const CapturePlan plan = test::lab_plan();
+  FaultyMotion m(plan.move);
+  m.lag = -0.012;  // frames stamped late
+  MotionFitOptions o;
+  o.fit_scale = false;
+  const MotionFit fit =
+      fit_motion(plan.move, observe(m, plan.exposure_start - 0.3, plan.exposure_end, 150, 0.003, 9), o);
+  EXPECT_NEAR(fit.latency, -0.012, 0.001);
+  EXPECT_EQ(fit.scale, 1.0);
+}
+
+TEST(MotionFit, BadInputNamesTheProblem) {
+  const CapturePlan plan = test::lab_plan();
+  std::vector<TrackedDisplacement> few{{0.0, 0.0}, {0.1, 0.1}};
+  EXPECT_THROW(fit_motion(plan.move, few), InvalidArgument);
+  std::vector<TrackedDisplacement> nan(20, {0.0, 0.0});
+  for (size_t i = 0; i < nan.size(); ++i) nan[i].t = 0.01 * i;
+  nan[5].d = NAN;
+  EXPECT_THROW(fit_motion(plan.move, nan), InvalidArgument);
+  MotionFitOptions o;
+  o.max_latency = -1;
+  nan[5].d = 0;
+  EXPECT_THROW(fit_motion(plan.move, nan, o), InvalidArgument);
+  EXPECT_THROW(fit_motion(Trajectory(), nan), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace erfinv_stage

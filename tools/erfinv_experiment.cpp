@@ -1,0 +1,153 @@
+// erfinv_experiment: the paper's simulation experiment (Tables II-IV, Figs. 4-7) on your own
+// images, with both Richardson-Lucy boundary models reported (MATH.md, "known traps").
+//
+//   erfinv_experiment IMAGES... [--crop 256x256] [--tables II,III,IV] [--boundary both]
+//                     [--csv results.csv] [--json results.json] [--figures DIR]
+//
+// Exit status: 0 on success (infeasible configurations are rows of the result, not errors),
+// 2 on bad options or input, 1 when an output cannot be written or the figures fail.
+#include <boost/program_options.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "erfinv_stage/experiment_config.hpp"
+#include "erfinv_stage/experiment_images.hpp"
+#include "erfinv_stage/experiment_report.hpp"
+#include "erfinv_stage/simulation_experiment.hpp"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+using namespace erfinv_stage;
+
+namespace {
+
+// Where the figures script lives: beside this source file, unless told otherwise.
+std::string default_figures_script() {
+  return (fs::path(__FILE__).parent_path() / "erfinv_figures.py").string();
+}
+
+std::string shell_quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ExperimentConfig cfg;
+  std::vector<std::string> inputs;
+  std::string crop, resize, entry_speeds = "25,50,100", gammas = "2,3,5",
+                            sigmas = "0,0.001,0.005,0.01,0.05",
+                            profiles = "linear,parabolic,erfinv,dwell", boundary = "both",
+                            tables = "II,III,IV", csv, json, curves, figures,
+                            script = default_figures_script(), python = "/usr/bin/python3";
+  po::options_description opts(
+      "erfinv_experiment: reproduce the paper's simulation Tables II-IV and Figs. 4-7.\n"
+      "Per configuration and profile: blur with the expected PSF (rows, symmetric boundary),\n"
+      "eq. 5 noise with one noise field per image (common random numbers), clip, restore by\n"
+      "Richardson-Lucy, clip, MSE/PSNR/SSIM vs the latent image (full frame and interior).\n"
+      "Usage: erfinv_experiment [options] IMAGE_OR_DIR...\nOptions");
+  opts.add_options()
+      ("help,h", "show this help")
+      ("images", po::value(&inputs)->multitoken(), "image files or directories (also positional)")
+      ("crop", po::value(&crop), "centred crop WxH of every image (none by default)")
+      ("resize", po::value(&resize), "resize every image (after --crop) to WxH (INTER_AREA)")
+      ("px-per-mm", po::value(&cfg.px_per_mm)->default_value(cfg.px_per_mm), "magnification, px/mm")
+      ("tau", po::value(&cfg.tau)->default_value(cfg.tau), "exposure duration, s")
+      ("entry-speeds", po::value(&entry_speeds)->default_value(entry_speeds), "Table II sweep of v_e, mm/s")
+      ("gammas", po::value(&gammas)->default_value(gammas), "Table III sweep of gamma, mm")
+      ("sigmas", po::value(&sigmas)->default_value(sigmas), "Table IV sweep of the read-noise sigma")
+      ("fixed-gamma", po::value(&cfg.fixed_gamma)->default_value(cfg.fixed_gamma), "gamma of Tables II and IV, mm")
+      ("fixed-entry-speed", po::value(&cfg.fixed_entry_speed)->default_value(cfg.fixed_entry_speed), "v_e of Tables III and IV, mm/s")
+      ("fixed-sigma", po::value(&cfg.fixed_sigma)->default_value(cfg.fixed_sigma), "sigma of Tables II and III")
+      ("lambda", po::value(&cfg.lambda)->default_value(cfg.lambda), "shot-noise intensity (photo-electrons at full scale); 0 = no shot noise")
+      ("profiles", po::value(&profiles)->default_value(profiles), "profiles to compare (linear, parabolic, erfinv, dwell, uniform, gaussian, parabolic_rtd)")
+      ("iterations", po::value(&cfg.iterations)->default_value(cfg.iterations), "Richardson-Lucy iterations")
+      ("boundary", po::value(&boundary)->default_value(boundary), "RL boundary: zero, symmetric or both")
+      ("seed", po::value(&cfg.seed)->default_value(cfg.seed), "seed of the noise fields")
+      ("threads", po::value(&cfg.threads)->default_value(cfg.threads), "worker threads, 0 = all cores")
+      ("tables", po::value(&tables)->default_value(tables), "tables to run: II, III, IV")
+      ("csv", po::value(&csv), "write the results as CSV")
+      ("json", po::value(&json), "write the results and the paired t-tests as JSON")
+      ("curves", po::value(&curves), "write the profile curves (Figs. 4-7 data) as CSV")
+      ("figures", po::value(&figures), "write Figs. 4-7 and MSE bar charts as PNG into this directory")
+      ("figures-script", po::value(&script)->default_value(script), "the plotting script")
+      ("python", po::value(&python)->default_value(python), "Python with matplotlib (Debian's)");
+  po::positional_options_description pos;
+  pos.add("images", -1);
+
+  std::vector<LatentImage> images;
+  try {
+    po::variables_map vm;
+    try {
+      po::store(po::command_line_parser(argc, argv).options(opts).positional(pos).run(), vm);
+      if (vm.count("help")) {
+        std::cout << opts << "\n";
+        return 0;
+      }
+      po::notify(vm);
+    } catch (const po::error& e) {
+      throw UsageError(e.what());
+    }
+    cfg.entry_speeds = parse_number_list("--entry-speeds", entry_speeds);
+    cfg.gammas = parse_number_list("--gammas", gammas);
+    cfg.sigmas = parse_number_list("--sigmas", sigmas);
+    cfg.profiles = parse_name_list("--profiles", profiles);
+    cfg.tables = parse_name_list("--tables", tables);
+    if (boundary == "both")
+      cfg.boundaries = {"zero", "symmetric"};
+    else
+      cfg.boundaries = parse_name_list("--boundary", boundary);
+    validate(cfg);
+    const cv::Size crop_size = crop.empty() ? cv::Size() : parse_size("--crop", crop);
+    const cv::Size resize_size = resize.empty() ? cv::Size() : parse_size("--resize", resize);
+    images = load_latent_images(collect_image_paths(inputs), crop_size, resize_size);
+  } catch (const std::exception& e) {
+    std::cerr << "erfinv_experiment: error: " << e.what() << "\n(see --help)\n";
+    return 2;
+  }
+
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const ExperimentResult result = run_experiment(cfg, images);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    print_tables(std::cout, result);
+    std::cerr << "erfinv_experiment: " << images.size() << " images, " << result.rows.size()
+              << " table rows, " << result.restorations << " RL restorations in " << seconds
+              << " s\n";
+    if (!figures.empty()) {
+      fs::create_directories(figures);
+      if (csv.empty()) csv = (fs::path(figures) / "results.csv").string();
+      if (curves.empty()) curves = (fs::path(figures) / "profile_curves.csv").string();
+    }
+    if (!csv.empty()) write_csv(csv, result);
+    if (!json.empty()) write_json(json, result);
+    if (!curves.empty()) write_profile_curves(curves, cfg);
+    if (!figures.empty()) {
+      const std::string cmd = shell_quoted(python) + " " + shell_quoted(script) + " --results " +
+                              shell_quoted(csv) + " --curves " + shell_quoted(curves) +
+                              " --out " + shell_quoted(figures);
+      if (std::system(cmd.c_str()) != 0)
+        throw std::runtime_error("the figures script failed: " + cmd);
+    }
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "erfinv_experiment: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "erfinv_experiment: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
