@@ -44,4 +44,4 @@ publish_on_start: true
 # line and of the exposure-window segment.
 marker_bar_height: 0.02
 marker_line_width: 0.0015
-marker_window_width: 0.004
+marker_window_width: 0.0025

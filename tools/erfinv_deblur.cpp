@@ -1,6 +1,6 @@
 // erfinv_deblur: Richardson-Lucy restoration of an image file with a PSF file.
 //
-//   erfinv_deblur --input blurred.tif --psf psf.csv --iterations 30 --output restored.tif \
+//   erfinv_deblur --input blurred.tif --psf psf.csv --iterations 30 --output restored.tif
 //       [--boundary zero|symmetric|periodic|taper] [--init 0.5|observed] [--damping D]
 //       [--accelerate] [--threads T] [--reference latent.tif] [--json]
 //

@@ -20,6 +20,8 @@
 #include "erfinv_stage/errors.hpp"
 #include "erfinv_stage/image_io.hpp"
 #include "erfinv_stage/psf.hpp"
+#include "erfinv_stage/step_schedule.hpp"
+#include "erfinv_stage/step_times_csv.hpp"
 
 namespace po = boost::program_options;
 using namespace erfinv_stage;
@@ -36,6 +38,8 @@ struct Options {
   bool table = false;
   std::string trajectory_csv;
   std::string psf_file;
+  double steps_per_mm = 0;    // --steps-per-mm (needed by --step-times)
+  std::string step_times_csv;  // --step-times
 };
 
 void add_capture_options(po::options_description& d, Options& o) {
@@ -69,6 +73,11 @@ void add_limit_options(po::options_description& d, Options& o) {
 
 void add_output_options(po::options_description& d, Options& o) {
   d.add_options()
+      ("steps-per-mm", po::value(&o.steps_per_mm),
+       "drive resolution for --step-times: motor steps/rev x microsteps / lead, steps/mm")
+      ("step-times", po::value(&o.step_times_csv),
+       "write the exact step schedule to FILE.csv: index,t_s,x_mm,dir (t_s from t0, when the "
+       "carriage reaches x_mm, its position after the step)")
       ("px-per-mm", po::value(&o.px_per_mm)->default_value(o.px_per_mm), "magnification, px/mm")
       ("angle-deg", po::value(&o.angle_deg)->default_value(o.angle_deg),
        "motion direction in the image, degrees")
@@ -244,6 +253,14 @@ int run(int argc, char** argv) {
   const Psf psf = psf_from_profile(*plan.profile, o.px_per_mm, o.angle_deg);
   if (!o.trajectory_csv.empty()) write_trajectory_csv(o.trajectory_csv, plan.move, o.dt);
   if (!o.psf_file.empty()) write_kernel(o.psf_file, psf.kernel);
+  if (!o.step_times_csv.empty()) {
+    if (!vm.count("steps-per-mm"))
+      throw InvalidArgument("steps_per_mm", NAN, "--step-times needs --steps-per-mm");
+    require_positive("steps_per_mm", o.steps_per_mm);
+    DriveConfig drive;
+    drive.steps_per_mm = o.steps_per_mm;
+    write_step_times_csv(o.step_times_csv, build_step_schedule(plan, drive), plan.request.t0);
+  }
   if (o.json)
     print_json(std::cout, plan, psf);
   else

@@ -23,6 +23,12 @@ class ExposureSegment : public TrajectorySegment {
   bool in_exposure() const override { return true; }
   double peak_speed() const override { return profile_->peak_speed(); }
   double peak_acceleration() const override { return profile_->peak_acceleration(); }
+  // E^2 from the profile (closed form where one exists; the generic quadrature of the base
+  // class agrees, see test_trajectory, but costs a numeric x(t) per node for table shapes).
+  double acceleration_squared_integral() const override {
+    const double e = profile_->control_effort();
+    return e * e;
+  }
 
   const ExposureProfile& profile() const { return *profile_; }
   double t_center() const { return t_c_; }

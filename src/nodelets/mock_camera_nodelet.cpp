@@ -174,9 +174,9 @@ class MockCameraNodelet : public nodelet::Nodelet {
     s.center_scene_on_exposure = params::get_bool(pnh, "center_scene_on_exposure", true);
     s.scene_center_x = params::get_double(pnh, "scene_center_x", s.scene_center_x);
 
-    auto noise = [&](const std::string& prefix, NoiseModel& m) {
-      m.lambda = params::get_non_negative(pnh, prefix + "shot_noise_lambda", 10000.0);
-      m.sigma = params::get_non_negative(pnh, prefix + "read_noise_sigma", 0.002);
+    auto noise = [&](const std::string& prefix, NoiseModel& m, double lambda, double sigma) {
+      m.lambda = params::get_non_negative(pnh, prefix + "shot_noise_lambda", lambda);
+      m.sigma = params::get_non_negative(pnh, prefix + "read_noise_sigma", sigma);
       m.mode = noise_mode_from_string(
           params::get_one_of(pnh, prefix + "noise_mode", "sampled", {"sampled", "alpha"}));
       const bool fixed = params::get_bool(pnh, prefix + "noise_alpha_fixed", false);
@@ -184,8 +184,8 @@ class MockCameraNodelet : public nodelet::Nodelet {
       m.alpha = fixed ? alpha : NAN;
       m.validate();
     };
-    noise("", s.noise);
-    noise("stream_", s.stream_noise);
+    noise("", s.noise, 10000.0, 0.002);
+    noise("stream_", s.stream_noise, 2000.0, 0.004);
 
     s.render_mode = params::get_one_of(pnh, "render_mode", s.render_mode, {"fast", "reference"});
     s.reference_max_step_px = params::get_in_range(pnh, "reference_max_step_px", 0.02, 1e-4, 1.0);

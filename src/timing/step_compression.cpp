@@ -79,7 +79,8 @@ CompressedSchedule compress_steps(const StepSchedule& s, const CompressionConfig
   const std::size_t N = s.size();
   std::vector<double> T(N);
   for (std::size_t k = 0; k < N; ++k) T[k] = (s.t[k] - s.t_begin) / config.tick;
-  const double err = config.max_error / config.tick;
+  // A picosecond inside the bound, so that rounding in the tick arithmetic never reports more.
+  const double err = config.max_error / config.tick - 1e-3;
   // Whole ticks, rounded down: the stream's intervals are never shorter than this.
   const double m = std::floor(s.drive.min_step_interval() / config.tick + 1e-9);
   Fitter fitter(T, err, m);

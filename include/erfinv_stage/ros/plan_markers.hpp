@@ -36,7 +36,7 @@ struct PlanMarkerStyle {
   std::string frame_id = "stage_base";
   double bar_height = 0.02;      // m, tallest RTD bar
   double line_width = 0.0015;    // m, speed line
-  double window_width = 0.004;   // m, exposure segment
+  double window_width = 0.0025;  // m, exposure segment
   double speed_offset_z = -0.004;  // m, the speed line sits below the path
   std::size_t max_line_points = 2000;  // the speed line is decimated to at most this many points
 };

@@ -103,7 +103,7 @@ TEST(CapturePlanner, PaperTimingReproducesTableOne) {
     EXPECT_FALSE(plan.executable);
     EXPECT_TRUE(plan.feasible);
     EXPECT_TRUE(check_plan(plan));
-    // Constant speed outside: the move's effort is the window's, here by quadrature.
+    // Constant speed outside: the move's effort is the window's alone.
     EXPECT_NEAR(plan.control_effort_move, plan.control_effort, 1e-6 * plan.control_effort);
     EXPECT_NEAR(plan.move.state(plan.t_center).x, 60.0, 1e-9);
   }

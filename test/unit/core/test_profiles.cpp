@@ -245,6 +245,17 @@ TEST(Profiles, ErfinvKeepsDigitsNearTheEdges) {
     const double expected = v_e * dt + p->entry_acceleration() * dt * dt / 2;
     EXPECT_NEAR(dy, expected, 1e-6 * expected) << v_e;
   }
+  // A narrow Gaussian (u = gamma / (sqrt2 delta) = 8, erf(u) == 1 in double): the end points
+  // still land exactly on -+gamma, which erf_inv(+-1) = -+inf could not.
+  for (double u : {6.0, 8.0, 20.0}) {
+    ProfileSpec sp;
+    sp.delta = 3 / (std::sqrt(2.0) * u);
+    const auto p = make_profile(sp);
+    EXPECT_NEAR(p->position(-0.25), -3, 1e-12) << u;
+    EXPECT_NEAR(p->position(0.25), 3, 1e-12) << u;
+    EXPECT_NEAR(p->position(0.25 - 1e-6), p->position(0.25 - 2e-6), 1.0) << u;
+    EXPECT_TRUE(std::isfinite(p->velocity(0.25))) << u;
+  }
 }
 
 TEST(Profiles, EngineReproducesTheClosedForms) {

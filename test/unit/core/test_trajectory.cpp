@@ -138,6 +138,8 @@ TEST(ExposureSegment, PlacesTheProfileAndInvertsExactly) {
     EXPECT_NEAR(seg.time_at(seg.state(t).x), t, 1e-9);
   }
   EXPECT_TRUE(seg.in_exposure());
+  // The generic quadrature of xddot^2 over the window: MATH.md's E = 310.7861 at v_e = 50.
+  EXPECT_NEAR(std::sqrt(seg.TrajectorySegment::acceleration_squared_integral()), 310.7861, 1e-3);
   EXPECT_THROW(ExposureSegment(nullptr, 0, 0), InvalidArgument);
   EXPECT_THROW(ExposureSegment(p, NAN, 0), InvalidArgument);
 }

@@ -47,8 +47,11 @@ TEST(MotionFit, RecoversLagScaleAndMissedSteps) {
   EXPECT_LT(fit.residual_rms, 0.004);
   EXPECT_EQ(fit.samples_used, static_cast<int>(samples.size()));
   // The model's absolute position is the true one (pivot = the start of the move).
-  for (double t = plan.exposure_start; t <= plan.exposure_end; t += 0.05)
-    EXPECT_NEAR(fit.position(plan.move, t), m.x(t), 0.01) << t << " jump at " << fit.jumps[0].t << " true " << m.jump_t << " cmd " << plan.move.state(t).x << " lagged " << plan.move.state(t - 0.02).x << " pivot " << fit.pivot;
+  // (Away from the jump, which the frames place only to within one frame interval.)
+  for (double t = plan.exposure_start; t <= plan.exposure_end; t += 0.0137) {
+    if (std::abs(t - m.jump_t) < 0.006) continue;
+    EXPECT_NEAR(fit.position(plan.move, t), m.x(t), 0.005) << t;
+  }
 }
 
 TEST(MotionFit, NoFaultGivesIdentityAndNoFalseJumps) {

@@ -24,7 +24,9 @@ void expect_within_bound(const StepSchedule& s, const CompressionConfig& cfg) {
     worst = std::max(worst, std::fabs(d.t[k] - s.t[k]));
     ASSERT_LE(std::fabs(d.t[k] - s.t[k]), cfg.max_error + 1e-12) << "step " << k;
     ASSERT_EQ(d.dir[k], s.dir[k]) << "step " << k;
-    if (k > 0) ASSERT_GE(d.ticks[k] - d.ticks[k - 1], min_ticks) << "step " << k;
+    if (k > 0) {
+      ASSERT_GE(d.ticks[k] - d.ticks[k - 1], min_ticks) << "step " << k;
+    }
   }
   EXPECT_NEAR(worst, c.max_abs_error, 1e-12);
   std::size_t total = 0;

@@ -46,7 +46,9 @@ TEST(StepExecutor, SimulatedTimePlaysEveryEdgeInOrderOnTime) {
     EXPECT_EQ(e.active, edges[i].active);
     EXPECT_EQ(e.actual_ns, e.scheduled_ns) << i;  // simulated time: exactly on the deadline
     EXPECT_EQ(e.scheduled_ns, kStart + std::llround((edges[i].t - s.t_begin) * 1e9));
-    if (i > 0) EXPECT_GE(e.actual_ns, r.edges[i + 2].actual_ns);
+    if (i > 0) {
+      EXPECT_GE(e.actual_ns, r.edges[i + 2].actual_ns);
+    }
   }
   EXPECT_EQ(r.steps_played, s.size());
   EXPECT_NEAR(r.final_position, 20.0, 1e-12);

@@ -80,7 +80,9 @@ TEST(StepSchedule, WholePlanStepsAreCertifiedAndTriggered) {
     const TrajectoryState st = plan.move.state(s.t[k]);
     // Within 10 ns: the position error is at most |v| * 10 ns (+ rounding).
     EXPECT_LE(std::fabs(st.x - x), std::fabs(st.v) * 10e-9 + 1e-9) << k;
-    if (k > 0) EXPECT_GT(s.t[k], s.t[k - 1]);
+    if (k > 0) {
+      EXPECT_GT(s.t[k], s.t[k - 1]);
+    }
   }
   EXPECT_NEAR(s.position_end(), 20.0, 1e-12);
   EXPECT_TRUE(s.has_trigger);

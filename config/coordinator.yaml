@@ -1,0 +1,18 @@
+# The capture coordinator (erfinv_stage/CaptureCoordinatorNodelet, private namespace ~).
+# One action goal (~capture) = plan -> execute -> image -> refine PSF -> deblur -> report.
+# Every key is checked at start-up; a bad value stops the nodelet naming key, value and bound.
+
+# Timeouts, s (> 0). Each phase that waits fails the capture with a clear reason and stops the
+# stage when it runs out.
+plan_timeout: 5.0          # planner/plan and stage_driver/execute must be up within this
+move_timeout_margin: 10.0  # the move must end within t_f + this
+image_timeout: 10.0        # the exposure must arrive within this after the move ends
+psf_timeout: 10.0          # the refined PSF (motion_estimator/psf) within this after the image
+
+# An image belongs to the capture when its stamp is the exposure start within this, s.
+stamp_tolerance: 0.005
+
+# Richardson-Lucy defaults when the goal leaves them 0 / empty.
+iterations: 30             # 1 .. 100000
+boundary: symmetric        # zero | symmetric | periodic | taper (MATH.md: symmetric is honest)
+threads: 0                 # 0: OpenCV's default

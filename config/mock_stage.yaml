@@ -1,0 +1,86 @@
+# Stage driver (erfinv_stage/StageDriverNodelet) on the MOCK backend: a simulated STR4 and
+# carriage that runs the real executor code path in real time. Loaded into ~ after
+# config/stage.yaml (travel, v_max, a_max, axis_direction, frames), which it does not repeat.
+# Every key is checked at start-up; a bad value stops the driver naming key, value and bound.
+# Units: mm, s unless the key says _us (microseconds).
+
+# Backend: mock | gpiod.
+backend: mock
+
+# ---- drive (STR4 STEP/DIR inputs) ----
+# Steps per mm of carriage travel = motor steps/rev x microsteps / lead: 200 x 4 / 5 mm = 160.
+steps_per_mm: 160.0
+# Highest step rate the drive and backend can hold, steps/s (> 0). With steps_per_mm this caps
+# the speed (20000 / 160 = 125 mm/s); a plan above it is rejected before anything moves. On the
+# shared VM the wake-up jitter is tens of us, so the mock stays at 20 kHz.
+max_step_rate: 20000.0
+# Shortest STEP pulse / inactive time the drive registers, us (> 0).
+min_pulse_width_us: 2.5
+# Width of the STEP pulses sent, us (>= min_pulse_width_us).
+step_pulse_width_us: 5.0
+# DIR stable before (setup) and after (hold) each STEP active edge, us (>= 0).
+dir_setup_us: 5.0
+dir_hold_us: 5.0
+
+# ---- executor (hard timing) ----
+# Try SCHED_FIFO + mlockall for the step thread (warns and carries on when not permitted).
+realtime: true
+# SCHED_FIFO priority, 1..99.
+realtime_priority: 80
+# mlockall(MCL_CURRENT | MCL_FUTURE): no page faults while stepping.
+lock_memory: true
+# Busy-wait the last N us before each deadline (0: sleep only; costs a core while moving).
+spin_us: 0.0
+# Edges later than this are counted in the timing statistics, us (> 0).
+lateness_threshold_us: 100.0
+# An edge later than this aborts the move (stop ramp, move invalid), us (>= 0; 0: never).
+# The VM has multi-ms hiccups; the mock's bound is loose so demos run; set it tight on hardware.
+abort_lateness_us: 20000.0
+# Deceleration of stop ramps (cancel, ~stop, abort), mm/s^2 (>= 0; 0: the stage's a_max).
+stop_deceleration: 0.0
+# Time from the goal's acceptance to t0 of the move, s (lines set up, DIR settled).
+lead_time: 0.05
+
+# ---- camera trigger ----
+# Drive the TRIGGER line at the exposure.
+trigger_enabled: true
+# width: the pulse is the exposure (rise at start, fall at end); edge: rise starts it.
+trigger_mode: width
+# Pulse width in edge mode, s (> 0).
+trigger_pulse_width: 0.001
+
+# ---- homing, state output ----
+# Where the carriage is at start-up (homed), mm, within the travel. The mock starts there.
+home_position: 0.0
+# Enable the drive at start-up (else call ~enable).
+enable_on_start: true
+# joint_states and tf stage_base -> carriage rate, Hz (1..1000).
+joint_state_rate: 50.0
+# Joint name in joint_states.
+joint_name: carriage
+# Sample interval of ~executed (dense executed trajectory), s (1e-5 .. 0.1).
+executed_sample_dt: 0.001
+# A goal's samples must agree with the plan rebuilt from its spec within this, mm.
+sample_tolerance: 1.0e-6
+# Static tf carriage -> camera: translation (m) and roll/pitch/yaw (rad).
+camera_x: 0.0
+camera_y: 0.0
+camera_z: 0.05
+camera_roll: 0.0
+camera_pitch: 0.0
+camera_yaw: 0.0
+
+# ---- mock faults (all off by default) ----
+mock:
+  # Steps asking for more than this acceleration are missed (torque limit), mm/s^2 (0: off).
+  torque_accel_limit: 0.0
+  # The carriage follows its steps this much later, s.
+  lag: 0.0
+  # Relative steps_per_mm error of the real stage (-0.5 .. 0.5).
+  scale_error: 0.0
+  # The camera exposure starts/ends this long after the trigger edges, s.
+  trigger_latency: 0.0
+  # The carriage stalls after N taken steps (-1: off).
+  stall_after_steps: -1
+  # The drive disconnects after N edges (-1: off).
+  disconnect_after_edges: -1
