@@ -204,13 +204,17 @@ void print_table(std::ostream& os, const Options& o) {
         const double tf_paper = plan_capture(r).t_final;
         const Psf psf = psf_from_profile(*plan.profile, o.px_per_mm, o.angle_deg);
         const ExposureProfile& p = *plan.profile;
-        std::snprintf(line, sizeof line, "%-14s %6.0f %10.6f %10.6f %8.4f %9.4f %11.4f %11.4f %12.2f %5d\n",
-                      name.c_str(), v_e, p.delta(), p.amplitude(), plan.t_final, tf_paper,
-                      p.min_speed(), plan.control_effort, plan.peak_accel_window, psf.kernel.cols);
+        // delta and A exist only for Gaussian RTDs.
+        char delta[32] = "-", amp[32] = "-";
+        if (p.delta() > 0) std::snprintf(delta, sizeof delta, "%.6f", p.delta());
+        if (p.amplitude() > 0) std::snprintf(amp, sizeof amp, "%.6f", p.amplitude());
+        std::snprintf(line, sizeof line, "%-14s %6.0f %10s %10s %8.4f %9.4f %11.4f %11.4f %12.2f %5d\n",
+                      name.c_str(), v_e, delta, amp, plan.t_final, tf_paper, p.min_speed(),
+                      plan.control_effort, plan.peak_accel_window, psf.kernel.cols);
         os << line;
       } catch (const std::exception& e) {
-        std::snprintf(line, sizeof line, "%-14s %6.0f infeasible: %s\n", name.c_str(), v_e, e.what());
-        os << line;
+        std::snprintf(line, sizeof line, "%-14s %6.0f infeasible: ", name.c_str(), v_e);
+        os << line << e.what() << "\n";
       }
     }
   }

@@ -39,6 +39,7 @@ struct RlOptions {
   double readout = 0;
   // Biggs-Andrews vector extrapolation (as in deconvlucy). Falls back to a plain step when
   // the extrapolated point is not finite.
+  // The row engine extrapolates each row (an independent problem) with its own lambda.
   bool accelerate = false;
   // Stop when ||u_k+1 - u_k||_2 / ||u_k||_2 < stop_relative_change (0 = run all iterations).
   // In the row engine each row is an independent problem and stops on its own.

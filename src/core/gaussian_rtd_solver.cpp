@@ -65,7 +65,7 @@ double solve_delta(double gamma, double tau, double entry_speed) {
     throw InvalidArgument("entry_speed", entry_speed,
                           "must be > 2 gamma / tau = " + number(v_min) + " mm/s (gamma = " +
                               number(gamma) + " mm, tau = " + number(tau) +
-                              " s): no Gaussian RTD is slower at its edges than the linear profile",
+                              " s): a Gaussian RTD is fastest at its edges, so they must beat the mean speed",
                           v_min);
   const double log_target = std::log(2 * target);  // log(g - 2) at the root
   // Bracket from (2n+1)!! >= 3 n!:  2u^2/3 <= (g-2)/2 <= (exp(2u^2) - 1)/3.

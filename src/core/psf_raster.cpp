@@ -74,7 +74,6 @@ cv::Mat rasterize_line_measure(const std::function<double(double)>& cdf, double 
     const int row = std::clamp(static_cast<int>(std::lround(hy + mid * step_y)), 0, 2 * hy);
     k.at<double>(row, col) += mass;
   }
-  if (cuts.size() == 2 && y_lo == y_hi) k.at<double>(hy, hx) += cdf(y_hi);  // all at one point
   return k;
 }
 

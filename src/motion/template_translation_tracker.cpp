@@ -55,7 +55,12 @@ TemplateTranslationTracker::TemplateTranslationTracker(const TrackerOptions& opt
 
 TemplateTranslationTracker::~TemplateTranslationTracker() = default;
 
-void TemplateTranslationTracker::init_template(const cv::Mat& gray) {
+cv::Rect TemplateTranslationTracker::zone() const {
+  return keyframes_.empty() ? cv::Rect() : keyframes_[current_]->zone;
+}
+
+std::unique_ptr<TemplateTranslationTracker::Keyframe> TemplateTranslationTracker::make_keyframe(
+    const cv::Mat& gray) const {
   // Centred zone, at most 60% of each side so that the content can move by 20% of the image
   // before the template is renewed.
   const int w = std::min(options_.template_width,
@@ -67,71 +72,72 @@ void TemplateTranslationTracker::init_template(const cv::Mat& gray) {
                           "too small for a 16 x 16 template with a " +
                               number(options_.margin) + " px margin");
   }
-  const cv::Rect zone_rect((gray.cols - w) / 2, (gray.rows - h) / 2, w, h);
-  const double texture = texture_strength(gray, zone_rect);
+  auto k = std::make_unique<Keyframe>();
+  k->zone = cv::Rect((gray.cols - w) / 2, (gray.rows - h) / 2, w, h);
+  const double texture = texture_strength(gray, k->zone);
   if (texture < options_.min_texture) {
     std::ostringstream os;
     os << "textureless scene: RMS gradient " << texture << " < min_texture "
        << options_.min_texture << " (grey levels per px)";
     throw std::runtime_error(os.str());
   }
-  zone_ = zone_rect;
-  template_frame_ = gray.clone();
-  template_ = gray(zone_).clone();
-
-  warp_ = std::make_unique<vpTemplateTrackerWarpTranslation>();
+  k->frame = gray.clone();
+  k->templ = gray(k->zone).clone();
+  k->warp = std::make_unique<vpTemplateTrackerWarpTranslation>();
   if (options_.cost == TemplateCost::Zncc)
-    tracker_ = std::make_unique<vpTemplateTrackerZNCCInverseCompositional>(warp_.get());
+    k->tracker = std::make_unique<vpTemplateTrackerZNCCInverseCompositional>(k->warp.get());
   else
-    tracker_ = std::make_unique<vpTemplateTrackerSSDInverseCompositional>(warp_.get());
-  tracker_->setSampling(options_.sampling, options_.sampling);
-  tracker_->setLambda(0.001);
-  tracker_->setIterationMax(static_cast<unsigned>(options_.max_iterations));
+    k->tracker = std::make_unique<vpTemplateTrackerSSDInverseCompositional>(k->warp.get());
+  k->tracker->setSampling(options_.sampling, options_.sampling);
+  k->tracker->setLambda(0.001);
+  k->tracker->setIterationMax(static_cast<unsigned>(options_.max_iterations));
   // Each level halves the zone; keep the coarsest level at >= 16 px.
   int levels = options_.pyramid_levels;
   while (levels > 1 && (std::min(w, h) >> (levels - 1)) < 16) --levels;
-  if (levels > 1) tracker_->setPyramidal(static_cast<unsigned>(levels), 0);
+  if (levels > 1) k->tracker->setPyramidal(static_cast<unsigned>(levels), 0);
   // Two triangles covering the zone; ViSP's (x, y) are (column, row).
-  const double x0 = zone_.x, y0 = zone_.y, x1 = zone_.x + w - 1, y1 = zone_.y + h - 1;
+  const double x0 = k->zone.x, y0 = k->zone.y, x1 = k->zone.x + w - 1, y1 = k->zone.y + h - 1;
   vpTemplateTrackerZone zone;
   zone.add(vpTemplateTrackerTriangle(x0, y0, x1, y0, x1, y1));
   zone.add(vpTemplateTrackerTriangle(x0, y0, x1, y1, x0, y1));
   const vpImage<unsigned char> I = to_visp(gray);
-  tracker_->initFromZone(I, zone);
+  k->tracker->initFromZone(I, zone);
+  return k;
 }
 
 void TemplateTranslationTracker::reset(const cv::Mat& reference) {
   const cv::Mat gray = to_tracking_gray(reference);
-  init_template(gray);
-  base_dx_ = base_dy_ = 0;
+  auto k = make_keyframe(gray);
+  keyframes_.clear();
+  keyframes_.push_back(std::move(k));
+  current_ = 0;
   last_px_ = last_py_ = 0;
   vel_px_ = vel_py_ = 0;
-  have_last_ = true;
   reinitialisations_ = 0;
 }
 
-bool TemplateTranslationTracker::register_frame(const cv::Mat& gray, double px, double py,
-                                                double& qx, double& qy, double& score,
-                                                std::string& reason) {
+bool TemplateTranslationTracker::register_frame(Keyframe& k, const cv::Mat& gray, double px,
+                                                double py, double& qx, double& qy, double& score,
+                                                std::string& reason) const {
   const vpImage<unsigned char> I = to_visp(gray);
   vpColVector p(2);
   p[0] = px;
   p[1] = py;
-  tracker_->setp(p);
+  k.tracker->setp(p);
   try {
-    tracker_->track(I);
+    k.tracker->track(I);
   } catch (const std::exception& e) {
     reason = std::string("ViSP tracking failed: ") + e.what();
     return false;
   }
-  const vpColVector q = tracker_->getp();
+  const vpColVector q = k.tracker->getp();
   qx = q[0];
   qy = q[1];
-  if (tracker_->getDiverge() || !std::isfinite(qx) || !std::isfinite(qy)) {
+  if (k.tracker->getDiverge() || !std::isfinite(qx) || !std::isfinite(qy)) {
     reason = "template tracker diverged";
     return false;
   }
-  score = zncc_at(gray, template_, zone_.x + qx, zone_.y + qy);
+  score = zncc_at(gray, k.templ, k.zone.x + qx, k.zone.y + qy);
   if (score < -0.5) {
     reason = "template left the image";
     return false;
@@ -147,7 +153,7 @@ bool TemplateTranslationTracker::register_frame(const cv::Mat& gray, double px, 
 
 FrameTranslation TemplateTranslationTracker::track(const cv::Mat& frame) {
   FrameTranslation out;
-  if (!tracker_) throw std::logic_error("TemplateTranslationTracker::track before reset");
+  if (keyframes_.empty()) throw std::logic_error("TemplateTranslationTracker::track before reset");
   cv::Mat gray;
   try {
     gray = to_tracking_gray(frame);
@@ -155,46 +161,70 @@ FrameTranslation TemplateTranslationTracker::track(const cv::Mat& frame) {
     out.reason = e.what();
     return out;
   }
-  if (gray.size() != template_frame_.size()) {
+  const cv::Size size = keyframes_[0]->frame.size();
+  if (gray.size() != size) {
     std::ostringstream os;
     os << "frame size " << gray.cols << "x" << gray.rows << " differs from the reference's "
-       << template_frame_.cols << "x" << template_frame_.rows;
+       << size.width << "x" << size.height;
     out.reason = os.str();
     return out;
   }
-  // Constant-velocity prediction from the last tracked frames.
+  // Constant-velocity prediction against the current keyframe.
   double qx = 0, qy = 0, score = 0;
   std::string reason;
-  bool ok = register_frame(gray, last_px_ + vel_px_, last_py_ + vel_py_, qx, qy, score, reason);
+  bool ok = register_frame(*keyframes_[current_], gray, last_px_ + vel_px_, last_py_ + vel_py_,
+                           qx, qy, score, reason);
   if (!ok) {
-    // Restart from a global phase-correlation estimate (large or unpredicted motion).
-    const cv::Point2d c = coarse_shift(template_frame_, gray);
-    std::string reason2;
-    ok = register_frame(gray, c.x, c.y, qx, qy, score, reason2);
-    if (!ok) reason += "; after a global re-search: " + reason2;
+    // Large or unpredicted motion: a global phase-correlation estimate against the current
+    // keyframe, then the reference and the other keyframes, newest first.
+    std::vector<size_t> order{current_};
+    if (current_ != 0) order.push_back(0);
+    for (size_t i = keyframes_.size(); i-- > 1;)
+      if (i != current_) order.push_back(i);
+    for (size_t i : order) {
+      Keyframe& k = *keyframes_[i];
+      const cv::Point2d c = coarse_shift(k.frame, gray);
+      std::string r2;
+      if (register_frame(k, gray, c.x, c.y, qx, qy, score, r2)) {
+        ok = true;
+        if (i != current_) {
+          // Continue from this keyframe; the velocity is unknown after a jump.
+          current_ = i;
+          vel_px_ = vel_py_ = 0;
+          last_px_ = qx;
+          last_py_ = qy;
+        }
+        break;
+      }
+      if (i == current_) reason += "; after a global re-search: " + r2;
+    }
   }
   out.score = score;
   if (!ok) {
     out.reason = reason;
     return out;
   }
+  const Keyframe& k = *keyframes_[current_];
   out.ok = true;
-  out.dx = base_dx_ + qx;
-  out.dy = base_dy_ + qy;
+  out.dx = k.base_dx + qx;
+  out.dy = k.base_dy + qy;
   vel_px_ = qx - last_px_;
   vel_py_ = qy - last_py_;
   last_px_ = qx;
   last_py_ = qy;
 
   // Renew the template on this frame before the zone (at the predicted next position) leaves
-  // the sensor; the offsets chain through base_.
-  const double nx = zone_.x + qx + vel_px_, ny = zone_.y + qy + vel_py_;
+  // the sensor; the offsets chain through the keyframe's base.
+  const double nx = k.zone.x + qx + vel_px_, ny = k.zone.y + qy + vel_py_;
   const int b = options_.reinit_border;
-  if (nx < b || ny < b || nx + zone_.width > gray.cols - b || ny + zone_.height > gray.rows - b) {
+  if (nx < b || ny < b || nx + k.zone.width > gray.cols - b || ny + k.zone.height > gray.rows - b) {
     try {
-      init_template(gray);
-      base_dx_ = out.dx;
-      base_dy_ = out.dy;
+      auto fresh = make_keyframe(gray);
+      fresh->base_dx = out.dx;
+      fresh->base_dy = out.dy;
+      if (keyframes_.size() >= kMaxKeyframes) keyframes_.erase(keyframes_.begin() + 1);
+      keyframes_.push_back(std::move(fresh));
+      current_ = keyframes_.size() - 1;
       last_px_ = last_py_ = 0;
       ++reinitialisations_;
       out.reinitialised = true;

@@ -87,15 +87,19 @@ visualization_msgs::MarkerArray plan_markers(const CapturePlan& plan, const Psf&
     m.scale.x = style.window_width;
     m.color = colour(kExposureColour);
     m.points = {point(x_in), point(x_out)};
+    // A hair in front of the path (rviz's default view looks along +y), so it is not z-fighting.
+    m.pose.position.y = -style.window_width / 2;
     array.markers.push_back(m);
   }
 
   // Entry, x_eps and exit.
   {
+    // Small spheres sitting on top of the window segment, so they do not hide it.
     Marker m = base(style, "points", 0, Marker::SPHERE_LIST);
-    const double d = style.window_width * 1.5;
+    const double d = style.window_width * 0.8;
     m.scale.x = m.scale.y = m.scale.z = d;
-    m.points = {point(x_in), point(x_eps), point(x_out)};
+    const double z = style.window_width / 2 + d / 2;
+    m.points = {point(x_in, z), point(x_eps, z), point(x_out, z)};
     m.colors = {colour({1.0f, 0.85f, 0.0f}), colour({1.0f, 1.0f, 1.0f}), colour({0.0f, 0.8f, 1.0f})};
     m.color = colour({1.0f, 1.0f, 1.0f});
     array.markers.push_back(m);
@@ -104,7 +108,7 @@ visualization_msgs::MarkerArray plan_markers(const CapturePlan& plan, const Psf&
     Marker m = base(style, "x_eps", 0, Marker::LINE_LIST);
     m.scale.x = style.line_width * 0.5;
     m.color = colour({1.0f, 1.0f, 1.0f}, 0.8f);
-    m.points = {point(x_eps, 0.0), point(x_eps, style.bar_height * 1.1)};
+    m.points = {point(x_eps, style.window_width), point(x_eps, style.bar_height * 1.1)};
     array.markers.push_back(m);
   }
 

@@ -61,6 +61,11 @@ class StageDriverNodelet : public nodelet::Nodelet {
  public:
   ~StageDriverNodelet() override {
     if (executor_ && executor_->busy()) executor_->request_stop("driver shutting down");
+    {
+      std::lock_guard<std::mutex> lock(goal_mutex_);
+      quit_ = true;
+    }
+    job_cv_.notify_all();
     if (worker_.joinable()) worker_.join();
     if (server_) server_.reset();
   }
@@ -109,6 +114,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     disable_srv_ = pnh.advertiseService("disable", &StageDriverNodelet::on_disable, this);
     server_ = std::make_unique<Server>(pnh, "execute", [this](GoalHandle gh) { on_goal(gh); },
                                        [this](GoalHandle gh) { on_cancel(gh); }, false);
+    worker_ = std::thread([this] { work(); });
     server_->start();
     NODELET_INFO_STREAM("stage driver ready: backend " << backend_->name() << ", "
                         << drive_.steps_per_mm << " steps/mm, max " << drive_.max_speed()
@@ -304,8 +310,23 @@ class StageDriverNodelet : public nodelet::Nodelet {
     active_id_ = p.msg.trajectory_id;
     active_goal_ = std::make_unique<GoalHandle>(gh);
     gh.setAccepted("executing " + active_id_);
-    if (worker_.joinable()) worker_.join();
-    worker_ = std::thread([this, gh, p = std::move(p)]() mutable { execute(gh, std::move(p)); });
+    job_ = std::make_unique<Job>(Job{gh, std::move(p)});
+    job_cv_.notify_all();
+  }
+
+  // The execution worker. Lock order: actionlib's own lock (held around on_goal / on_cancel),
+  // then goal_mutex_. So this thread never calls into actionlib while holding goal_mutex_.
+  void work() {
+    for (;;) {
+      std::unique_ptr<Job> job;
+      {
+        std::unique_lock<std::mutex> lock(goal_mutex_);
+        job_cv_.wait(lock, [this] { return job_ || quit_; });
+        if (quit_) return;
+        job = std::move(job_);
+      }
+      execute(job->gh, std::move(job->prepared));
+    }
   }
 
   void on_cancel(GoalHandle gh) {
@@ -397,13 +418,17 @@ class StageDriverNodelet : public nodelet::Nodelet {
     res.message = msg.str();
     NODELET_INFO_STREAM(res.message);
 
-    std::lock_guard<std::mutex> lock(goal_mutex_);
-    if (cancel_requested_) gh.setCanceled(res, res.message);
+    bool canceled;
+    {
+      std::lock_guard<std::mutex> lock(goal_mutex_);
+      canceled = cancel_requested_;
+      active_goal_.reset();
+      busy_ = false;
+    }
+    idle_cv_.notify_all();
+    if (canceled) gh.setCanceled(res, res.message);
     else if (res.success) gh.setSucceeded(res, res.message);
     else gh.setAborted(res, res.message);
-    active_goal_.reset();
-    busy_ = false;
-    idle_cv_.notify_all();
   }
 
   static TimingStats to_timing_msg(const ExecutionResult& r) {
@@ -640,6 +665,13 @@ class StageDriverNodelet : public nodelet::Nodelet {
   std::atomic<bool> cancel_requested_{false};
   std::string active_id_;
   std::unique_ptr<GoalHandle> active_goal_;
+  struct Job {
+    GoalHandle gh;
+    Prepared prepared;
+  };
+  std::unique_ptr<Job> job_;
+  std::condition_variable job_cv_;
+  bool quit_ = false;
   std::thread worker_;
 
   std::mutex diag_mutex_;

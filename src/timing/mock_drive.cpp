@@ -165,7 +165,7 @@ void MockDrive::write(DriveLine line, bool active, std::int64_t t) {
       break;
   }
   level_[i] = active;
-  last_edge_[i] = t;
+  if (changed) last_edge_[i] = t;  // rewriting a level is no edge
 }
 
 bool MockDrive::ground_truth(std::vector<MotionSample>* motion) const {

@@ -67,7 +67,7 @@ expect_error xf --travel-max 100
 expect_error v_max --v-max 40
 expect_error a_max --a-max 1000
 expect_error 'largest feasible entry_speed' --a-max 1000
-expect_error 'largest feasible entry_speed' --x0 56 --a-max 1e6
+expect_error 'largest feasible entry_speed' --x0 56.99 --a-max 5000
 expect_error dt --dt 0 --trajectory "$tmp/t.csv"
 expect_error px_per_mm --px-per-mm 0
 expect_error profile --profile nosuch

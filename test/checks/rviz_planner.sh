@@ -81,6 +81,7 @@ if [ "${2:-}" = "--inner" ]; then
         break
       fi
     fi
+    [ -n "${ERFINV_RVIZ_DEBUG:-}" ] && echo "t=$SECONDS DISPLAY=$DISPLAY windows=$(xwininfo -root -children 2>&1 | grep -c 0x) counts=${counts:-}"
     [ $SECONDS -ge $deadline ] && break
     sleep 2
   done

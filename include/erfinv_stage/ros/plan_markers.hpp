@@ -6,7 +6,8 @@
 //                 point from slow (blue) through grey to fast (red), normalised to the peak speed;
 //   "exposure":   LINE_LIST, one thick segment from x_eps - gamma to x_eps + gamma on the path,
 //                 kExposureColour (pure magenta);
-//   "points":     SPHERE_LIST at the entry (x_eps - gamma), x_eps and the exit (x_eps + gamma);
+//   "points":     SPHERE_LIST at the entry (x_eps - gamma), x_eps and the exit (x_eps + gamma),
+//                 sitting on top of the exposure segment (entry yellow, x_eps white, exit cyan);
 //   "x_eps":      LINE_LIST, a vertical tick at x_eps as high as the tallest bar;
 //   "rtd":        one CUBE per PSF pixel (ids 0..N-1), standing on the path (+z), height
 //                 proportional to that pixel's share of the exposure (the PSF value), the

@@ -219,6 +219,20 @@ TEST(Profiles, ControlEffortClosedFormAgainstQuadrature) {
   }
 }
 
+TEST(Profiles, PropertyErfinvEffortAgainstQuadrature) {
+  // Random windows from just above 2 gamma / tau (where x - D(x) would cancel) to 1e4 mm/s.
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int i = 0; i < 300; ++i) {
+    const double gamma = 0.3 + 10 * unit(rng), tau = 0.05 + 2 * unit(rng);
+    const double v0 = 2 * gamma / tau;
+    const double v_e = std::min(1e4, v0 * (1 + std::exp(std::log(1e-5) + unit(rng) * std::log(1e6))));
+    const auto p = make("erfinv", v_e, gamma, tau);
+    const double q = effort_by_quadrature(*p);
+    ASSERT_NEAR(p->control_effort(), q, 1e-7 * q) << gamma << " " << tau << " " << v_e;
+  }
+}
+
 TEST(Profiles, DawsonFunction) {
   // Against quadrature of its definition, across the series / asymptotic switch.
   for (double x : {1e-3, 0.1, 0.49, 0.5, 0.924, 1.5, 3.0, 6.99, 7.0, 7.01, 9.0}) {

@@ -116,6 +116,11 @@ TEST(Psf, TwoDimensionalKernelOrientation) {
   EXPECT_EQ(r0.at<double>(0, 6), 1.0);
   const cv::Mat r90 = rasterize_line_measure(cdf, -2, 2, 2.0, 90.0);
   EXPECT_EQ(r90.at<double>(6, 0), 1.0);
+  EXPECT_EQ(cv::sum(r90)[0], 1.0);
+  // A point measure (a rest for the whole window) keeps its time, unnormalised, in one pixel.
+  const cv::Mat point = rasterize_line_measure([](double) { return 0.3; }, 0.5, 0.5, 2.0, 30.0);
+  EXPECT_EQ(cv::sum(point)[0], 0.3);
+  EXPECT_EQ(cv::countNonZero(point), 1);
 }
 
 TEST(Psf, RotatedBoxIsTheClippedLine) {

@@ -163,10 +163,10 @@ TEST(SimulationExperiment, InfeasibleConfigurationsAreReportedNotThrown) {
   EXPECT_TRUE(slow.tests.empty());  // one feasible profile: nothing to pair
   EXPECT_TRUE(row(r, "II", 50, "symmetric", "full").profiles[1].feasible);
   const auto& wide = row(r, "III", 40, "symmetric", "full");
-  for (const auto& p : wide.profiles) {
-    EXPECT_FALSE(p.feasible);
-    EXPECT_NE(p.reason.find("kernel width"), std::string::npos) << p.reason;
-  }
+  for (const auto& p : wide.profiles) EXPECT_FALSE(p.feasible) << p.profile;
+  for (int k : {0, 1})  // dwell at gamma 40 already fails on v_e < 4 gamma / tau
+    EXPECT_NE(wide.profiles[k].reason.find("kernel width"), std::string::npos)
+        << wide.profiles[k].reason;
 
   std::ostringstream text;
   print_tables(text, r);

@@ -1,0 +1,88 @@
+<!-- The whole stack on the mock stage and the mock camera, every nodelet in one manager.
+       roslaunch erfinv_stage mock_capture.launch [rviz:=true] [record:=true]
+         [profile:=erfinv] [entry_speed:=50] [gamma:=3]
+         [fault_lag:=0.02] [fault_scale_error:=0.02] [fault_missed_accel:=0] ...
+     Then ask for a capture:  rosrun erfinv_stage erfinv_capture  (or the action
+     /coordinator/capture). Parameters: config/*.yaml, overridden below by the arguments. -->
+<launch>
+  <arg name="profile" default="erfinv" doc="the planner's default profile"/>
+  <arg name="entry_speed" default="50.0" doc="v_e, mm/s"/>
+  <arg name="gamma" default="3.0" doc="window half-length, mm"/>
+  <arg name="rviz" default="false"/>
+  <arg name="record" default="false" doc="rosbag the capture topics into ROS_HOME"/>
+  <arg name="bag_prefix" default="erfinv_capture"/>
+  <arg name="live_deblur" default="false" doc="also run the deblur nodelet on every exposure"/>
+  <!-- mock-stage faults (config/mock_stage.yaml, mock:) -->
+  <arg name="fault_lag" default="0.0" doc="constant actuation lag, s"/>
+  <arg name="fault_scale_error" default="0.0" doc="steps_per_mm error, fraction (0.02 = 2 %)"/>
+  <arg name="fault_trigger_latency" default="0.0" doc="trigger latency, s"/>
+  <arg name="fault_torque_accel_limit" default="0.0" doc="missed steps above this accel, mm/s^2 (0: off)"/>
+  <arg name="fault_stall_after_steps" default="-1" doc="stall after N steps (-1: off)"/>
+  <!-- mock camera: a smaller sensor makes every phase faster -->
+  <arg name="sensor_width" default="1936"/>
+  <arg name="sensor_height" default="1216"/>
+  <arg name="scene_scale" default="1.0"/>
+  <arg name="stream_rate" default="200.0"/>
+  <arg name="manager" default="erfinv_manager"/>
+
+  <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
+        required="true">
+    <param name="num_worker_threads" value="8"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="planner" output="screen" required="true"
+        args="load erfinv_stage/PlannerNodelet $(arg manager)">
+    <rosparam file="$(find erfinv_stage)/config/stage.yaml" command="load"/>
+    <rosparam file="$(find erfinv_stage)/config/planner.yaml" command="load"/>
+    <param name="profile" value="$(arg profile)"/>
+    <param name="entry_speed" value="$(arg entry_speed)"/>
+    <param name="gamma" value="$(arg gamma)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="stage_driver" output="screen" required="true"
+        args="load erfinv_stage/StageDriverNodelet $(arg manager)">
+    <rosparam file="$(find erfinv_stage)/config/stage.yaml" command="load"/>
+    <rosparam file="$(find erfinv_stage)/config/mock_stage.yaml" command="load"/>
+    <param name="backend" value="mock"/>
+    <param name="mock/lag" value="$(arg fault_lag)"/>
+    <param name="mock/scale_error" value="$(arg fault_scale_error)"/>
+    <param name="mock/trigger_latency" value="$(arg fault_trigger_latency)"/>
+    <param name="mock/torque_accel_limit" value="$(arg fault_torque_accel_limit)"/>
+    <param name="mock/stall_after_steps" value="$(arg fault_stall_after_steps)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="mock_camera" output="screen" required="true"
+        args="load erfinv_stage/MockCameraNodelet $(arg manager)">
+    <rosparam file="$(find erfinv_stage)/config/mock_camera.yaml" command="load"/>
+    <param name="sensor_width" value="$(arg sensor_width)"/>
+    <param name="sensor_height" value="$(arg sensor_height)"/>
+    <param name="scene_scale" value="$(arg scene_scale)"/>
+    <param name="stream_rate" value="$(arg stream_rate)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="motion_estimator" output="screen" required="true"
+        args="load erfinv_stage/MotionEstimatorNodelet $(arg manager)">
+    <rosparam file="$(find erfinv_stage)/config/motion_estimator.yaml" command="load"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="coordinator" output="screen" required="true"
+        args="load erfinv_stage/CaptureCoordinatorNodelet $(arg manager)">
+    <rosparam file="$(find erfinv_stage)/config/coordinator.yaml" command="load"/>
+  </node>
+
+  <node if="$(arg live_deblur)" pkg="nodelet" type="nodelet" name="deblur" output="screen"
+        args="load erfinv_stage/DeblurNodelet $(arg manager)">
+    <rosparam file="$(find erfinv_stage)/config/deblur.yaml" command="load"/>
+    <remap from="psf" to="motion_estimator/psf"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find erfinv_stage)/config/erfinv_stage.rviz"/>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-o $(arg bag_prefix) /planner/trajectory /planner/psf /stage_driver/commanded
+              /stage_driver/exposure /stage_driver/executed /joint_states /tf /tf_static
+              /camera/image_raw /camera/camera_info /camera/exposure /camera/latent
+              /motion_estimator/psf /motion_estimator/measured /coordinator/restored
+              /coordinator/report"/>
+</launch>
