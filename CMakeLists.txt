@@ -82,7 +82,10 @@ if(NODELET_SRCS)
     ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
   target_link_libraries(erfinv_stage_nodelets ${ERFINV_ALL_LIBS} ${catkin_LIBRARIES})
   add_dependencies(erfinv_stage_nodelets ${PROJECT_NAME}_generate_messages_cpp
-    ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
+    ${catkin_EXPORTED_TARGETS})
+  if(ERFINV_CFGS)
+    add_dependencies(erfinv_stage_nodelets ${PROJECT_NAME}_gencfg)
+  endif()
 endif()
 
 file(GLOB NODE_SRCS CONFIGURE_DEPENDS src/nodes/*.cpp)

@@ -16,3 +16,10 @@ stamp_tolerance: 0.005
 iterations: 30             # 1 .. 100000
 boundary: symmetric        # zero | symmetric | periodic | taper (MATH.md: symmetric is honest)
 threads: 0                 # 0: OpenCV's default
+
+# Positioning: the stage driver runs a plan only from where the carriage is, so a capture whose
+# x0 is not where joint_states puts the carriage first moves there with stage_driver/move_to.
+positioning_speed: 0.0     # mm/s (>= 0; 0: the stage driver's positioning speed)
+positioning_timeout: 30.0  # s (> 0): the positioning move must end within this
+position_tolerance: 0.001  # mm (> 0): closer than this to x0 counts as there
+joint_name: carriage       # the carriage's joint in joint_states

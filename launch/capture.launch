@@ -12,6 +12,8 @@
   <arg name="trigger_mode" default="width" doc="width: exposure = trigger pulse; edge: camera sets it"/>
   <arg name="stage_config" default="$(find erfinv_stage)/config/stage.yaml"/>
   <arg name="drive_config" default="$(find erfinv_stage)/config/str4_stage.yaml"/>
+  <arg name="motion_angle_deg" default="0.0"
+       doc="direction the scene moves in the image when the carriage moves +x (PSF angle)"/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="manager" default="erfinv_manager"/>
@@ -25,6 +27,7 @@
         args="load erfinv_stage/PlannerNodelet $(arg manager)">
     <rosparam file="$(arg stage_config)" command="load"/>
     <rosparam file="$(find erfinv_stage)/config/planner.yaml" command="load"/>
+    <param name="angle_deg" value="$(arg motion_angle_deg)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="stage_driver" output="screen" required="true"

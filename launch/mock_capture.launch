@@ -1,13 +1,17 @@
 <!-- The whole stack on the mock stage and the mock camera, every nodelet in one manager.
        roslaunch erfinv_stage mock_capture.launch [rviz:=true] [record:=true]
          [profile:=erfinv] [entry_speed:=50] [gamma:=3]
-         [fault_lag:=0.02] [fault_scale_error:=0.02] [fault_missed_accel:=0] ...
+         [fault_lag:=0.02] [fault_scale_error:=0.02] [fault_torque_accel_limit:=0] ...
+         [sensor_width:=320 sensor_height:=240 scene_scale:=0.25] [refine:=false]
      Then ask for a capture:  rosrun erfinv_stage erfinv_capture  (or the action
      /coordinator/capture). Parameters: config/*.yaml, overridden below by the arguments. -->
 <launch>
   <arg name="profile" default="erfinv" doc="the planner's default profile"/>
   <arg name="entry_speed" default="50.0" doc="v_e, mm/s"/>
   <arg name="gamma" default="3.0" doc="window half-length, mm"/>
+  <arg name="motion_angle_deg" default="180.0"
+       doc="scene motion direction in the image (mock camera), and so the angle of every PSF"/>
+  <arg name="refine" default="true" doc="run the motion estimator (refined PSFs)"/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false" doc="rosbag the capture topics into ROS_HOME"/>
   <arg name="bag_prefix" default="erfinv_capture"/>
@@ -37,6 +41,8 @@
     <param name="profile" value="$(arg profile)"/>
     <param name="entry_speed" value="$(arg entry_speed)"/>
     <param name="gamma" value="$(arg gamma)"/>
+    <!-- the expected PSF must point the way the camera sees the scene move -->
+    <param name="angle_deg" value="$(arg motion_angle_deg)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="stage_driver" output="screen" required="true"
@@ -58,9 +64,10 @@
     <param name="sensor_height" value="$(arg sensor_height)"/>
     <param name="scene_scale" value="$(arg scene_scale)"/>
     <param name="stream_rate" value="$(arg stream_rate)"/>
+    <param name="motion_angle_deg" value="$(arg motion_angle_deg)"/>
   </node>
 
-  <node pkg="nodelet" type="nodelet" name="motion_estimator" output="screen" required="true"
+  <node if="$(arg refine)" pkg="nodelet" type="nodelet" name="motion_estimator" output="screen" required="true"
         args="load erfinv_stage/MotionEstimatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/motion_estimator.yaml" command="load"/>
   </node>

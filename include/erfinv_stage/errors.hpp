@@ -18,6 +18,12 @@ class InvalidArgument : public std::invalid_argument {
         parameter_(std::move(parameter)), value_(value), bound_(std::move(bound)),
         nearest_feasible_(nearest) {}
 
+  // For a value that is not a number (a name, a wrong type): shown as given, value() is NaN.
+  InvalidArgument(std::string parameter, const std::string& shown_value, std::string bound)
+      : std::invalid_argument(parameter + " = " + shown_value + " is invalid: " + bound),
+        parameter_(std::move(parameter)), value_(NAN), bound_(std::move(bound)),
+        nearest_feasible_(NAN) {}
+
   const std::string& parameter() const { return parameter_; }
   double value() const { return value_; }
   const std::string& bound() const { return bound_; }

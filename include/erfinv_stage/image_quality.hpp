@@ -10,6 +10,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <vector>
+
 namespace erfinv_stage {
 
 struct ImageQuality {
@@ -28,9 +30,18 @@ double psnr_from_mse(double mse);
 // Throws InvalidArgument when a side of the images is below the 11-pixel window.
 double structural_similarity(const cv::Mat& a, const cv::Mat& b);
 
+// The SSIM map at the "valid" positions of the whole frame: entry (r, c) is the window
+// centred on pixel (r + 5, c + 5). A region's SSIM is the mean of this map over the positions
+// whose window lies inside the region, so one map serves every region.
+cv::Mat structural_similarity_map(const cv::Mat& a, const cv::Mat& b);
+
 // All three over `region` of both images (the whole frame when region is empty).
 // Throws InvalidArgument on empty, multi-channel or mismatched images, or a region outside.
 ImageQuality image_quality(const cv::Mat& restored, const cv::Mat& latent,
                            cv::Rect region = cv::Rect());
+// The same for several regions, sharing one SSIM map; `with_ssim` false leaves ssim at NaN.
+std::vector<ImageQuality> image_quality(const cv::Mat& restored, const cv::Mat& latent,
+                                        const std::vector<cv::Rect>& regions,
+                                        bool with_ssim = true);
 
 }  // namespace erfinv_stage

@@ -73,7 +73,7 @@ std::unique_ptr<ExposureProfile> make_profile(const ProfileSpec& spec) {
   if (n == "table")
     return std::make_unique<RtdShapeProfile>(
         make_table_shape(spec.table_y, spec.table_value, spec.gamma), spec.tau, spec.gamma);
-  throw InvalidArgument("profile \"" + n + "\"", NAN, "unknown; must be one of: " + joined_names());
+  throw InvalidArgument("profile", "'" + n + "'", "unknown; must be one of: " + joined_names());
 }
 
 }  // namespace erfinv_stage

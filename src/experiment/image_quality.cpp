@@ -59,7 +59,7 @@ double psnr_from_mse(double mse) {
   return 10.0 * std::log10(1.0 / mse);
 }
 
-double structural_similarity(const cv::Mat& a, const cv::Mat& b) {
+cv::Mat structural_similarity_map(const cv::Mat& a, const cv::Mat& b) {
   require_pair(a, b);
   if (a.cols < kSsimWindow || a.rows < kSsimWindow)
     throw InvalidArgument("image side", std::min(a.cols, a.rows),
@@ -67,7 +67,7 @@ double structural_similarity(const cv::Mat& a, const cv::Mat& b) {
   const cv::Mat x = as_double(a), y = as_double(b);
   const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;  // (K L)^2 with L = 1
   const cv::Size win(kSsimWindow, kSsimWindow);
-  // The border mode does not matter: only the "valid" part of each map is averaged.
+  // The border mode does not matter: only the "valid" part of each map is kept.
   auto blur = [&](const cv::Mat& m) {
     cv::Mat out;
     cv::GaussianBlur(m, out, win, kSsimSigma, kSsimSigma, cv::BORDER_REFLECT);
@@ -82,21 +82,46 @@ double structural_similarity(const cv::Mat& a, const cv::Mat& b) {
   cv::Mat map;
   cv::divide(num, den, map);
   const int r = kSsimWindow / 2;
-  return cv::mean(map(cv::Rect(r, r, a.cols - 2 * r, a.rows - 2 * r)))[0];
+  return map(cv::Rect(r, r, a.cols - 2 * r, a.rows - 2 * r)).clone();
+}
+
+double structural_similarity(const cv::Mat& a, const cv::Mat& b) {
+  return cv::mean(structural_similarity_map(a, b))[0];
+}
+
+std::vector<ImageQuality> image_quality(const cv::Mat& restored, const cv::Mat& latent,
+                                        const std::vector<cv::Rect>& regions, bool with_ssim) {
+  require_pair(latent, restored);
+  const cv::Rect frame(0, 0, latent.cols, latent.rows);
+  for (const cv::Rect& region : regions) {
+    if ((region & frame) != region || region.empty())
+      throw InvalidArgument("region x", region.x,
+                            "the region must be non-empty and lie inside the " +
+                                number(latent.cols) + "x" + number(latent.rows) + " frame");
+    if (with_ssim && (region.width < kSsimWindow || region.height < kSsimWindow))
+      throw InvalidArgument("region side", std::min(region.width, region.height),
+                            "SSIM needs at least " + number(kSsimWindow) + " pixels per side");
+  }
+  cv::Mat map;
+  if (with_ssim && !regions.empty()) map = structural_similarity_map(restored, latent);
+  std::vector<ImageQuality> out;
+  for (const cv::Rect& region : regions) {
+    ImageQuality q;
+    q.mse = mean_squared_error(restored(region), latent(region));
+    q.psnr = psnr_from_mse(q.mse);
+    q.ssim = std::numeric_limits<double>::quiet_NaN();
+    if (with_ssim)  // windows inside the region: map positions [x, x + w - 10)
+      q.ssim = cv::mean(map(cv::Rect(region.x, region.y, region.width - 2 * (kSsimWindow / 2),
+                                     region.height - 2 * (kSsimWindow / 2))))[0];
+    out.push_back(q);
+  }
+  return out;
 }
 
 ImageQuality image_quality(const cv::Mat& restored, const cv::Mat& latent, cv::Rect region) {
   require_pair(latent, restored);
   if (region.empty()) region = cv::Rect(0, 0, latent.cols, latent.rows);
-  if ((region & cv::Rect(0, 0, latent.cols, latent.rows)) != region)
-    throw InvalidArgument("region x", region.x,
-                          "the region must lie inside the " + number(latent.cols) + "x" +
-                              number(latent.rows) + " frame");
-  ImageQuality q;
-  q.mse = mean_squared_error(restored(region), latent(region));
-  q.psnr = psnr_from_mse(q.mse);
-  q.ssim = structural_similarity(restored(region), latent(region));
-  return q;
+  return image_quality(restored, latent, std::vector<cv::Rect>{region}).front();
 }
 
 }  // namespace erfinv_stage

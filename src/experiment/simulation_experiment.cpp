@@ -24,6 +24,7 @@ namespace erfinv_stage {
 namespace {
 
 const char* const kRegions[] = {"full", "interior"};
+constexpr int kMinSide = 11;  // the SSIM window (image_quality.hpp)
 
 // Quality of one restoration (or of the degraded input) over both regions.
 struct RegionQuality {
@@ -53,12 +54,17 @@ cv::Mat clipped(const cv::Mat& m) {
   return out;
 }
 
-RegionQuality measure(const cv::Mat& image, const cv::Mat& latent, const std::set<int>& borders) {
-  RegionQuality q;
-  q.full = image_quality(image, latent);
-  for (int b : borders)
-    q.interior[b] = image_quality(image, latent, cv::Rect(b, 0, latent.cols - 2 * b, latent.rows));
-  return q;
+// One SSIM map serves both regions; the degraded input only needs its MSE.
+RegionQuality measure(const cv::Mat& image, const cv::Mat& latent, const std::set<int>& borders,
+                      bool with_ssim) {
+  std::vector<cv::Rect> regions{cv::Rect(0, 0, latent.cols, latent.rows)};
+  for (int b : borders) regions.emplace_back(b, 0, latent.cols - 2 * b, latent.rows);
+  const std::vector<ImageQuality> q = image_quality(image, latent, regions, with_ssim);
+  RegionQuality r;
+  r.full = q[0];
+  std::size_t k = 1;
+  for (int b : borders) r.interior[b] = q[k++];
+  return r;
 }
 
 // Runs fn(i) for i in [0, n) on `threads` workers; the first exception is rethrown.
@@ -115,7 +121,13 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
                                 const std::vector<LatentImage>& images) {
   validate(config);
   if (images.empty()) throw InvalidArgument("image count", 0, "the experiment needs images");
-  for (const auto& im : images) validate_scene(im.image);
+  for (const auto& im : images) {
+    validate_scene(im.image);
+    if (im.image.cols < kMinSide || im.image.rows < kMinSide)
+      throw InvalidArgument("image side", std::min(im.image.cols, im.image.rows),
+                            "must be >= " + std::to_string(kMinSide) + " px (the SSIM window) in '" +
+                                im.name + "'");
+  }
   const int n_images = static_cast<int>(images.size());
   int min_cols = images[0].image.cols;
   for (const auto& im : images) min_cols = std::min(min_cols, im.image.cols);
@@ -165,13 +177,14 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
       }
       p.outcomes.push_back(o);
     }
-    if (2 * p.border >= min_cols) {
+    if (min_cols - 2 * p.border < kMinSide) {
       for (auto& o : p.outcomes)
         if (o.feasible) {
           o.feasible = false;
           o.reason = "the interior (image less " + std::to_string(p.border) +
-                     " px at each side) is empty for the narrowest image, " +
-                     std::to_string(min_cols) + " px";
+                     " px at each side) of the narrowest image, " + std::to_string(min_cols) +
+                     " px, is narrower than the " + std::to_string(kMinSide) +
+                     " px SSIM window";
         }
     }
     for (std::size_t k = 0; k < kernels.size(); ++k) {
@@ -218,7 +231,7 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
       const cv::Mat observed =
           clipped(apply_noise(blur_symmetric(latent, cs.kernel), noise,
                               derive_seed(config.seed, static_cast<std::uint64_t>(i))));
-      cs.observed[i] = measure(observed, latent, cs.borders);
+      cs.observed[i] = measure(observed, latent, cs.borders, false);
       for (std::size_t b = 0; b < boundaries.size(); ++b) {
         RlOptions rl;
         rl.iterations = config.iterations;
@@ -227,7 +240,7 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
         // experiment parallelises over images, and setNumThreads is process-wide).
         rl.threads = 0;
         const RlResult restored = richardson_lucy(observed, cs.kernel, rl);
-        cs.restored[b][i] = measure(clipped(restored.image), latent, cs.borders);
+        cs.restored[b][i] = measure(clipped(restored.image), latent, cs.borders, true);
       }
     });
   }

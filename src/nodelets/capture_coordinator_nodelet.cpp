@@ -3,7 +3,10 @@
 //
 //   action  ~capture                 erfinv_stage/Capture (goals while one runs are rejected)
 //   uses    planner/plan             erfinv_stage/PlanCapture
+//           stage_driver/move_to     erfinv_stage/MoveTo: a positioning move to the plan's x0 first
+//                                    when the carriage is not there (feedback phase "positioning")
 //           stage_driver/execute     erfinv_stage/ExecuteTrajectory (cancel -> stage to rest)
+//           joint_states             where the carriage is (joint ~joint_name)
 //           camera/image_raw         the long exposure (stamp: exposure start)
 //           camera/latent            the sharp view (mock camera only; optional)
 //           motion_estimator/psf     the refined PSF (when the goal asks for refinement)
@@ -13,6 +16,8 @@
 // stops the stage and fails with the reason.
 #include "erfinv_stage/ros/conversions.hpp"
 
+#include <erfinv_stage/MoveTo.h>
+
 #include <actionlib/client/simple_action_client.h>
 #include <actionlib/server/action_server.h>
 #include <cv_bridge/cv_bridge.h>
@@ -21,12 +26,14 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/image_encodings.h>
+#include <sensor_msgs/JointState.h>
 #include <std_srvs/Trigger.h>
 
 #include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <future>
 #include <mutex>
 #include <thread>
 
@@ -124,6 +131,10 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
       default_boundary_ = params::get_one_of(pnh, "boundary", "symmetric",
                                              {"zero", "symmetric", "periodic", "taper"});
       threads_ = params::get_int_in_range(pnh, "threads", 0, 0, 256);
+      positioning_speed_ = params::get_non_negative(pnh, "positioning_speed", 0.0);
+      positioning_timeout_ = params::get_positive(pnh, "positioning_timeout", 30.0);
+      position_tolerance_ = params::get_positive(pnh, "position_tolerance", 0.001);
+      joint_name_ = params::get_string(pnh, "joint_name", "carriage");
     } catch (const InvalidArgument& e) {
       NODELET_FATAL_STREAM("coordinator cannot start: " << e.what());
       throw;
@@ -138,7 +149,10 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     });
     psf_sub_ = nh.subscribe<PSF>("motion_estimator/psf", 4,
                                  [this](const PSF::ConstPtr& m) { psfs_.push(m); });
+    joint_sub_ = nh.subscribe<sensor_msgs::JointState>(
+        "joint_states", 10, [this](const sensor_msgs::JointState::ConstPtr& m) { on_joint_state(*m); });
     plan_client_ = nh.serviceClient<PlanCapture>("planner/plan");
+    move_client_ = nh.serviceClient<MoveTo>("stage_driver/move_to");
     stop_client_ = nh.serviceClient<std_srvs::Trigger>("stage_driver/stop");
     stage_ = std::make_unique<StageClient>(nh, "stage_driver/execute", false);
 
@@ -175,6 +189,15 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   void on_cancel(GoalHandle gh) {
     std::lock_guard<std::mutex> lock(goal_mutex_);
     if (busy_ && gh == current_) cancel_requested_ = true;
+  }
+
+  void on_joint_state(const sensor_msgs::JointState& js) {
+    for (std::size_t i = 0; i < js.name.size() && i < js.position.size(); ++i)
+      if (js.name[i] == joint_name_) {
+        std::lock_guard<std::mutex> lock(position_mutex_);
+        carriage_mm_ = js.position[i] / kMetresPerMm;
+        have_position_ = true;
+      }
   }
 
   bool stopping() const { return cancel_requested_ || shutting_down_ || !ros::ok(); }
@@ -241,6 +264,10 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     report.control_effort = traj.control_effort;
     check_cancel("planning");
 
+    // ---- positioning: the driver runs a plan only from where the carriage is ----
+    position_at(gh, traj.x.front());
+    check_cancel("positioning");
+
     // ---- moving and exposing ----
     feedback(gh, "moving", 0.05);
     if (!stage_->waitForServer(ros::Duration(plan_timeout_)))
@@ -255,7 +282,8 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     const double window_end = (traj.exposure_end - traj.t.front()) / traj.t_final;
     stage_->sendGoal(
         stage_goal, StageClient::SimpleDoneCallback(), StageClient::SimpleActiveCallback(),
-        [&](const ExecuteTrajectoryFeedbackConstPtr& fb) {
+        // by value: a late feedback must not reach this frame after it has returned
+        [this, gh, window_begin, window_end](const ExecuteTrajectoryFeedbackConstPtr& fb) mutable {
           const bool exposing = fb->progress >= window_begin && fb->progress <= window_end;
           feedback(gh, exposing ? "exposing" : "moving", 0.05 + 0.55 * fb->progress);
         });
@@ -363,6 +391,49 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
                      " s; restored with " + eval.restorations.back().psf_source + " PSF";
   }
 
+  // Brings the carriage to rest at `x0` with stage_driver/move_to unless joint_states says it
+  // is there already. The call runs aside so that a cancel can stop the stage meanwhile.
+  void position_at(GoalHandle& gh, double x0) {
+    double here = NAN;
+    {
+      std::lock_guard<std::mutex> lock(position_mutex_);
+      if (have_position_) here = carriage_mm_;
+    }
+    if (std::isfinite(here) && std::fabs(here - x0) <= position_tolerance_) return;
+    feedback(gh, "positioning", 0.02);
+    const std::string where = std::isfinite(here) ? number(here) + " mm" : std::string("unknown (no joint_states)");
+    if (!move_client_.waitForExistence(ros::Duration(plan_timeout_)))
+      throw CaptureFailed("positioning: the carriage is at " + where + ", the capture starts at x0 " +
+                          number(x0) + " mm, and service " + move_client_.getService() +
+                          " is not available within " + number(plan_timeout_) + " s");
+    auto call = std::make_shared<MoveTo>();
+    call->request.position = x0;
+    call->request.speed = positioning_speed_;
+    ros::ServiceClient client = move_client_;
+    auto done = std::async(std::launch::async, [client, call]() mutable { return client.call(*call); });
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::duration<double>(positioning_timeout_);
+    while (done.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready) {
+      if (stopping() || std::chrono::steady_clock::now() > deadline) {
+        stop_stage();  // returns when the carriage is at rest
+        done.wait();
+        check_cancel("positioning");
+        throw CaptureFailed("positioning: the move to x0 " + number(x0) + " mm did not end within " +
+                            number(positioning_timeout_) + " s; the stage was stopped");
+      }
+    }
+    if (!done.get())
+      throw CaptureFailed("positioning: the call to " + move_client_.getService() + " failed");
+    if (!call->response.success)
+      throw CaptureFailed("positioning to x0 " + number(x0) + " mm from " + where + ": " +
+                          call->response.message);
+    {
+      std::lock_guard<std::mutex> lock(position_mutex_);
+      carriage_mm_ = call->response.final_position;
+      have_position_ = true;
+    }
+  }
+
   void publish_restored(image_transport::Publisher& pub, const std_msgs::Header& header,
                         const cv::Mat& image) {
     pub.publish(cv_bridge::CvImage(header, sensor_msgs::image_encodings::TYPE_32FC1, image).toImageMsg());
@@ -379,6 +450,13 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   int default_iterations_ = 30;
   std::string default_boundary_ = "symmetric";
   int threads_ = 0;
+  double positioning_speed_ = 0, positioning_timeout_ = 30, position_tolerance_ = 0.001;
+  std::string joint_name_ = "carriage";
+  std::mutex position_mutex_;
+  double carriage_mm_ = NAN;
+  bool have_position_ = false;
+  ros::Subscriber joint_sub_;
+  ros::ServiceClient move_client_;
 
   Inbox<sensor_msgs::Image> images_, latents_;
   Inbox<PSF> psfs_;

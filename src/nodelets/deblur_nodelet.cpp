@@ -30,6 +30,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <boost/bind/bind.hpp>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -42,6 +43,7 @@
 namespace erfinv_stage {
 
 namespace enc = sensor_msgs::image_encodings;
+using namespace boost::placeholders;
 
 class DeblurNodelet : public nodelet::Nodelet {
  public:
@@ -112,16 +114,8 @@ class DeblurNodelet : public nodelet::Nodelet {
     psf_sub_.subscribe(nh, "psf", 8);
     sync_ = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(SyncPolicy(sync_queue),
                                                                          image_sub_, psf_sub_);
-    sync_->registerCallback(
-        [this](const sensor_msgs::ImageConstPtr& i, const PSF::ConstPtr& p) { on_pair(i, p); });
-    sync_->registerDropCallback([this](const sensor_msgs::ImageConstPtr& i, const PSF::ConstPtr& p) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++unmatched_;
-      NODELET_WARN_STREAM("deblur: no partner within " << "the sync queue for the "
-                          << (i ? "image" : "PSF") << " stamped "
-                          << (i ? i->header.stamp : p->header.stamp)
-                          << " (image and PSF must carry the same exposure-start stamp); dropped");
-    });
+    sync_->registerCallback(boost::bind(&DeblurNodelet::on_pair, this, _1, _2));
+    sync_->registerDropCallback(boost::bind(&DeblurNodelet::on_unmatched, this, _1, _2));
     NODELET_INFO_STREAM("deblur ready: " << options_.iterations << " iterations, boundary "
                         << to_string(options_.boundary) << ", queue policy "
                         << (drop_when_busy_ ? "drop" : "queue") << " (size " << queue_size_ << ")");
@@ -137,6 +131,16 @@ class DeblurNodelet : public nodelet::Nodelet {
     options_.iterations = c.iterations;
     options_.damping = c.damping;
     options_.accelerate = c.accelerate;
+  }
+
+  // A message the exact-time synchroniser gave up on (no partner with the same stamp).
+  void on_unmatched(const sensor_msgs::ImageConstPtr& image, const PSF::ConstPtr& psf) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++unmatched_;
+    NODELET_WARN_STREAM("deblur: the " << (image ? "image" : "PSF") << " stamped "
+                        << (image ? image->header.stamp : psf->header.stamp)
+                        << " found no partner with the same stamp (image and PSF must both carry "
+                           "the exposure start); dropped");
   }
 
   void on_pair(const sensor_msgs::ImageConstPtr& image, const PSF::ConstPtr& psf) {

@@ -2,10 +2,14 @@
 // trigger time (the ExposureEvent's start, within 1 us: the camera copies the stamp), plus
 // camera_info, latent view and exposure echo, and the expected number of stream frames at the
 // configured rate (spacing 1/rate within 1 us), all within the window +- margin.
-// The stage is simulated here: a planned move (core planner, Table I) is published as the
-// executed motion with its exposure event, as the stage driver does after a move.
+//   1. Synthetic stage: a planned move (core planner, Table I) published as the executed motion
+//      with its exposure event, as the stage driver does after a move.
+//   2. The stage driver on the mock STR4 in the same manager: an ExecuteTrajectory goal; the
+//      trigger the driver reports is also checked against the plan's exposure start (5 ms, the
+//      shared VM's scheduling jitter).
 #include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
 
+#include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -21,17 +25,30 @@ using namespace erfinv_stage;
 
 namespace {
 
+constexpr double kStampTolerance = 1e-6;  // s: the camera copies the trigger stamp
+
 struct Received {
   std::mutex m;
   std::vector<sensor_msgs::Image> images, stream, latent;
   std::vector<sensor_msgs::CameraInfo> infos, stream_infos;
-  std::vector<ExposureEvent> exposures;
+  std::vector<ExposureEvent> exposures, driver_exposures;
+  std::vector<StageTrajectory> driver_executed, driver_commanded;
+  void clear() {
+    std::lock_guard<std::mutex> lock(m);
+    images.clear(), stream.clear(), latent.clear(), infos.clear(), stream_infos.clear();
+    exposures.clear(), driver_exposures.clear(), driver_executed.clear(), driver_commanded.clear();
+  }
 };
 
+Received rec;
+std::vector<ros::Subscriber> subs;
+
 template <class M>
-void keep(Received& r, std::vector<M>& into, const M& msg) {
-  std::lock_guard<std::mutex> lock(r.m);
-  into.push_back(msg);
+void subscribe(ros::NodeHandle& nh, const std::string& topic, std::vector<M>& into, int queue) {
+  subs.push_back(nh.subscribe<M>(topic, queue, [&into](const boost::shared_ptr<const M>& m) {
+    std::lock_guard<std::mutex> lock(rec.m);
+    into.push_back(*m);
+  }));
 }
 
 double param(const std::string& name) {
@@ -40,34 +57,89 @@ double param(const std::string& name) {
   return v;
 }
 
-}  // namespace
+// Waits for the camera's exposure echo (published last), then a second more for anything extra.
+void wait_for_capture(double timeout) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout);
+  while (ros::ok() && ros::WallTime::now() < deadline) {
+    {
+      std::lock_guard<std::mutex> lock(rec.m);
+      if (!rec.exposures.empty()) break;
+    }
+    ros::WallDuration(0.05).sleep();
+  }
+  ros::WallDuration(1.0).sleep();
+}
 
-TEST(MockCamera, OneCaptureYieldsOneExposureAndTheStream) {
+// Everything the camera published for one capture (executed motion + its trigger).
+void check_capture(const StageTrajectory& executed, const ExposureEvent& ev) {
+  std::lock_guard<std::mutex> lock(rec.m);
+  ASSERT_EQ(rec.exposures.size(), 1u) << "no capture rendered (or more than one)";
+  EXPECT_EQ(rec.exposures[0].trajectory_id, ev.trajectory_id);
+  EXPECT_EQ(rec.exposures[0].header.stamp, ev.start);
+
+  // Exactly one long exposure, stamped at the trigger time.
+  ASSERT_EQ(rec.images.size(), 1u);
+  const sensor_msgs::Image& img = rec.images[0];
+  EXPECT_NEAR((img.header.stamp - ev.start).toSec(), 0.0, kStampTolerance);
+  EXPECT_EQ(img.header.frame_id, "camera");
+  EXPECT_EQ(img.encoding, "mono16");
+  EXPECT_EQ(img.width, 320u);
+  EXPECT_EQ(img.height, 240u);
+  ASSERT_EQ(rec.infos.size(), 1u);
+  EXPECT_EQ(rec.infos[0].header.stamp, img.header.stamp);
+  EXPECT_NEAR(rec.infos[0].K[0], param("focal_length_px"), 1e-9);
+  ASSERT_EQ(rec.latent.size(), 1u);
+  EXPECT_EQ(rec.latent[0].encoding, "32FC1");
+  EXPECT_EQ(rec.latent[0].header.stamp, img.header.stamp);
+
+  // The stream: frames every 1/rate over the window +- margin (within the move).
+  const double rate = param("stream_rate"), margin = param("stream_margin");
+  const double t_begin = (ev.start - executed.header.stamp).toSec();
+  const double t_end = (ev.end - executed.header.stamp).toSec();
+  const double a = std::max(executed.t.front(), t_begin - margin);
+  const double b = std::min(executed.t.back(), t_end + margin);
+  const auto expected = static_cast<std::size_t>(std::floor((b - a) * rate + 1e-9)) + 1;
+  EXPECT_EQ(rec.stream.size(), expected) << "window [" << a << ", " << b << "] s at " << rate << " Hz";
+  EXPECT_EQ(rec.stream_infos.size(), rec.stream.size());
+  for (std::size_t k = 0; k < rec.stream.size(); ++k) {
+    const double t = (rec.stream[k].header.stamp - executed.header.stamp).toSec();
+    EXPECT_NEAR(t, a + k / rate, kStampTolerance) << "frame " << k;
+    EXPECT_EQ(rec.stream[k].width, 320u);
+  }
+}
+
+class MockCameraTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ros::NodeHandle nh;
+    subscribe(nh, "camera/image_raw", rec.images, 10);
+    subscribe(nh, "camera/camera_info", rec.infos, 10);
+    subscribe(nh, "stream/image_raw", rec.stream, 5000);
+    subscribe(nh, "stream/camera_info", rec.stream_infos, 5000);
+    subscribe(nh, "camera/latent", rec.latent, 10);
+    subscribe(nh, "camera/exposure", rec.exposures, 10);
+    subscribe(nh, "stage_driver/exposure", rec.driver_exposures, 10);
+    subscribe(nh, "stage_driver/executed", rec.driver_executed, 10);
+    subscribe(nh, "stage_driver/commanded", rec.driver_commanded, 10);
+    // Wait for the camera to be connected.
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(20.0);
+    while (ros::ok() && ros::WallTime::now() < give_up &&
+           (subs[0].getNumPublishers() == 0 || subs[2].getNumPublishers() == 0 ||
+            subs[5].getNumPublishers() == 0))
+      ros::WallDuration(0.05).sleep();
+  }
+};
+
+TEST_F(MockCameraTest, SyntheticCaptureYieldsOneExposureAndTheStream) {
   ros::NodeHandle nh;
-  Received r;
-  auto s1 = nh.subscribe<sensor_msgs::Image>("camera/image_raw", 10,
-                                              [&](const sensor_msgs::ImageConstPtr& m) { keep(r, r.images, *m); });
-  auto s2 = nh.subscribe<sensor_msgs::CameraInfo>(
-      "camera/camera_info", 10, [&](const sensor_msgs::CameraInfoConstPtr& m) { keep(r, r.infos, *m); });
-  auto s3 = nh.subscribe<sensor_msgs::Image>("stream/image_raw", 5000,
-                                              [&](const sensor_msgs::ImageConstPtr& m) { keep(r, r.stream, *m); });
-  auto s4 = nh.subscribe<sensor_msgs::CameraInfo>(
-      "stream/camera_info", 5000, [&](const sensor_msgs::CameraInfoConstPtr& m) { keep(r, r.stream_infos, *m); });
-  auto s5 = nh.subscribe<sensor_msgs::Image>("camera/latent", 10,
-                                              [&](const sensor_msgs::ImageConstPtr& m) { keep(r, r.latent, *m); });
-  auto s6 = nh.subscribe<ExposureEvent>("camera/exposure", 10,
-                                         [&](const ExposureEvent::ConstPtr& m) { keep(r, r.exposures, *m); });
   ros::Publisher exposure_pub = nh.advertise<ExposureEvent>("stage_driver/exposure", 10);
   ros::Publisher executed_pub = nh.advertise<StageTrajectory>("stage_driver/executed", 10);
-
-  // Wait for the camera (and our subscriptions) to be connected.
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(20.0);
   while (ros::ok() && ros::WallTime::now() < give_up &&
-         (exposure_pub.getNumSubscribers() == 0 || executed_pub.getNumSubscribers() == 0 ||
-          s1.getNumPublishers() == 0 || s3.getNumPublishers() == 0 || s6.getNumPublishers() == 0))
-    ros::WallDuration(0.05).sleep();
-  ASSERT_GT(exposure_pub.getNumSubscribers(), 0u) << "mock camera not subscribed";
-  ASSERT_GT(s3.getNumPublishers(), 0u) << "no stream publisher";
+         (exposure_pub.getNumSubscribers() < 2 || executed_pub.getNumSubscribers() < 2))
+    ros::WallDuration(0.05).sleep();  // the camera and our own recorder
+  ASSERT_GE(exposure_pub.getNumSubscribers(), 2u) << "mock camera not subscribed";
+  rec.clear();
 
   // A Table I capture (v_e = 50 mm/s), executed as planned.
   CaptureRequest req;
@@ -76,7 +148,7 @@ TEST(MockCamera, OneCaptureYieldsOneExposureAndTheStream) {
   req.limits.v_max = 250.0;
   req.limits.a_max = 20000.0;
   const CapturePlan plan = plan_capture(req);
-  StageTrajectory executed = to_msg(plan, 0.001, "mock-camera-test-1");
+  StageTrajectory executed = to_msg(plan, 0.001, "mock-camera-synthetic");
   executed.kind = StageTrajectory::KIND_EXECUTED;
   executed.header.stamp = ros::Time::now();
   ExposureEvent ev;
@@ -89,52 +161,51 @@ TEST(MockCamera, OneCaptureYieldsOneExposureAndTheStream) {
   ev.x_end = plan.move.state(plan.exposure_end).x;
   exposure_pub.publish(ev);  // the trigger comes first, the executed motion when the move ends
   executed_pub.publish(executed);
-
-  // camera/exposure is published last; then wait a little for anything extra.
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(40.0);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    {
-      std::lock_guard<std::mutex> lock(r.m);
-      if (!r.exposures.empty()) break;
-    }
-    ros::WallDuration(0.05).sleep();
-  }
-  ros::WallDuration(1.0).sleep();
-
-  std::lock_guard<std::mutex> lock(r.m);
-  ASSERT_EQ(r.exposures.size(), 1u) << "no capture rendered";
-  EXPECT_EQ(r.exposures[0].trajectory_id, ev.trajectory_id);
-  EXPECT_EQ(r.exposures[0].header.stamp, ev.start);
-
-  // Exactly one long exposure, stamped at the trigger time.
-  ASSERT_EQ(r.images.size(), 1u);
-  const sensor_msgs::Image& img = r.images[0];
-  const double kStampTolerance = 1e-6;  // s: the camera copies the trigger stamp
-  EXPECT_NEAR((img.header.stamp - ev.start).toSec(), 0.0, kStampTolerance);
-  EXPECT_EQ(img.header.frame_id, "camera");
-  EXPECT_EQ(img.encoding, "mono16");
-  EXPECT_EQ(img.width, 320u);
-  EXPECT_EQ(img.height, 240u);
-  ASSERT_EQ(r.infos.size(), 1u);
-  EXPECT_EQ(r.infos[0].header.stamp, img.header.stamp);
-  EXPECT_NEAR(r.infos[0].K[0], param("focal_length_px"), 1e-9);
-  ASSERT_EQ(r.latent.size(), 1u);
-  EXPECT_EQ(r.latent[0].encoding, "32FC1");
-  EXPECT_EQ(r.latent[0].header.stamp, img.header.stamp);
-
-  // The stream: frames every 1/rate over the window +- margin (within the move).
-  const double rate = param("stream_rate"), margin = param("stream_margin");
-  const double a = std::max(executed.t.front(), plan.exposure_start - margin);
-  const double b = std::min(executed.t.back(), plan.exposure_end + margin);
-  const std::size_t expected = static_cast<std::size_t>(std::floor((b - a) * rate + 1e-9)) + 1;
-  EXPECT_EQ(r.stream.size(), expected) << "window [" << a << ", " << b << "] s at " << rate << " Hz";
-  EXPECT_EQ(r.stream_infos.size(), r.stream.size());
-  for (std::size_t k = 0; k < r.stream.size(); ++k) {
-    const double t = (r.stream[k].header.stamp - executed.header.stamp).toSec();
-    EXPECT_NEAR(t, a + k / rate, kStampTolerance) << "frame " << k;
-    EXPECT_EQ(r.stream[k].width, 320u);
-  }
+  wait_for_capture(40.0);
+  check_capture(executed, ev);
 }
+
+TEST_F(MockCameraTest, CaptureOnTheMockStageDriver) {
+  actionlib::SimpleActionClient<ExecuteTrajectoryAction> client("stage_driver/execute", true);
+  ASSERT_TRUE(client.waitForServer(ros::Duration(30.0))) << "no stage driver";
+  rec.clear();
+  // A short erfinv move from home (0 mm) to 20 mm, exposure window around 10 mm.
+  CaptureRequest req;
+  req.profile.name = "erfinv";
+  req.profile.entry_speed = 40.0;
+  req.x0 = 0.0;
+  req.xf = 20.0;
+  req.x_eps = 10.0;
+  req.limits.travel_min = 0;
+  req.limits.travel_max = 120;
+  req.limits.v_max = 250.0;
+  req.limits.a_max = 20000.0;
+  const CapturePlan plan = plan_capture(req);
+  ExecuteTrajectoryGoal goal;
+  goal.trajectory = to_msg(plan, 0.002, "mock-camera-driver");
+  goal.trajectory.header.frame_id = "stage_base";
+  client.sendGoal(goal);
+  ASSERT_TRUE(client.waitForResult(ros::Duration(20.0)));
+  ASSERT_EQ(client.getState(), actionlib::SimpleClientGoalState::SUCCEEDED)
+      << client.getState().getText();
+  wait_for_capture(30.0);
+  StageTrajectory executed, commanded;
+  ExposureEvent ev;
+  {
+    std::lock_guard<std::mutex> lock(rec.m);
+    ASSERT_EQ(rec.driver_executed.size(), 1u);
+    ASSERT_EQ(rec.driver_exposures.size(), 1u);
+    ASSERT_EQ(rec.driver_commanded.size(), 1u);
+    executed = rec.driver_executed[0];
+    commanded = rec.driver_commanded[0];
+    ev = rec.driver_exposures[0];
+  }
+  // The driver's trigger against the plan (the camera image is stamped with that trigger).
+  EXPECT_NEAR((ev.start - commanded.header.stamp).toSec(), plan.exposure_start, 5e-3);
+  check_capture(executed, ev);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);

@@ -415,7 +415,13 @@ TEST(Profiles, BadInput) {
   expect_bad(pr, "entry_speed");
   ProfileSpec u = s;
   u.name = "erfinv2";
-  expect_bad(u, "profile \"erfinv2\"");
+  expect_bad(u, "profile");
+  try {
+    make_profile(u);
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("'erfinv2'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("erfinv, "), std::string::npos) << e.what();
+  }
   ProfileSpec tb = s;
   tb.name = "table";
   expect_bad(tb, "table_y size");

@@ -33,6 +33,22 @@ TEST(ImageQuality, MatchesScikitImage) {
   EXPECT_NEAR(structural_similarity(a, e), 0.9786177938352589, 1e-6);
 }
 
+TEST(ImageQuality, SeveralRegionsShareOneSsimMap) {
+  const cv::Mat a = leaves(0), b = leaves(3);
+  const std::vector<cv::Rect> regions{cv::Rect(0, 0, 64, 64), cv::Rect(24, 0, 16, 64),
+                                      cv::Rect(3, 7, 40, 50)};
+  const auto many = image_quality(b, a, regions);
+  ASSERT_EQ(many.size(), 3u);
+  for (std::size_t k = 0; k < regions.size(); ++k) {
+    const ImageQuality one = image_quality(b, a, regions[k]);
+    EXPECT_NEAR(many[k].ssim, one.ssim, 1e-12) << k;
+    EXPECT_NEAR(many[k].ssim, structural_similarity(b(regions[k]), a(regions[k])), 1e-12) << k;
+    EXPECT_EQ(many[k].mse, one.mse) << k;
+  }
+  EXPECT_TRUE(std::isnan(image_quality(b, a, regions, false)[1].ssim));
+  EXPECT_THROW(image_quality(b, a, {cv::Rect(0, 0, 10, 64)}), InvalidArgument);
+}
+
 TEST(ImageQuality, IdenticalImages) {
   const cv::Mat a = leaves(2);
   const ImageQuality q = image_quality(a, a);

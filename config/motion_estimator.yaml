@@ -1,0 +1,53 @@
+# The motion estimator (erfinv_stage/MotionEstimatorNodelet, private namespace ~): tracks the
+# short-exposure frame stream with ViSP, fits the stage's motion to the commanded trajectory and
+# publishes the refined PSF. Every key is checked at start-up; a bad value stops the nodelet
+# naming the key, its value and the bound. Units: mm, s, px.
+
+# ---- camera geometry: must match the camera (mock_camera.yaml) and the planner's PSF ----
+# Magnification, px per mm of carriage travel (> 0).
+px_per_mm: 8.0
+# Direction in the image (degrees, [-360, 360]; 0 = +columns, 90 = +rows) in which the scene
+# content moves when the carriage moves +x (the PSF's angle_deg). The camera rides the carriage,
+# so the content moves opposite to it: 180 when the camera's columns run along stage +x.
+motion_angle_deg: 180.0
+
+# ---- tracking ----
+# template: ViSP vpTemplateTracker, translation warp, inverse compositional (the main method);
+# klt: ViSP vpKltOpencv features + a robust (median / consensus) translation.
+method: template
+template_cost: ssd          # ssd or zncc (zncc tolerates exposure changes, ~2x slower)
+template_width: 320         # px, centred; clipped to 60% of the frame
+template_height: 240
+pyramid_levels: 3           # 1 = none; each level halves the image (large motion)
+template_sampling: 1        # use every n-th template pixel along each axis (speed vs noise)
+max_iterations: 30
+min_zncc: 0.8               # a frame matching the template worse than this is lost
+min_texture: 2.0            # RMS gradient (grey levels/px, 0..255) below which a view is textureless
+klt_max_features: 300
+klt_window: 15
+klt_pyramid_levels: 4
+klt_min_features: 12
+klt_inlier_px: 0.5
+frame_queue_size: 2000      # the mock camera sends its stream in one burst after the move
+
+# ---- motion fit (latency, scale, position jumps) ----
+max_latency: 0.1            # s: the time offset is searched in +-max_latency
+fit_scale: true             # fit the steps_per_mm scale error
+max_jumps: 4                # missed-step / slip events looked for
+min_jump: 0.002             # mm: smaller position jumps are noise
+# Frames are stamped at their centre time (mock camera); add this to each stamp otherwise.
+frame_time_offset: 0.0
+
+# ---- when to trust the estimate (otherwise: the expected PSF, fallback = true, the reason) ----
+min_frames: 10              # tracked frames over the move
+min_frames_in_window: 4     # tracked frames inside the exposure
+max_lost_fraction: 0.25     # of the frames received
+max_residual_rms: 0.05      # mm: above it the motion model does not explain the frames
+residual_correction: true   # add the smoothed fit residuals to the measured trajectory
+residual_smoothing: 3       # frames averaged in that correction
+output_dt: 0.0005           # s: sample spacing of ~measured
+
+# ---- timing of the estimate ----
+settle_time: 0.3            # s without new frames (after the exposure end) before estimating
+max_wait: 10.0              # s after the move's end: estimate with the frames there are
+frame_id: stage_base        # frame of ~measured_path

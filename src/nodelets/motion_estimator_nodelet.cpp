@@ -1,0 +1,371 @@
+// erfinv_stage/MotionEstimatorNodelet: measures the stage's actual motion from the short-exposure
+// frame stream with ViSP and publishes the refined PSF of each exposure.
+//
+// Inputs (public handle, remappable):
+//   stream/image_raw          sensor_msgs/Image (image_transport), each frame stamped at its time
+//   stage_driver/commanded    StageTrajectory: the plan, header.stamp = ROS time of t = 0
+//   stage_driver/exposure     ExposureEvent: the exposure's start/end
+//   camera/exposure           ExposureEvent echo (optional): the camera has sent all its frames
+// Outputs (private ~, latched):
+//   ~measured       StageTrajectory KIND_MEASURED over the exposure window (stamp = commanded's)
+//   ~measured_path  nav_msgs/Path of it (stage_base, metres)
+//   ~psf            PSF: SOURCE_MEASURED, or the expected PSF with fallback = true and the reason
+//                   (textureless, too few frames, tracking lost, poor fit, no plan)
+//   /diagnostics    residual RMS, latency, scale, position jumps, frames tracked / lost
+// Per exposure: frames with stamps on the commanded move are tracked as they arrive; the
+// estimate runs once the move has ended and the stream has gone quiet for ~settle_time after
+// passing the exposure end (or the camera's exposure echo came), or after ~max_wait.
+// Parameters: config/motion_estimator.yaml (checked at start-up; a bad value stops the nodelet
+// naming the key, value and bound).
+#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+
+#include <cv_bridge/cv_bridge.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <image_transport/image_transport.h>
+#include <nav_msgs/Path.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "erfinv_stage/capture_planner.hpp"
+#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/motion_estimate.hpp"
+#include "erfinv_stage/motion_sequence.hpp"
+#include "erfinv_stage/psf.hpp"
+#include "erfinv_stage/ros/params.hpp"
+
+namespace erfinv_stage {
+
+class MotionEstimatorNodelet : public nodelet::Nodelet {
+ private:
+  struct Settings {
+    TrackerOptions tracker;
+    MotionEstimateOptions estimate;
+    ImageToStage geometry;
+    double frame_time_offset = 0;  // s added to each frame stamp (e.g. half the exposure)
+    double settle_time = 0.3;      // s without frames before the estimate
+    double max_wait = 10.0;        // s after the move's end: estimate with what is there
+    std::string frame_id = "stage_base";
+  };
+
+  // One commanded move being observed.
+  struct Capture {
+    StageTrajectory commanded;
+    std::optional<CapturePlan> plan;
+    std::string plan_error;
+    std::optional<ExposureEvent> exposure;
+    std::unique_ptr<MotionSequence> sequence;
+    ros::Time move_end;
+    ros::WallTime last_frame;
+    bool passed_exposure = false;  // a frame after the exposure end was seen
+    bool camera_done = false;      // the camera's exposure echo came
+    int frames_off_move = 0;
+  };
+
+ public:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    try {
+      load(pnh);
+    } catch (const std::exception& e) {
+      NODELET_FATAL_STREAM("motion estimator: " << e.what());
+      throw;
+    }
+    measured_pub_ = pnh.advertise<StageTrajectory>("measured", 2, true);
+    path_pub_ = pnh.advertise<nav_msgs::Path>("measured_path", 2, true);
+    psf_pub_ = pnh.advertise<PSF>("psf", 4, true);
+    const int queue = params::get_int_in_range(pnh, "frame_queue_size", 2000, 1, 100000);
+    it_ = std::make_unique<image_transport::ImageTransport>(nh);
+    image_sub_ = it_->subscribe("stream/image_raw", queue, &MotionEstimatorNodelet::on_frame, this);
+    commanded_sub_ = nh.subscribe("stage_driver/commanded", 4, &MotionEstimatorNodelet::on_commanded, this);
+    exposure_sub_ = nh.subscribe("stage_driver/exposure", 4, &MotionEstimatorNodelet::on_exposure, this);
+    echo_sub_ = nh.subscribe("camera/exposure", 4, &MotionEstimatorNodelet::on_camera_exposure, this);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+    updater_->setHardwareID("motion estimator (" + to_string(s_.tracker.method) + ")");
+    updater_->add("motion estimator", this, &MotionEstimatorNodelet::diagnose);
+    diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
+    poll_timer_ = nh.createTimer(ros::Duration(0.05), &MotionEstimatorNodelet::poll, this);
+    NODELET_INFO_STREAM("motion estimator: " << to_string(s_.tracker.method) << " tracking, "
+                        << s_.geometry.px_per_mm << " px/mm at " << s_.geometry.angle_deg << " deg");
+  }
+
+ private:
+  void load(ros::NodeHandle& pnh) {
+    using namespace params;
+    Settings s;
+    TrackerOptions& t = s.tracker;
+    t.method = tracking_method_from_string(get_one_of(pnh, "method", "template", {"template", "klt"}));
+    t.cost = get_one_of(pnh, "template_cost", "ssd", {"ssd", "zncc"}) == "zncc" ? TemplateCost::Zncc
+                                                                              : TemplateCost::Ssd;
+    t.template_width = get_int_in_range(pnh, "template_width", t.template_width, 16, 100000);
+    t.template_height = get_int_in_range(pnh, "template_height", t.template_height, 16, 100000);
+    t.pyramid_levels = get_int_in_range(pnh, "pyramid_levels", t.pyramid_levels, 1, 6);
+    t.sampling = get_int_in_range(pnh, "template_sampling", t.sampling, 1, 8);
+    t.max_iterations = get_int_in_range(pnh, "max_iterations", t.max_iterations, 1, 1000);
+    t.min_zncc = get_in_range(pnh, "min_zncc", t.min_zncc, -1.0, 1.0);
+    t.min_texture = get_non_negative(pnh, "min_texture", t.min_texture);
+    t.klt_max_features = get_int_in_range(pnh, "klt_max_features", t.klt_max_features, 4, 10000);
+    t.klt_window = get_int_in_range(pnh, "klt_window", t.klt_window, 3, 101);
+    t.klt_pyramid_levels = get_int_in_range(pnh, "klt_pyramid_levels", t.klt_pyramid_levels, 0, 8);
+    t.klt_min_features = get_int_in_range(pnh, "klt_min_features", t.klt_min_features, 3,
+                                          t.klt_max_features);
+    t.klt_inlier_px = get_positive(pnh, "klt_inlier_px", t.klt_inlier_px);
+
+    s.geometry.px_per_mm = get_positive(pnh, "px_per_mm", s.geometry.px_per_mm);
+    s.geometry.angle_deg = get_in_range(pnh, "motion_angle_deg", s.geometry.angle_deg, -360, 360);
+
+    MotionEstimateOptions& e = s.estimate;
+    e.fit.max_latency = get_positive(pnh, "max_latency", e.fit.max_latency);
+    e.fit.fit_scale = get_bool(pnh, "fit_scale", e.fit.fit_scale);
+    e.fit.max_jumps = get_int_in_range(pnh, "max_jumps", e.fit.max_jumps, 0, 100);
+    e.fit.min_jump = get_non_negative(pnh, "min_jump", e.fit.min_jump);
+    e.min_frames = get_int_in_range(pnh, "min_frames", e.min_frames, 3, 1000000);
+    e.min_frames_in_window = get_int_in_range(pnh, "min_frames_in_window", e.min_frames_in_window, 0, 1000000);
+    e.max_lost_fraction = get_in_range(pnh, "max_lost_fraction", e.max_lost_fraction, 0.0, 1.0);
+    e.max_residual_rms = get_positive(pnh, "max_residual_rms", e.max_residual_rms);
+    e.residual_correction = get_bool(pnh, "residual_correction", e.residual_correction);
+    e.residual_smoothing = get_int_in_range(pnh, "residual_smoothing", e.residual_smoothing, 1, 101);
+    e.output_dt = get_in_range(pnh, "output_dt", e.output_dt, 1e-5, 0.1);
+
+    s.frame_time_offset = get_in_range(pnh, "frame_time_offset", s.frame_time_offset, -1.0, 1.0);
+    s.settle_time = get_in_range(pnh, "settle_time", s.settle_time, 0.01, 60.0);
+    s.max_wait = get_in_range(pnh, "max_wait", s.max_wait, 0.1, 600.0);
+    s.frame_id = get_string(pnh, "frame_id", s.frame_id);
+    MotionSequence check(t);  // validates the tracker options (throws InvalidArgument)
+    s_ = s;
+  }
+
+  void on_commanded(const StageTrajectory::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (capture_) finish_locked("a new move was commanded before the stream ended");
+    auto c = std::make_unique<Capture>();
+    c->commanded = *msg;
+    try {
+      c->plan = plan_capture(to_request(*msg));
+    } catch (const std::exception& e) {
+      c->plan_error = e.what();
+      NODELET_ERROR_STREAM("motion estimator: cannot rebuild the plan of '" << msg->trajectory_id
+                           << "': " << e.what());
+    }
+    const double t_final = c->plan ? c->plan->t_final : (msg->t.empty() ? 0.0 : msg->t.back());
+    c->move_end = msg->header.stamp + ros::Duration(t_final);
+    c->sequence = std::make_unique<MotionSequence>(s_.tracker);
+    c->last_frame = ros::WallTime::now();
+    capture_ = std::move(c);
+  }
+
+  void on_exposure(const ExposureEvent::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!capture_ || msg->trajectory_id != capture_->commanded.trajectory_id) {
+      NODELET_WARN_STREAM("motion estimator: exposure of '" << msg->trajectory_id
+                          << "' does not belong to the commanded move; ignored");
+      return;
+    }
+    capture_->exposure = *msg;
+  }
+
+  void on_camera_exposure(const ExposureEvent::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (capture_ && msg->trajectory_id == capture_->commanded.trajectory_id) {
+      capture_->camera_done = true;
+      capture_->last_frame = ros::WallTime::now();
+    }
+  }
+
+  void on_frame(const sensor_msgs::ImageConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!capture_) return;
+    Capture& c = *capture_;
+    const double t = (msg->header.stamp - c.commanded.header.stamp).toSec() + s_.frame_time_offset;
+    const double t_final = (c.move_end - c.commanded.header.stamp).toSec();
+    if (t < -s_.estimate.fit.max_latency || t > t_final + s_.estimate.fit.max_latency) {
+      ++c.frames_off_move;
+      return;
+    }
+    try {
+      const cv_bridge::CvImageConstPtr img = cv_bridge::toCvShare(msg);
+      c.sequence->add_frame(t, img->image);
+    } catch (const std::exception& e) {
+      // Not an image we can read: recorded as a lost frame, so the estimate says so.
+      NODELET_WARN_STREAM_THROTTLE(5.0, "motion estimator: frame at " << t << " s: " << e.what());
+      c.sequence->add_frame(t, cv::Mat());
+    }
+    c.last_frame = ros::WallTime::now();
+    if (c.exposure && msg->header.stamp > c.exposure->end) c.passed_exposure = true;
+  }
+
+  void poll(const ros::TimerEvent&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!capture_) return;
+    const Capture& c = *capture_;
+    const ros::Time now = ros::Time::now();
+    if (now < c.move_end) return;
+    const bool quiet = (ros::WallTime::now() - c.last_frame).toSec() >= s_.settle_time;
+    if (c.exposure && quiet && (c.passed_exposure || c.camera_done)) {
+      finish_locked("");
+    } else if ((now - c.move_end).toSec() > s_.max_wait) {
+      finish_locked(c.exposure ? "" : "no exposure event for the move");
+    }
+  }
+
+  // Estimates, publishes and forgets the current capture.
+  void finish_locked(const std::string& problem) {
+    std::unique_ptr<Capture> c = std::move(capture_);
+    if (!c->exposure) {
+      NODELET_WARN_STREAM("motion estimator: '" << c->commanded.trajectory_id << "': " << problem
+                          << "; nothing to refine");
+      ++skipped_;
+      return;
+    }
+    const ExposureEvent& ev = *c->exposure;
+    const ros::Time t0 = c->commanded.header.stamp;
+    const ExposureWindow window{(ev.start - t0).toSec(), (ev.end - t0).toSec(),
+                                c->commanded.spec.x_eps};
+    MotionEstimate est;
+    if (!c->plan) {
+      est.status = MotionStatus::InvalidInput;
+      est.reason = "the commanded plan could not be rebuilt: " + c->plan_error;
+    } else {
+      est = c->sequence->estimate(c->plan->move, window, s_.geometry, s_.estimate);
+      if (!problem.empty() && est.ok()) est.reason = problem;
+    }
+    last_ = est;
+    ++estimates_;
+    if (!est.ok()) ++fallbacks_;
+
+    if (est.fitted && !est.t.empty()) {
+      StageTrajectory m = measured_msg(*c, est, window);
+      measured_pub_.publish(m);
+      try {
+        path_pub_.publish(to_path(m.t, m.x, s_.frame_id, t0));
+      } catch (const std::exception& e) {
+        NODELET_WARN_STREAM("motion estimator: no measured path: " << e.what());
+      }
+    }
+    if (!c->plan) {
+      NODELET_ERROR_STREAM("motion estimator: '" << c->commanded.trajectory_id << "': " << est.reason
+                           << "; no PSF published");
+      return;
+    }
+    const Psf expected = psf_from_profile(*c->plan->profile, s_.geometry.px_per_mm,
+                                          s_.geometry.angle_deg, PsfSource::Expected);
+    const PsfChoice choice = choose_psf(est, expected);
+    PSF out = to_msg(choice.psf);
+    out.header.stamp = ev.start;
+    out.header.frame_id = ev.header.frame_id;
+    out.trajectory_id = ev.trajectory_id;
+    out.fallback = choice.fallback;
+    out.fallback_reason = choice.reason;
+    psf_pub_.publish(out);
+    if (choice.fallback) {
+      NODELET_WARN_STREAM("motion estimator: '" << ev.trajectory_id << "': expected PSF as fallback: "
+                          << choice.reason);
+    } else {
+      NODELET_INFO_STREAM("motion estimator: '" << ev.trajectory_id << "': latency "
+                          << est.fit.latency * 1e3 << " ms, scale " << est.fit.scale << ", "
+                          << est.fit.jumps.size() << " jumps, residual RMS "
+                          << est.fit.residual_rms * 1e3 << " um over " << est.fit.samples_used
+                          << " frames (" << est.frames_lost << " lost)");
+    }
+  }
+
+  StageTrajectory measured_msg(const Capture& c, const MotionEstimate& est,
+                               const ExposureWindow& window) const {
+    StageTrajectory m;
+    m.header = c.commanded.header;
+    if (m.header.frame_id.empty()) m.header.frame_id = s_.frame_id;
+    m.trajectory_id = c.commanded.trajectory_id;
+    m.kind = StageTrajectory::KIND_MEASURED;
+    m.spec = c.commanded.spec;
+    m.limits = c.commanded.limits;
+    m.t = est.t;
+    m.x = est.x;
+    const size_t n = est.t.size();
+    m.v.assign(n, 0.0);
+    m.a.assign(n, 0.0);
+    for (size_t i = 0; i < n; ++i) {  // central differences (one-sided at the ends)
+      const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
+      if (b > a) m.v[i] = (est.x[b] - est.x[a]) / (est.t[b] - est.t[a]);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
+      if (b > a) m.a[i] = (m.v[b] - m.v[a]) / (est.t[b] - est.t[a]);
+    }
+    m.exposure_start = window.begin;
+    m.exposure_end = window.end;
+    m.exposure_start_x = est.x.front();
+    m.exposure_end_x = est.x.back();
+    m.t_center = c.commanded.t_center + est.fit.latency;
+    m.t_final = c.commanded.t_final + est.fit.latency;
+    m.delta = c.commanded.delta;
+    m.amplitude = c.commanded.amplitude;
+    m.control_effort = c.commanded.control_effort;
+    m.control_effort_move = c.commanded.control_effort_move;
+    m.peak_speed = c.commanded.peak_speed * est.fit.scale;
+    m.peak_accel = c.commanded.peak_accel * est.fit.scale;
+    return m;
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& st) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    st.add("method", to_string(s_.tracker.method));
+    st.add("estimates", estimates_);
+    st.add("fallbacks", fallbacks_);
+    st.add("moves without exposure", skipped_);
+    if (capture_) {
+      st.add("tracking", capture_->commanded.trajectory_id);
+      st.add("frames so far", capture_->sequence->frames().size());
+    }
+    if (!last_) {
+      st.summary(diagnostic_msgs::DiagnosticStatus::OK, "waiting for a capture");
+      return;
+    }
+    const MotionEstimate& e = *last_;
+    st.add("status", to_string(e.status));
+    st.add("frames", e.frames);
+    st.add("frames tracked", e.frames_tracked);
+    st.add("frames lost (lost tracking)", e.frames_lost);
+    st.add("frames in the exposure window", e.frames_in_window);
+    st.add("template re-initialisations", e.reinitialisations);
+    st.add("cross-track RMS (px)", e.cross_track_rms_px);
+    if (e.fitted) {
+      st.add("latency (ms)", e.fit.latency * 1e3);
+      st.add("latency std err (ms)", e.fit.latency_stderr * 1e3);
+      st.add("scale", e.fit.scale);
+      st.add("scale std err", e.fit.scale_stderr);
+      st.add("position jumps", e.fit.jumps.size());
+      double total = 0;
+      for (const PositionJump& j : e.fit.jumps) total += j.size;
+      st.add("position jumps total (mm)", total);
+      st.add("residual RMS (mm)", e.fit.residual_rms);
+      st.add("samples used", e.fit.samples_used);
+    }
+    if (e.ok()) st.summary(diagnostic_msgs::DiagnosticStatus::OK, "measured PSF");
+    else st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "fallback to the expected PSF: " + e.reason);
+  }
+
+  Settings s_;
+  std::mutex mutex_;
+  std::unique_ptr<Capture> capture_;
+  std::optional<MotionEstimate> last_;
+  int estimates_ = 0, fallbacks_ = 0, skipped_ = 0;
+
+  std::unique_ptr<image_transport::ImageTransport> it_;
+  image_transport::Subscriber image_sub_;
+  ros::Subscriber commanded_sub_, exposure_sub_, echo_sub_;
+  ros::Publisher measured_pub_, path_pub_, psf_pub_;
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  ros::Timer diag_timer_, poll_timer_;
+};
+
+}  // namespace erfinv_stage
+
+PLUGINLIB_EXPORT_CLASS(erfinv_stage::MotionEstimatorNodelet, nodelet::Nodelet)

@@ -1,0 +1,233 @@
+// rostest: whole captures on the mock stage and the mock camera (test/capture_e2e.test): the
+// coordinator plans, positions, executes, images, refines the PSF and restores.
+//   1. every profile captures and restores: MSE(restored) < MSE(blurred), with both PSFs;
+//   2. on a stack with an injected stage fault (namespace faulty), the refined (measured) PSF
+//      restores better than the expected one;
+//   3. cancel mid-capture: a failed (preempted) result that says so, the stage at rest within
+//      its travel (joint_states velocity 0);
+//   4. a goal while a capture runs is rejected with the reason;
+//   5. 20 captures in a row with no failure, and the manager's resident memory (VmRSS) grows by
+//      at most kAllowedRssGrowthMb between the 3rd and the 20th capture (a leak of one stream's
+//      frames per capture, ~120 x 150 kB, would be ~300 MB; allocator noise is a few MB).
+// Images are small (320 x 240 sensor, scene at 1/4) and moves short (x0 50 .. xf 70 mm).
+#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+
+#include <actionlib/client/simple_action_client.h>
+#include <gtest/gtest.h>
+#include <ros/network.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <xmlrpcpp/XmlRpcClient.h>
+
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace erfinv_stage;
+using Client = actionlib::SimpleActionClient<CaptureAction>;
+using State = actionlib::SimpleClientGoalState;
+
+namespace {
+
+constexpr double kAllowedRssGrowthMb = 40.0;
+constexpr double kCaptureTimeout = 60.0;  // s, generous: the VM is shared
+
+CaptureGoal goal_for(const std::string& profile, bool refine = true) {
+  CaptureGoal g;
+  g.spec.profile = profile;
+  g.spec.x0 = 50;
+  g.spec.xf = 70;
+  g.spec.x_eps = 60;
+  g.spec.tau = 0.5;
+  g.spec.gamma = 3;
+  g.spec.entry_speed = 50;
+  g.refine_psf = refine;
+  g.iterations = 30;
+  return g;
+}
+
+std::mutex joints_mutex;
+std::vector<sensor_msgs::JointState> joints;
+
+// VmRSS of a node's process, kB (the node's XML-RPC getPid, then /proc).
+double rss_kb(const std::string& node) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = node;
+  if (!ros::master::execute("lookupNode", args, result, payload, true)) return NAN;
+  std::string host;
+  uint32_t port = 0;
+  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port)) return NAN;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue pid_args, pid_result;
+  pid_args[0] = ros::this_node::getName();
+  if (!client.execute("getPid", pid_args, pid_result) || pid_result.size() < 3) return NAN;
+  const int pid = static_cast<int>(pid_result[2]);
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6));
+  return NAN;
+}
+
+class CaptureE2E : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    nh_ = new ros::NodeHandle;
+    joint_sub_ = new ros::Subscriber(nh_->subscribe<sensor_msgs::JointState>(
+        "joint_states", 100, [](const sensor_msgs::JointState::ConstPtr& m) {
+          std::lock_guard<std::mutex> l(joints_mutex);
+          joints.push_back(*m);
+          if (joints.size() > 1000) joints.erase(joints.begin(), joints.begin() + 500);
+        }));
+    client_ = new Client("coordinator/capture", true);
+    ASSERT_TRUE(client_->waitForServer(ros::Duration(60))) << "coordinator/capture is not up";
+  }
+  static void TearDownTestSuite() {
+    delete client_;
+    delete joint_sub_;
+    delete nh_;
+  }
+
+  static CaptureReport capture(Client& client, const CaptureGoal& goal) {
+    client.sendGoal(goal);
+    EXPECT_TRUE(client.waitForResult(ros::Duration(kCaptureTimeout)))
+        << goal.spec.profile << " did not finish within " << kCaptureTimeout << " s";
+    const auto result = client.getResult();
+    return result ? result->report : CaptureReport();
+  }
+
+  static ros::NodeHandle* nh_;
+  static ros::Subscriber* joint_sub_;
+  static Client* client_;
+};
+ros::NodeHandle* CaptureE2E::nh_ = nullptr;
+ros::Subscriber* CaptureE2E::joint_sub_ = nullptr;
+Client* CaptureE2E::client_ = nullptr;
+
+TEST_F(CaptureE2E, EveryProfileCapturesAndRestores) {
+  for (const std::string profile : {"linear", "parabolic", "erfinv", "dwell"}) {
+    SCOPED_TRACE(profile);
+    const CaptureReport r = capture(*client_, goal_for(profile));
+    ASSERT_TRUE(r.success) << r.message;
+    EXPECT_EQ(r.profile, profile);
+    EXPECT_GT(r.t_final, 0.0);
+    EXPECT_GT(r.timing.edges, 0u);
+    EXPECT_GT(r.exposure.end, r.exposure.start);
+    ASSERT_TRUE(std::isfinite(r.mse_blurred)) << "no latent view";
+    EXPECT_LT(r.mse_restored_expected, r.mse_blurred);
+    if (std::isfinite(r.mse_restored_refined)) EXPECT_LT(r.mse_restored_refined, r.mse_blurred);
+    std::ostringstream sources;
+    for (const auto& s : r.psf_sources) sources << s << "; ";
+    ROS_INFO("%s: t_f %.3f s, MSE blurred %.3g, expected %.3g, refined %.3g (%s)", profile.c_str(),
+             r.t_final, r.mse_blurred, r.mse_restored_expected, r.mse_restored_refined,
+             sources.str().c_str());
+  }
+}
+
+TEST_F(CaptureE2E, RefinedPsfBeatsExpectedUnderAStageFault) {
+  Client faulty("faulty/coordinator/capture", true);
+  ASSERT_TRUE(faulty.waitForServer(ros::Duration(30))) << "faulty/coordinator/capture is not up";
+  const CaptureReport r = capture(faulty, goal_for("erfinv"));
+  ASSERT_TRUE(r.success) << r.message;
+  ASSERT_GE(r.psf_sources.size(), 2u);
+  EXPECT_EQ(r.psf_sources[1], "measured") << "the motion estimator fell back";
+  ASSERT_TRUE(std::isfinite(r.mse_restored_refined));
+  ROS_INFO("faulty stage: MSE blurred %.4g, expected PSF %.4g, refined PSF %.4g", r.mse_blurred,
+           r.mse_restored_expected, r.mse_restored_refined);
+  EXPECT_LT(r.mse_restored_refined, r.mse_restored_expected);
+}
+
+TEST_F(CaptureE2E, CancelMidCaptureLeavesTheStageAtRest) {
+  std::string phase;
+  double progress = 0;
+  std::mutex m;
+  client_->sendGoal(goal_for("erfinv"), Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
+                    [&](const CaptureFeedbackConstPtr& fb) {
+                      std::lock_guard<std::mutex> l(m);
+                      phase = fb->phase;
+                      progress = fb->progress;
+                    });
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(30);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> l(m);
+      // a fifth into the move (the coordinator maps the move onto progress 0.05 .. 0.6)
+      if ((phase == "moving" || phase == "exposing") && progress >= 0.16) break;
+    }
+    ASSERT_LT(ros::WallTime::now(), until) << "never saw the move get going";
+    ros::WallDuration(0.005).sleep();
+  }
+  client_->cancelGoal();
+  ASSERT_TRUE(client_->waitForResult(ros::Duration(30)));
+  EXPECT_EQ(client_->getState(), State::PREEMPTED);
+  const auto result = client_->getResult();
+  ASSERT_TRUE(result);
+  EXPECT_FALSE(result->report.success);
+  EXPECT_NE(result->report.message.find("cancel"), std::string::npos) << result->report.message;
+
+  // At rest: the next joint states say velocity 0, within the travel (config/stage.yaml).
+  ros::WallDuration(0.3).sleep();
+  std::lock_guard<std::mutex> l(joints_mutex);
+  ASSERT_GE(joints.size(), 5u);
+  for (std::size_t i = joints.size() - 5; i < joints.size(); ++i) {
+    EXPECT_EQ(joints[i].velocity.at(0), 0.0);
+    EXPECT_GE(joints[i].position.at(0), 0.0);
+    EXPECT_LE(joints[i].position.at(0), 0.120);
+  }
+  const double x = joints.back().position.at(0) * 1e3;
+  EXPECT_GT(x, 50.0) << "the carriage should have left x0 before the cancel";
+  EXPECT_LT(x, 70.0) << "the cancel should have stopped it before xf";
+}
+
+TEST_F(CaptureE2E, GoalWhileBusyIsRejected) {
+  client_->sendGoal(goal_for("linear", false));
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(10);
+  while (client_->getState() != State::ACTIVE) {
+    ASSERT_LT(ros::WallTime::now(), until) << "first goal never became active";
+    ros::WallDuration(0.005).sleep();
+  }
+  Client second("coordinator/capture", true);
+  ASSERT_TRUE(second.waitForServer(ros::Duration(10)));
+  second.sendGoal(goal_for("erfinv", false));
+  ASSERT_TRUE(second.waitForResult(ros::Duration(10)));
+  EXPECT_EQ(second.getState(), State::REJECTED);
+  const auto rejected = second.getResult();
+  ASSERT_TRUE(rejected);
+  EXPECT_FALSE(rejected->report.success);
+  EXPECT_NE(rejected->report.message.find("already running"), std::string::npos)
+      << rejected->report.message;
+  ASSERT_TRUE(client_->waitForResult(ros::Duration(kCaptureTimeout)));
+  EXPECT_EQ(client_->getState(), State::SUCCEEDED) << client_->getResult()->report.message;
+}
+
+TEST_F(CaptureE2E, TwentyCapturesInARowWithoutFailureOrMemoryGrowth) {
+  const char* profiles[] = {"erfinv", "linear", "parabolic", "dwell"};
+  double rss_begin = NAN;
+  for (int i = 0; i < 20; ++i) {
+    const CaptureReport r = capture(*client_, goal_for(profiles[i % 4]));
+    ASSERT_TRUE(r.success) << "capture " << i + 1 << " (" << profiles[i % 4] << "): " << r.message;
+    if (i == 2) rss_begin = rss_kb("/erfinv_manager");
+  }
+  const double rss_end = rss_kb("/erfinv_manager");
+  ASSERT_TRUE(std::isfinite(rss_begin) && std::isfinite(rss_end)) << "no VmRSS of /erfinv_manager";
+  const double growth_mb = (rss_end - rss_begin) / 1024.0;
+  ROS_INFO("manager VmRSS after capture 3: %.1f MB, after 20: %.1f MB (growth %.1f MB)",
+           rss_begin / 1024.0, rss_end / 1024.0, growth_mb);
+  EXPECT_LE(growth_mb, kAllowedRssGrowthMb);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "capture_e2e_test");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const int rc = RUN_ALL_TESTS();
+  spinner.stop();
+  return rc;
+}
