@@ -1,7 +1,12 @@
 // Tracking throughput: frames per second of the translation trackers on one core.
 // Target (issue 7): >= 300 frames/s for a 320x240 template (here in 640x480 frames of the
 // Solvay scene, content moving ~3 px per frame with sub-pixel parts, 1% read noise).
-// items_per_second is frames/s. Run: erfinv_bench_track [--benchmark_filter=...]
+// items_per_second is frames/s of CPU time (the process's own; on a loaded machine the wall
+// time is longer). Run on one core:
+//   OMP_NUM_THREADS=1 taskset -c 0 erfinv_bench_track [--benchmark_filter=...]
+// The template tracker's cost is per template pixel and iteration (ViSP converges in 3-4
+// iterations here), so `sampling` 2 (every 2nd pixel along each axis, the default) is ~2.5x
+// faster than 1 at a still sub-0.01 px accuracy (test_motion).
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
@@ -64,9 +69,12 @@ void run(benchmark::State& state, const TrackerOptions& o) {
   state.counters["reinits"] = tracker->reinitialisations();
 }
 
+// Args: sampling, pyramid levels, max iterations per level.
 void BM_TemplateSsd(benchmark::State& state) {
   TrackerOptions o;
   o.sampling = static_cast<int>(state.range(0));
+  o.pyramid_levels = static_cast<int>(state.range(1));
+  o.max_iterations = static_cast<int>(state.range(2));
   run(state, o);
 }
 void BM_TemplateZncc(benchmark::State& state) {
@@ -82,8 +90,13 @@ void BM_Klt(benchmark::State& state) {
   run(state, o);
 }
 
-BENCHMARK(BM_TemplateSsd)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TemplateSsd)
+    ->Args({1, 3, 30})->Args({2, 3, 30})->Args({2, 2, 30})->Args({2, 1, 30})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TemplateZncc)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+// The defaults of TrackerOptions, as the motion estimator runs them.
+void BM_TemplateDefault(benchmark::State& state) { run(state, TrackerOptions{}); }
+BENCHMARK(BM_TemplateDefault)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Klt)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
 
 }  // namespace

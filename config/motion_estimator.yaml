@@ -19,7 +19,7 @@ template_cost: ssd          # ssd or zncc (zncc tolerates exposure changes, ~2x 
 template_width: 320         # px, centred; clipped to 60% of the frame
 template_height: 240
 pyramid_levels: 3           # 1 = none; each level halves the image (large motion)
-template_sampling: 1        # use every n-th template pixel along each axis (speed vs noise)
+template_sampling: 2        # use every n-th template pixel along each axis (2: 2.5x faster)
 max_iterations: 30
 min_zncc: 0.8               # a frame matching the template worse than this is lost
 min_texture: 2.0            # RMS gradient (grey levels/px, 0..255) below which a view is textureless

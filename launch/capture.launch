@@ -41,6 +41,7 @@
   <node pkg="nodelet" type="nodelet" name="motion_estimator" output="screen"
         args="load erfinv_stage/MotionEstimatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/motion_estimator.yaml" command="load"/>
+    <param name="motion_angle_deg" value="$(arg motion_angle_deg)"/>
     <remap from="stream/image_raw" to="$(arg stream)"/>
   </node>
 

@@ -70,6 +70,7 @@
   <node if="$(arg refine)" pkg="nodelet" type="nodelet" name="motion_estimator" output="screen" required="true"
         args="load erfinv_stage/MotionEstimatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/motion_estimator.yaml" command="load"/>
+    <param name="motion_angle_deg" value="$(arg motion_angle_deg)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="coordinator" output="screen" required="true"

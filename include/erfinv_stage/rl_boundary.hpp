@@ -30,4 +30,10 @@ class RowExtension {
   std::vector<int> left_src_, right_src_;  // source pixel of each halo pixel
 };
 
+// 2-D fold: `full` is an image extended by (top, left) before and the rest after by
+// copyMakeBorder with `border`; out (h x w) = its interior + every halo value added at its
+// source pixel (the adjoint of copyMakeBorder). `scratch` is reused between calls.
+void fold_2d(const cv::Mat& full, int top, int left, int h, int w, int border, cv::Mat& out,
+             cv::Mat& scratch);
+
 }  // namespace erfinv_stage

@@ -51,6 +51,9 @@ struct RlOptions {
   RlEngine engine = RlEngine::Auto;
   RlRowConvolution row_convolution = RlRowConvolution::Auto;
   int fft_min_taps = 160;  // row engine: kernels at least this long use the FFT
+  // 2-D engine: a rank-1 (separable, e.g. Gaussian) PSF runs as a row pass and a column pass of
+  // direct vectorised correlation instead of DFTs (about 4x less work for 65x65).
+  bool separable = true;
 };
 
 // Throws InvalidArgument naming the option and the bound.

@@ -5,10 +5,17 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstddef>
+
 namespace erfinv_stage {
 
 // x has n_out + k - 1 values.
 void correlate_valid(const float* x, int n_out, const float* a, int k, float* y);
+
+// Along columns: y(i, j) = sum_m a[m] x(i + m, j) for i < rows_out, j < cols (strides in
+// floats); vectorised across each row. x has rows_out + k - 1 rows.
+void correlate_columns(const float* x, std::size_t x_stride, int rows_out, int cols, const float* a,
+                       int k, float* y, std::size_t y_stride);
 
 // Fixed row length n and kernel a (k taps); one instance per thread (it owns scratch buffers).
 class RowFftCorrelator {

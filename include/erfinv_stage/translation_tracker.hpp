@@ -31,7 +31,9 @@ struct TrackerOptions {
   int template_height = 240;  // px
   int margin = 8;             // px kept free at the image border
   int pyramid_levels = 3;     // 1 = no pyramid; each level halves the image
-  int sampling = 1;           // use one template pixel in `sampling` along each axis
+  // Use one template pixel in `sampling` along each axis: ViSP's cost is per pixel, and 2 keeps
+  // the error far below 0.05 px at 2.5x the speed (bench/erfinv_bench_track.cpp).
+  int sampling = 2;
   int max_iterations = 30;
   // A frame whose best ZNCC against the template is below this is lost (not used).
   double min_zncc = 0.8;

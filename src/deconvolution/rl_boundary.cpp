@@ -40,4 +40,24 @@ void RowExtension::fold(const float* ext, float* out) const {
   for (int t = 0; t < right_; ++t) out[right_src_[t]] += ext[left_ + n_ + t];
 }
 
+void fold_2d(const cv::Mat& full, int top, int left, int h, int w, int border, cv::Mat& out,
+             cv::Mat& scratch) {
+  const int hext = full.rows, wext = full.cols;
+  scratch.create(hext, w, CV_32F);
+  for (int t = 0; t < hext; ++t) {
+    const float* src = full.ptr<float>(t);
+    float* dst = scratch.ptr<float>(t);
+    std::copy(src + left, src + left + w, dst);
+    for (int s = 0; s < left; ++s) dst[cv::borderInterpolate(s - left, w, border)] += src[s];
+    for (int s = left + w; s < wext; ++s) dst[cv::borderInterpolate(s - left, w, border)] += src[s];
+  }
+  out.create(h, w, CV_32F);
+  scratch(cv::Rect(0, top, w, h)).copyTo(out);
+  for (int t = 0; t < hext; ++t) {
+    if (t >= top && t < top + h) continue;
+    cv::Mat dst = out.row(cv::borderInterpolate(t - top, h, border));
+    dst += scratch.row(t);
+  }
+}
+
 }  // namespace erfinv_stage

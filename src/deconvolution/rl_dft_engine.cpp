@@ -7,6 +7,7 @@
 #include "erfinv_stage/rl_acceleration.hpp"
 #include "erfinv_stage/rl_boundary.hpp"
 #include "erfinv_stage/rl_engine.hpp"
+#include "erfinv_stage/rl_separable.hpp"
 #include "erfinv_stage/rl_step.hpp"
 
 namespace erfinv_stage {
@@ -27,7 +28,6 @@ class DftModel {
     cv::dft(padded, spectrum_, 0, kh_);
     ext_ = cv::Mat::zeros(mh, mw, CV_32F);
     rbuf_ = cv::Mat::zeros(mh, mw, CV_32F);
-    fold_cols_.create(hext_, w_, CV_32F);
   }
 
   // reblurred (h x w) = H u
@@ -50,40 +50,19 @@ class DftModel {
       out_(cv::Rect(cx_, cy_, w_, h_)).copyTo(back);
       return;
     }
-    fold(out_(cv::Rect(0, 0, wext_, hext_)), back);
+    fold_2d(out_(cv::Rect(0, 0, wext_, hext_)), ly_, lx_, h_, w_, border_, back, fold_cols_);
   }
 
  private:
-  // The adjoint of copyMakeBorder: every halo value is added at the pixel it came from.
-  void fold(const cv::Mat& full, cv::Mat& out) {
-    for (int t = 0; t < hext_; ++t) {
-      const float* src = full.ptr<float>(t);
-      float* dst = fold_cols_.ptr<float>(t);
-      std::copy(src + lx_, src + lx_ + w_, dst);
-      for (int s = 0; s < lx_; ++s) dst[cv::borderInterpolate(s - lx_, w_, border_)] += src[s];
-      for (int s = lx_ + w_; s < wext_; ++s)
-        dst[cv::borderInterpolate(s - lx_, w_, border_)] += src[s];
-    }
-    out.create(h_, w_, CV_32F);
-    fold_cols_(cv::Rect(0, ly_, w_, h_)).copyTo(out);
-    for (int t = 0; t < hext_; ++t) {
-      if (t >= ly_ && t < ly_ + h_) continue;
-      cv::Mat dst = out.row(cv::borderInterpolate(t - ly_, h_, border_));
-      dst += fold_cols_.row(t);
-    }
-  }
-
   int h_, w_, kh_, kw_, cy_, cx_, ly_, lx_, hext_, wext_;
   RlBoundary boundary_;
   int border_;
   cv::Mat spectrum_, ext_, rbuf_, freq_, out_, fold_cols_;
 };
 
-}  // namespace
-
-RlChannelResult rl_dft_engine(const RlChannelProblem& pb, const RlOptions& o) {
-  const RlBoundary boundary = o.boundary == RlBoundary::Taper ? RlBoundary::Periodic : o.boundary;
-  DftModel model(pb.observed.size(), pb.kernel, boundary);
+template <class Model>
+RlChannelResult iterate(Model& model, RlBoundary boundary, const RlChannelProblem& pb,
+                        const RlOptions& o) {
   const RlPointwise p(o);
   const int n = static_cast<int>(pb.observed.total());
   const cv::Size size = pb.observed.size();
@@ -99,7 +78,6 @@ RlChannelResult rl_dft_engine(const RlChannelProblem& pb, const RlOptions& o) {
   cv::Mat x = pb.init.clone(), y(size, CV_32F), xnew(size, CV_32F);
   VectorAcceleration acc(o.accelerate ? n : 0);
   RlChannelResult res;
-  res.engine = "dft";
   auto step = [&](const cv::Mat& from, cv::Mat& to) {
     model.forward(from, reblur);
     rl_ratio(reblur.ptr<float>(), wdata.ptr<float>(), n, p, ratio.ptr<float>());
@@ -134,6 +112,23 @@ RlChannelResult rl_dft_engine(const RlChannelProblem& pb, const RlOptions& o) {
   }
   res.estimate = x;
   return res;
+}
+
+}  // namespace
+
+RlChannelResult rl_dft_engine(const RlChannelProblem& pb, const RlOptions& o) {
+  const RlBoundary boundary = o.boundary == RlBoundary::Taper ? RlBoundary::Periodic : o.boundary;
+  cv::Mat col, row;
+  if (o.separable && separate_kernel(pb.kernel, col, row)) {
+    SeparableModel model(pb.observed.size(), col, row, boundary);
+    RlChannelResult r = iterate(model, boundary, pb, o);
+    r.engine = "separable";
+    return r;
+  }
+  DftModel model(pb.observed.size(), pb.kernel, boundary);
+  RlChannelResult r = iterate(model, boundary, pb, o);
+  r.engine = "dft";
+  return r;
 }
 
 }  // namespace erfinv_stage

@@ -52,6 +52,42 @@ void correlate_valid(const float* x, int n_out, const float* a, int k, float* y)
   }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void correlate_columns(const float* x, std::size_t x_stride, int rows_out, int cols, const float* a,
+                       int k, float* y, std::size_t y_stride) {
+  for (int i = 0; i < rows_out; ++i) {
+    float* yr = y + i * y_stride;
+    int j = 0;
+    for (; j + 32 <= cols; j += 32) {
+      vf8 s0 = {}, s1 = {}, s2 = {}, s3 = {};
+      for (int m = 0; m < k; ++m) {
+        const float am = a[m];
+        const float* xp = x + (i + m) * x_stride + j;
+        vf8 v0, v1, v2, v3;
+        std::memcpy(&v0, xp, 32);
+        std::memcpy(&v1, xp + 8, 32);
+        std::memcpy(&v2, xp + 16, 32);
+        std::memcpy(&v3, xp + 24, 32);
+        s0 += am * v0;
+        s1 += am * v1;
+        s2 += am * v2;
+        s3 += am * v3;
+      }
+      std::memcpy(yr + j, &s0, 32);
+      std::memcpy(yr + j + 8, &s1, 32);
+      std::memcpy(yr + j + 16, &s2, 32);
+      std::memcpy(yr + j + 24, &s3, 32);
+    }
+    for (; j < cols; ++j) {
+      float s = 0;
+      for (int m = 0; m < k; ++m) s += a[m] * x[(i + m) * x_stride + j];
+      yr[j] = s;
+    }
+  }
+}
+
 RowFftCorrelator::RowFftCorrelator(int n, const cv::Mat& a)
     : n_(n), k_(a.cols), m_(cv::getOptimalDFTSize(n + a.cols - 1)) {
   cv::Mat padded = cv::Mat::zeros(1, m_, CV_32F);

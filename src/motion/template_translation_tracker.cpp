@@ -119,10 +119,23 @@ void TemplateTranslationTracker::reset(const cv::Mat& reference) {
 bool TemplateTranslationTracker::register_frame(Keyframe& k, const cv::Mat& gray, double px,
                                                 double py, double& qx, double& qy, double& score,
                                                 std::string& reason) const {
-  const vpImage<unsigned char> I = to_visp(gray);
+  // ViSP filters (and, pyramidal, downsamples) the whole image it is given: give it only the
+  // predicted zone plus a margin, which a translation warp allows exactly (p shifts by the
+  // crop's origin). The margin covers the motion the coarsest level can still catch.
+  const int levels = std::max(1, options_.pyramid_levels);
+  const int m = std::max(16, 8 << (levels - 1));
+  const cv::Rect want(static_cast<int>(std::floor(k.zone.x + px)) - m,
+                      static_cast<int>(std::floor(k.zone.y + py)) - m, k.zone.width + 2 * m,
+                      k.zone.height + 2 * m);
+  const cv::Rect crop = want & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (crop.width < 16 || crop.height < 16) {
+    reason = "template left the image";
+    return false;
+  }
+  const vpImage<unsigned char> I = to_visp(gray(crop).clone());
   vpColVector p(2);
-  p[0] = px;
-  p[1] = py;
+  p[0] = px - crop.x;
+  p[1] = py - crop.y;
   k.tracker->setp(p);
   try {
     k.tracker->track(I);
@@ -131,8 +144,8 @@ bool TemplateTranslationTracker::register_frame(Keyframe& k, const cv::Mat& gray
     return false;
   }
   const vpColVector q = k.tracker->getp();
-  qx = q[0];
-  qy = q[1];
+  qx = q[0] + crop.x;
+  qy = q[1] + crop.y;
   if (k.tracker->getDiverge() || !std::isfinite(qx) || !std::isfinite(qy)) {
     reason = "template tracker diverged";
     return false;
