@@ -36,7 +36,7 @@ LatenessStats floor_loop(const std::vector<std::int64_t>& offsets, const Realtim
   std::vector<std::int64_t> late(offsets.size());
   std::thread t([&] {
     *status = make_thread_realtime(rt);
-    const std::int64_t start = MonotonicClock::monotonic_now_ns() + 50000000;  // as the executor's lead
+    const std::int64_t start = MonotonicClock::monotonic_now_ns() + 500000000;  // as the executor's lead
     for (std::size_t i = 0; i < offsets.size(); ++i) {
       const std::int64_t deadline = start + offsets[i];
       const std::int64_t wake = deadline - spin_ns;
@@ -88,7 +88,10 @@ int main(int argc, char** argv) {
   // A constant-rate schedule on the mock STR4 (160 steps/mm: 20 kHz = 125 mm/s).
   DriveConfig drive;
   drive.steps_per_mm = 160;
-  drive.max_step_rate = rate * 1.05;
+  // The drive's own limit, well above the schedule's rate (the STR4 takes far more): after a late
+  // edge the executor may catch up at this rate. (At a limit just above the schedule's rate every
+  // late step would push all later ones: the executor never lets the drive see a faster step.)
+  drive.max_step_rate = 4 * rate;
   drive.min_pulse_width = 2.5e-6;
   drive.step_pulse_width = std::min(5e-6, 0.4 / rate);
   drive.min_pulse_width = std::min(drive.min_pulse_width, drive.step_pulse_width);
@@ -119,7 +122,7 @@ int main(int argc, char** argv) {
   ec.realtime = rt;
   ec.lateness_threshold_us = threshold_us;
   StepExecutor ex(mock, clock, ec);
-  ex.start(schedule, clock.now_ns() + 50000000);
+  ex.start(schedule, clock.now_ns() + 500000000);  // room to validate and sort 2 edges/step
   const ExecutionResult r = ex.wait();
   for (const auto& w : r.realtime.warnings) std::printf("warning: %s\n", w.c_str());
   print("executor", r.stats);

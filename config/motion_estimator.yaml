@@ -49,5 +49,5 @@ output_dt: 0.0005           # s: sample spacing of ~measured
 
 # ---- timing of the estimate ----
 settle_time: 0.3            # s without new frames (after the exposure end) before estimating
-max_wait: 10.0              # s after the move's end: estimate with the frames there are
+max_wait: 5.0               # s without frames after the move ended: estimate with what there is
 frame_id: stage_base        # frame of ~measured_path

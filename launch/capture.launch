@@ -15,6 +15,7 @@
   <arg name="motion_angle_deg" default="0.0"
        doc="direction the scene moves in the image when the carriage moves +x (PSF angle)"/>
   <arg name="rviz" default="false"/>
+  <arg name="rviz_config" default="$(find erfinv_stage)/config/erfinv_stage.rviz"/>
   <arg name="record" default="false"/>
   <arg name="manager" default="erfinv_manager"/>
 
@@ -52,7 +53,7 @@
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find erfinv_stage)/config/erfinv_stage.rviz"/>
+        args="-d $(arg rviz_config)"/>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o erfinv_capture /planner/trajectory /planner/psf /stage_driver/commanded

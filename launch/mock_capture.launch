@@ -13,6 +13,7 @@
        doc="scene motion direction in the image (mock camera), and so the angle of every PSF"/>
   <arg name="refine" default="true" doc="run the motion estimator (refined PSFs)"/>
   <arg name="rviz" default="false"/>
+  <arg name="rviz_config" default="$(find erfinv_stage)/config/erfinv_stage.rviz"/>
   <arg name="record" default="false" doc="rosbag the capture topics into ROS_HOME"/>
   <arg name="bag_prefix" default="erfinv_capture"/>
   <arg name="live_deblur" default="false" doc="also run the deblur nodelet on every exposure"/>
@@ -22,11 +23,16 @@
   <arg name="fault_trigger_latency" default="0.0" doc="trigger latency, s"/>
   <arg name="fault_torque_accel_limit" default="0.0" doc="missed steps above this accel, mm/s^2 (0: off)"/>
   <arg name="fault_stall_after_steps" default="-1" doc="stall after N steps (-1: off)"/>
+  <!-- mlockall of the whole manager (every image buffer included) costs ~0.4 s at the first move
+       on this VM, which made its first step late beyond abort_lateness_us; the mock keeps
+       SCHED_FIFO but does not lock memory unless asked. -->
+  <arg name="lock_memory" default="false" doc="mlockall in the stage driver's step thread"/>
   <!-- mock camera: a smaller sensor makes every phase faster -->
   <arg name="sensor_width" default="1936"/>
   <arg name="sensor_height" default="1216"/>
   <arg name="scene_scale" default="1.0"/>
   <arg name="stream_rate" default="200.0"/>
+  <arg name="image_timeout" default="60.0" doc="coordinator: exposure / refined PSF within this after the move, s"/>
   <arg name="manager" default="erfinv_manager"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
@@ -50,6 +56,7 @@
     <rosparam file="$(find erfinv_stage)/config/stage.yaml" command="load"/>
     <rosparam file="$(find erfinv_stage)/config/mock_stage.yaml" command="load"/>
     <param name="backend" value="mock"/>
+    <param name="lock_memory" value="$(arg lock_memory)"/>
     <param name="mock/lag" value="$(arg fault_lag)"/>
     <param name="mock/scale_error" value="$(arg fault_scale_error)"/>
     <param name="mock/trigger_latency" value="$(arg fault_trigger_latency)"/>
@@ -76,6 +83,10 @@
   <node pkg="nodelet" type="nodelet" name="coordinator" output="screen" required="true"
         args="load erfinv_stage/CaptureCoordinatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/coordinator.yaml" command="load"/>
+    <!-- the mock camera renders after the move: ~20 s for a 968 x 608 sensor on a loaded 2-core
+         VM (120 stream frames + the exposure), so wait longer than for a real camera -->
+    <param name="image_timeout" value="$(arg image_timeout)"/>
+    <param name="psf_timeout" value="$(arg image_timeout)"/>
   </node>
 
   <node if="$(arg live_deblur)" pkg="nodelet" type="nodelet" name="deblur" output="screen"
@@ -85,7 +96,7 @@
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find erfinv_stage)/config/erfinv_stage.rviz"/>
+        args="-d $(arg rviz_config)"/>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o $(arg bag_prefix) /planner/trajectory /planner/psf /stage_driver/commanded

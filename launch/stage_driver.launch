@@ -7,8 +7,8 @@
   <arg name="backend" default="mock" doc="mock | gpiod"/>
   <arg name="manager" default="" doc="nodelet manager to load into; empty: run as its own node"/>
   <arg name="stage_config" default="$(find erfinv_stage)/config/stage.yaml"/>
-  <arg name="driver_config"
-       default="$(find erfinv_stage)/config/$(eval 'mock' if arg('backend') == 'mock' else 'str4')_stage.yaml"/>
+  <arg name="driver_config_file" value="$(eval 'mock_stage.yaml' if backend == 'mock' else 'str4_stage.yaml')"/>
+  <arg name="driver_config" default="$(find erfinv_stage)/config/$(arg driver_config_file)"/>
 
   <node if="$(eval manager == '')" pkg="erfinv_stage" type="stage_driver_node" name="stage_driver"
         output="screen" required="true">

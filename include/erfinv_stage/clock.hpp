@@ -18,7 +18,7 @@ class Clock {
 };
 
 // CLOCK_MONOTONIC. With spin_ns > 0 it sleeps until spin_ns before the deadline and busy-waits
-// the rest, trading one core for less wake-up jitter.
+// the rest, trading one core for less wake-up jitter. Gaps of 10 us or less are always spun.
 class MonotonicClock : public Clock {
  public:
   explicit MonotonicClock(std::int64_t spin_ns = 0) : spin_ns_(spin_ns) {}

@@ -22,4 +22,9 @@ struct RealtimeStatus {
 // Applies to the calling thread (priority) and the process (mlockall, MCL_CURRENT|MCL_FUTURE).
 RealtimeStatus make_thread_realtime(const RealtimeConfig& config);
 
+// mlockall once per process (later calls return the first outcome at no cost). Locking a large
+// process takes ~100 ms, so the executor does it when constructed, not when a move starts.
+// Returns false with the reason in *warning when not permitted.
+bool lock_process_memory(std::string* warning);
+
 }  // namespace erfinv_stage

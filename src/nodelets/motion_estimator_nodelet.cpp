@@ -14,7 +14,7 @@
 //   /diagnostics    residual RMS, latency, scale, position jumps, frames tracked / lost
 // Per exposure: frames with stamps on the commanded move are tracked as they arrive; the
 // estimate runs once the move has ended and the stream has gone quiet for ~settle_time after
-// passing the exposure end (or the camera's exposure echo came), or after ~max_wait.
+// passing the exposure end (or the camera's exposure echo came), or has been quiet for ~max_wait.
 // Parameters: config/motion_estimator.yaml (checked at start-up; a bad value stops the nodelet
 // naming the key, value and bound).
 #include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
@@ -64,6 +64,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     std::unique_ptr<MotionSequence> sequence;
     ros::Time move_end;
     ros::WallTime last_frame;
+    ros::WallTime ended;           // when the move's end was first seen (wall clock)
     bool passed_exposure = false;  // a frame after the exposure end was seen
     bool camera_done = false;      // the camera's exposure echo came
     int frames_off_move = 0;
@@ -193,6 +194,9 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     try {
       const cv_bridge::CvImageConstPtr img = cv_bridge::toCvShare(msg);
       c.sequence->add_frame(t, img->image);
+      const FrameTranslation& f = c.sequence->frames().back().translation;
+      NODELET_DEBUG_STREAM("motion estimator: frame t " << t << " s: " << (f.ok ? "" : "LOST ")
+                           << f.dx << ", " << f.dy << " px, score " << f.score << " " << f.reason);
     } catch (const std::exception& e) {
       // Not an image we can read: recorded as a lost frame, so the estimate says so.
       NODELET_WARN_STREAM_THROTTLE(5.0, "motion estimator: frame at " << t << " s: " << e.what());
@@ -205,13 +209,15 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
   void poll(const ros::TimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!capture_) return;
-    const Capture& c = *capture_;
-    const ros::Time now = ros::Time::now();
-    if (now < c.move_end) return;
-    const bool quiet = (ros::WallTime::now() - c.last_frame).toSec() >= s_.settle_time;
-    if (c.exposure && quiet && (c.passed_exposure || c.camera_done)) {
+    Capture& c = *capture_;
+    if (ros::Time::now() < c.move_end) return;
+    const ros::WallTime wall = ros::WallTime::now();
+    if (c.ended.isZero()) c.ended = wall;
+    // Quiet: no frame since settle_time (max_wait), counted from the move's end at the earliest.
+    const double quiet = (wall - std::max(c.last_frame, c.ended)).toSec();
+    if (c.exposure && quiet >= s_.settle_time && (c.passed_exposure || c.camera_done)) {
       finish_locked("");
-    } else if ((now - c.move_end).toSec() > s_.max_wait) {
+    } else if (quiet > s_.max_wait) {
       finish_locked(c.exposure ? "" : "no exposure event for the move");
     }
   }
@@ -266,8 +272,14 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     out.fallback_reason = choice.reason;
     psf_pub_.publish(out);
     if (choice.fallback) {
+      std::ostringstream fit;
+      if (est.fitted)
+        fit << "; fit: latency " << est.fit.latency * 1e3 << " ms, scale " << est.fit.scale << ", "
+            << est.fit.jumps.size() << " jumps";
       NODELET_WARN_STREAM("motion estimator: '" << ev.trajectory_id << "': expected PSF as fallback: "
-                          << choice.reason);
+                          << choice.reason << " (" << est.frames << " frames, " << est.frames_lost
+                          << " lost, " << est.frames_in_window << " in the exposure, "
+                          << est.reinitialisations << " template renewals" << fit.str() << ")");
     } else {
       NODELET_INFO_STREAM("motion estimator: '" << ev.trajectory_id << "': latency "
                           << est.fit.latency * 1e3 << " ms, scale " << est.fit.scale << ", "

@@ -471,7 +471,11 @@ class StageDriverNodelet : public nodelet::Nodelet {
     const double t_first = plan_time(motion.front().t_ns);
     const double t_last = std::max(plan_time(motion.back().t_ns), p.plan.move.t_end());
     std::size_t j = 0;
-    for (double t = t_first; t <= t_last + 1e-12; t += executed_dt_) {
+    const std::size_t n_dt = static_cast<std::size_t>(std::floor((t_last - t_first) / executed_dt_));
+    for (std::size_t i = 0; i <= n_dt + 1; ++i) {
+      // Every executed_sample_dt, and the end (where the carriage came to rest) exactly once.
+      const double t = std::min(t_first + static_cast<double>(i) * executed_dt_, t_last);
+      if (!out.t.empty() && t <= out.t.back()) break;
       while (j + 1 < motion.size() && plan_time(motion[j + 1].t_ns) <= t) ++j;
       double x = motion[j].x;
       if (j + 1 < motion.size()) {

@@ -15,7 +15,17 @@ std::int64_t MonotonicClock::monotonic_now_ns() {
 
 std::int64_t MonotonicClock::now_ns() const { return monotonic_now_ns(); }
 
+// A gap this short (a STEP pulse width, a DIR setup) is always spun: a clock_nanosleep wake-up
+// costs tens of us on a stock kernel, which would stretch every pulse and, once late, keep the
+// executor from ever catching up.
+constexpr std::int64_t kAlwaysSpinNs = 10000;
+
 void MonotonicClock::sleep_until(std::int64_t deadline_ns) {
+  if (deadline_ns - monotonic_now_ns() <= kAlwaysSpinNs) {
+    while (monotonic_now_ns() < deadline_ns) {
+    }
+    return;
+  }
   const std::int64_t wake = deadline_ns - spin_ns_;
   if (wake > monotonic_now_ns()) {
     timespec ts;

@@ -7,8 +7,21 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <mutex>
 
 namespace erfinv_stage {
+
+bool lock_process_memory(std::string* warning) {
+  static std::once_flag once;
+  static bool locked = false;
+  static std::string why;
+  std::call_once(once, [] {
+    locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    if (!locked) why = std::string("mlockall failed (") + std::strerror(errno) + "); page faults may add latency";
+  });
+  if (!locked && warning) *warning = why;
+  return locked;
+}
 
 RealtimeStatus make_thread_realtime(const RealtimeConfig& c) {
   RealtimeStatus s;
@@ -24,9 +37,9 @@ RealtimeStatus make_thread_realtime(const RealtimeConfig& c) {
   else s.warnings.push_back(std::string("SCHED_FIFO priority ") + std::to_string(p.sched_priority) +
                             " not permitted (" + std::strerror(err) + "); running at normal priority");
   if (c.lock_memory) {
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) s.locked = true;
-    else s.warnings.push_back(std::string("mlockall failed (") + std::strerror(errno) +
-                              "); page faults may add latency");
+    std::string why;
+    s.locked = lock_process_memory(&why);
+    if (!s.locked) s.warnings.push_back(why);
   } else {
     s.warnings.push_back("memory locking disabled by configuration");
   }

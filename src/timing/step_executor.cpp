@@ -32,7 +32,11 @@ struct LineState {
 }  // namespace
 
 StepExecutor::StepExecutor(DriveBackend& backend, Clock& clock, ExecutorConfig config)
-    : backend_(backend), clock_(clock), config_(config) {}
+    : backend_(backend), clock_(clock), config_(config) {
+  // Lock memory now: mlockall of a big process takes ~100 ms, too long to do inside a move.
+  if (!clock_.simulated() && config_.realtime.enabled && config_.realtime.lock_memory)
+    lock_process_memory(nullptr);
+}
 
 StepExecutor::~StepExecutor() {
   if (thread_.joinable()) {

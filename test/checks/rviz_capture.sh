@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # rviz check of a whole capture: under Xvfb, start launch/mock_capture.launch rviz:=true with a
-# small sensor, run one capture (erfinv, x0 50 .. xf 70 mm) through /coordinator/capture, take a
+# small sensor, run one capture (erfinv, Table I: x0 0 .. xf 120 mm) through /coordinator/capture, take a
 # screenshot and count the pixels of the planned path's colour (0;255;0) and of the executed
 # path's colour (0;255;255), config/erfinv_stage.rviz. Both must be visible.
 #
@@ -21,11 +21,12 @@ executed="00ffff:${ERFINV_RVIZ_MIN_PATH_PX:-300}:25"
 if [ "${2:-}" = "--inner" ]; then
   # ---- inside xvfb-run: DISPLAY is set ----
   erfinv_launch_start "$launch_log" mock_capture.launch rviz:=true \
-    sensor_width:=320 sensor_height:=240 scene_scale:=0.25
+    sensor_width:=320 sensor_height:=240 scene_scale:=0.25 \
+    ${ERFINV_RVIZ_CONFIG:+rviz_config:="$ERFINV_RVIZ_CONFIG"}
   echo "$ERFINV_LAUNCH_PID" > "$3"
   erfinv_wait_for_action /coordinator/capture 60 "$launch_log" || { echo "FAIL: no coordinator"; exit 1; }
   if ! timeout 60 "$build/devel/lib/erfinv_stage/erfinv_capture" --profiles erfinv \
-      --x0 50 --xf 70 --x-eps 60 --timeout 50 > "$out/rviz_capture_client.log" 2>&1; then
+      --x0 0 --xf 120 --x-eps 60 --timeout 50 > "$out/rviz_capture_client.log" 2>&1; then
     echo "FAIL: the capture failed:"; cat "$out/rviz_capture_client.log"; tail -30 "$launch_log"; exit 1
   fi
   tail -3 "$out/rviz_capture_client.log"

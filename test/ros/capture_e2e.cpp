@@ -52,6 +52,12 @@ CaptureGoal goal_for(const std::string& profile, bool refine = true) {
 std::mutex joints_mutex;
 std::vector<sensor_msgs::JointState> joints;
 
+void on_joint_state(const sensor_msgs::JointState::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(joints_mutex);
+  joints.push_back(*m);
+  if (joints.size() > 1000) joints.erase(joints.begin(), joints.begin() + 500);
+}
+
 // VmRSS of a node's process, kB (the node's XML-RPC getPid, then /proc).
 double rss_kb(const std::string& node) {
   XmlRpc::XmlRpcValue args, result, payload;
@@ -77,12 +83,7 @@ class CaptureE2E : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     nh_ = new ros::NodeHandle;
-    joint_sub_ = new ros::Subscriber(nh_->subscribe<sensor_msgs::JointState>(
-        "joint_states", 100, [](const sensor_msgs::JointState::ConstPtr& m) {
-          std::lock_guard<std::mutex> l(joints_mutex);
-          joints.push_back(*m);
-          if (joints.size() > 1000) joints.erase(joints.begin(), joints.begin() + 500);
-        }));
+    joint_sub_ = new ros::Subscriber(nh_->subscribe("joint_states", 100, &on_joint_state));
     client_ = new Client("coordinator/capture", true);
     ASSERT_TRUE(client_->waitForServer(ros::Duration(60))) << "coordinator/capture is not up";
   }

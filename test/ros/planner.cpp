@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <mutex>
 
@@ -243,6 +244,7 @@ TEST_F(PlannerTest, EveryProfileMatchesTheCoreAndTheTopicsAgree) {
     EXPECT_NEAR(points->points[1].x, 0.060, 1e-12);
     EXPECT_NEAR(points->points[2].x, 0.063, 1e-12);
   }
+  std::cout << "planned " << planned << " of " << profile_names().size() << " profiles\n";
   EXPECT_GE(planned, 3) << "most profiles should plan at Table I with v_e = 50 mm/s";
 }
 
@@ -385,9 +387,10 @@ TEST_F(PlannerTest, BadParametersAreReportedAndStopTheNodelet) {
   nodelet::NodeletLoad load;
   load.request.name = "/planner_bad";
   load.request.type = "erfinv_stage/PlannerNodelet";
-  ASSERT_TRUE(ros::service::call("/erfinv_manager/load_nodelet", load));
-  EXPECT_FALSE(load.response.success) << "the planner started with gamma = 500";
-  if (load.response.success) {
+  // The manager answers a failed load with a failed call (its callback returns success).
+  const bool loaded = ros::service::call("/erfinv_manager/load_nodelet", load) && load.response.success;
+  EXPECT_FALSE(loaded) << "the planner started with gamma = 500";
+  if (loaded) {
     nodelet::NodeletUnload unload;
     unload.request.name = "/planner_bad";
     ros::service::call("/erfinv_manager/unload_nodelet", unload);

@@ -40,6 +40,23 @@ struct Recorder {
 
 Recorder rec;
 
+void on_joint(const sensor_msgs::JointState::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.joints.push_back(*m);
+}
+void on_exposure(const ExposureEvent::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.exposures.push_back(*m);
+}
+void on_commanded(const StageTrajectory::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.commanded.push_back(*m);
+}
+void on_executed(const StageTrajectory::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.executed.push_back(*m);
+}
+
 CaptureRequest request(double x0, double length, double v_e = 40, double gamma = 3) {
   CaptureRequest r;
   r.profile.name = "erfinv";
@@ -73,22 +90,10 @@ class StageDriverTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     nh_ = new ros::NodeHandle;
-    subs_.push_back(nh_->subscribe<sensor_msgs::JointState>("joint_states", 1000, [](const sensor_msgs::JointState::ConstPtr& m) {
-      std::lock_guard<std::mutex> l(rec.m);
-      rec.joints.push_back(*m);
-    }));
-    subs_.push_back(nh_->subscribe<ExposureEvent>("stage_driver/exposure", 10, [](const ExposureEvent::ConstPtr& m) {
-      std::lock_guard<std::mutex> l(rec.m);
-      rec.exposures.push_back(*m);
-    }));
-    subs_.push_back(nh_->subscribe<StageTrajectory>("stage_driver/commanded", 10, [](const StageTrajectory::ConstPtr& m) {
-      std::lock_guard<std::mutex> l(rec.m);
-      rec.commanded.push_back(*m);
-    }));
-    subs_.push_back(nh_->subscribe<StageTrajectory>("stage_driver/executed", 10, [](const StageTrajectory::ConstPtr& m) {
-      std::lock_guard<std::mutex> l(rec.m);
-      rec.executed.push_back(*m);
-    }));
+    subs_.push_back(nh_->subscribe("joint_states", 1000, &on_joint));
+    subs_.push_back(nh_->subscribe("stage_driver/exposure", 10, &on_exposure));
+    subs_.push_back(nh_->subscribe("stage_driver/commanded", 10, &on_commanded));
+    subs_.push_back(nh_->subscribe("stage_driver/executed", 10, &on_executed));
     a_ = new Client("stage_driver/execute", true);
     b_ = new Client("stage_driver/execute", true);
     ASSERT_TRUE(a_->waitForServer(ros::Duration(30)));

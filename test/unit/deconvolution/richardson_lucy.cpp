@@ -80,7 +80,8 @@ std::vector<KernelCase> kernel_cases() {
           kcase("col5", row_kernel(5).t()),
           kcase("row7_dft", row_kernel(7), RlEngine::Dft),
           kcase("k5x4", kernel_2d(5, 4)),
-          kcase("k3x6", kernel_2d(3, 6))};
+          kcase("k3x6", kernel_2d(3, 6)),
+          kcase("separable5x6", cv::Mat(row_kernel(5).t() * row_kernel(6)))};
 }
 
 }  // namespace
@@ -109,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(
     AllBoundaries, ReferenceAgreement,
     ::testing::Combine(::testing::Values(RlBoundary::Zero, RlBoundary::Symmetric,
                                          RlBoundary::Periodic, RlBoundary::Taper),
-                       ::testing::Range(0, 7)),
+                       ::testing::Range(0, 8)),
     [](const auto& info) {
       return to_string(std::get<0>(info.param)) + "_" + kernel_cases()[std::get<1>(info.param)].name;
     });
@@ -325,6 +326,23 @@ TEST(RichardsonLucy, ThreadCountAndRowConvolutionDoNotChangeTheResult) {
   const RlResult fft = richardson_lucy(g, k, o);
   EXPECT_EQ(fft.engine, "rows-fft");
   EXPECT_LT(max_abs_diff(fft.image, one.image), 2e-5);
+}
+
+TEST(RichardsonLucy, SeparablePathMatchesDft) {
+  const cv::Mat k = cv::getGaussianKernel(7, 1.5, CV_32F) * cv::getGaussianKernel(9, 2.0, CV_32F).t();
+  const cv::Mat g = blur(scene(30, 40), k);
+  for (RlBoundary b : {RlBoundary::Zero, RlBoundary::Symmetric, RlBoundary::Periodic}) {
+    RlOptions o;
+    o.iterations = 8;
+    o.boundary = b;
+    o.threads = 2;
+    const RlResult sep = richardson_lucy(g, k, o);
+    EXPECT_EQ(sep.engine, "separable");
+    o.separable = false;
+    const RlResult dft = richardson_lucy(g, k, o);
+    EXPECT_EQ(dft.engine, "dft");
+    EXPECT_LT(max_abs_diff(sep.image, dft.image), 2e-5) << to_string(b);
+  }
 }
 
 TEST(RichardsonLucy, PsfIsNormalisedWithAWarning) {

@@ -93,3 +93,33 @@ TEST(MotionFit, BadInputNamesTheProblem) {
 
 }  // namespace
 }  // namespace erfinv_stage
+
+namespace erfinv_stage {
+namespace {
+
+TEST(MotionFit, PartialWindowOfTheMockCameraStream) {
+  // The mock camera's stream covers the exposure +- a margin; a fit from its first part only
+  // (e.g. the estimate ran before the stream was complete) must still be right.
+  CaptureRequest r;
+  r.profile.name = "erfinv";
+  r.profile.entry_speed = 40.0;
+  r.x0 = 0;
+  r.xf = 20;
+  r.x_eps = 10;
+  r.limits.v_max = 250;
+  r.limits.a_max = 20000;
+  const CapturePlan plan = plan_capture(r);
+  test::FaultyMotion m(plan.move);
+  m.lag = 0.020;
+  m.scale = 1.0 / 1.02;
+  const MotionFit fit =
+      fit_motion(plan.move, observe(m, plan.exposure_start - 0.1, plan.exposure_start + 0.27, 200,
+                                    0.003 / 8.0, 21));
+  std::printf("partial: latency %.5f, scale %.5f, rms %.5f mm, %zu jumps\n", fit.latency, fit.scale,
+              fit.residual_rms, fit.jumps.size());
+  EXPECT_NEAR(fit.latency, 0.020, 0.001);
+  EXPECT_NEAR(fit.scale / m.scale, 1.0, 0.005);
+}
+
+}  // namespace
+}  // namespace erfinv_stage
