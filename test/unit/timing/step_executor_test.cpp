@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 #include "erfinv_stage/clock.hpp"
 #include "erfinv_stage/mock_drive.hpp"
@@ -181,10 +183,17 @@ TEST(StepExecutor, DedicatedThreadRunsAndReports) {
   const StepSchedule s = build_step_schedule(move, d, 0.0, 0);
   MockDrive mock(mock_config(d));
   enable(mock);
-  SimulatedClock clock(0);
+  // Simulated time is instant: hold the player at its first wake-up until the test has tried.
+  std::atomic<bool> release{false};
+  SimulatedClock clock(0, [&](std::uint64_t, std::int64_t) -> std::int64_t {
+    while (!release.load()) std::this_thread::yield();
+    return 0;
+  });
   StepExecutor ex(mock, clock, ExecutorConfig{});
   ex.start(s, kStart);
+  EXPECT_TRUE(ex.busy());
   EXPECT_THROW(ex.start(s, kStart), std::logic_error);  // busy
+  release = true;
   const ExecutionResult r = ex.wait();
   EXPECT_TRUE(r.valid);
   EXPECT_NEAR(r.final_position, 0.5, 1e-12);
