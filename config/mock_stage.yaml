@@ -41,6 +41,12 @@ stop_deceleration: 0.0
 # Time from the goal's acceptance to t0 of the move, s (lines set up, DIR settled).
 lead_time: 0.05
 
+# ---- positioning moves (~move_to, e.g. back to a capture's x0) ----
+# Cruise speed, mm/s (> 0, <= the stage's v_max), when the request leaves speed 0, and the
+# acceleration of the trapezoid, mm/s^2 (> 0, <= the stage's a_max).
+positioning_speed: 100.0
+positioning_accel: 1000.0
+
 # ---- camera trigger ----
 # Drive the TRIGGER line at the exposure.
 trigger_enabled: true

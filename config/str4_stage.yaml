@@ -30,6 +30,8 @@ lateness_threshold_us: 50.0  # edges later than this are counted, us
 abort_lateness_us: 2000.0    # an edge later than this aborts the move (stop ramp), us; 0: never
 stop_deceleration: 0.0       # stop ramps, mm/s^2; 0: the stage's a_max
 lead_time: 0.05              # acceptance -> t0 of the move, s
+positioning_speed: 50.0      # ~move_to cruise speed when the request says 0, mm/s (<= v_max)
+positioning_accel: 500.0     # ~move_to acceleration, mm/s^2 (<= a_max)
 
 # ---- camera trigger ----
 trigger_enabled: true

@@ -11,6 +11,12 @@
 //                            (validate_step_schedule). actionlib's SimpleActionServer cannot
 //                            reject a goal (a new goal preempts the running one), so this is the
 //                            plain actionlib::ActionServer. Cancel: stop ramp, goal CANCELED.
+//   service ~move_to         erfinv_stage/MoveTo: a positioning move, rest to rest at `position`
+//                            (plan_positioning_move at ~positioning_speed / ~positioning_accel,
+//                            no trigger), through the same step schedule, validation and executor
+//                            as ~execute; refused (nothing moves) while a move runs, when
+//                            disabled, or off the travel. Returns when the carriage is at rest;
+//                            ~stop (or a cancel) ends it early (success false).
 //   service ~stop            std_srvs/Trigger: stop ramp now (returns when at rest)
 //   service ~enable/~disable std_srvs/Trigger: the ENABLE line (disable refused while moving)
 //   joint_states (public)    sensor_msgs/JointState, joint ~joint_name, at ~joint_state_rate
@@ -26,6 +32,7 @@
 #include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
 
 #include <actionlib/server/action_server.h>
+#include <erfinv_stage/MoveTo.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nodelet/nodelet.h>
@@ -43,6 +50,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -50,6 +58,7 @@
 #include "erfinv_stage/errors.hpp"
 #include "erfinv_stage/gpiod_drive.hpp"
 #include "erfinv_stage/mock_drive.hpp"
+#include "erfinv_stage/positioning_move.hpp"
 #include "erfinv_stage/ros/params.hpp"
 #include "erfinv_stage/schedule_validation.hpp"
 #include "erfinv_stage/step_executor.hpp"
@@ -110,6 +119,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
                                   [this](const ros::TimerEvent&) { publish_joint_state(); });
 
     stop_srv_ = pnh.advertiseService("stop", &StageDriverNodelet::on_stop, this);
+    move_to_srv_ = pnh.advertiseService("move_to", &StageDriverNodelet::on_move_to, this);
     enable_srv_ = pnh.advertiseService("enable", &StageDriverNodelet::on_enable, this);
     disable_srv_ = pnh.advertiseService("disable", &StageDriverNodelet::on_disable, this);
     server_ = std::make_unique<Server>(pnh, "execute", [this](GoalHandle gh) { on_goal(gh); },
@@ -150,6 +160,14 @@ class StageDriverNodelet : public nodelet::Nodelet {
       throw InvalidParameter(pnh.resolveName("stop_deceleration"), "0",
                              "must be > 0 when the stage has no a_max (a stop needs a ramp)");
     lead_time_ = params::get_in_range(pnh, "lead_time", 0.05, 0.001, 5.0);
+    positioning_speed_ = params::get_positive(pnh, "positioning_speed", 50.0);
+    positioning_accel_ = params::get_positive(pnh, "positioning_accel", 500.0);
+    if (stage_.limits.v_max > 0 && positioning_speed_ > stage_.limits.v_max)
+      throw InvalidParameter(pnh.resolveName("positioning_speed"), number(positioning_speed_),
+                             "must be <= the stage's v_max " + number(stage_.limits.v_max) + " mm/s");
+    if (stage_.limits.a_max > 0 && positioning_accel_ > stage_.limits.a_max)
+      throw InvalidParameter(pnh.resolveName("positioning_accel"), number(positioning_accel_),
+                             "must be <= the stage's a_max " + number(stage_.limits.a_max) + " mm/s^2");
     trigger_.enabled = params::get_bool(pnh, "trigger_enabled", true);
     trigger_.mode = params::get_one_of(pnh, "trigger_mode", "width", {"width", "edge"}) == "width"
                         ? TriggerConfig::Mode::kWidth
@@ -338,7 +356,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
   }
 
   // One execution, on its own thread (the executor plays on a further real-time thread).
-  void execute(GoalHandle gh, Prepared p) {
+  void execute(std::optional<GoalHandle> gh, Prepared p) {
+    const bool positioning = !gh;  // no trigger, no capture topics; the service waits for it
     const StepSchedule& s = p.schedule;
     if (mock_) mock_->clear_history();
     // The one clock mapping of this execution: CLOCK_MONOTONIC -> ROS time.
@@ -352,7 +371,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     StageTrajectory commanded = p.msg;
     commanded.header.stamp = t_zero;
     if (commanded.header.frame_id.empty()) commanded.header.frame_id = stage_.frames.stage_base;
-    commanded_pub_.publish(commanded);
+    if (!positioning) commanded_pub_.publish(commanded);
 
     ExecutionResult r;
     std::string error;
@@ -365,7 +384,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
         fb.progress = pr.fraction;
         fb.position = pr.position;
         fb.lateness_us = pr.lateness_us;
-        gh.publishFeedback(fb);
+        if (gh) gh->publishFeedback(fb);
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
       r = executor_->wait();
@@ -383,8 +402,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
     if (!r.reason.empty()) res.faults.insert(res.faults.begin(), r.reason);
     if (!error.empty()) res.faults.insert(res.faults.begin(), error);
     res.drive_rule_violations = static_cast<uint32_t>(backend_->rule_violations());
-    res.executed = executed_msg(p, r, t_zero, stamp_of);
-    if (r.trigger_rise_ns >= 0) {
+    if (!positioning) res.executed = executed_msg(p, r, t_zero, stamp_of);
+    if (!positioning && r.trigger_rise_ns >= 0) {
       ExposureEvent ev;
       ev.header.stamp = stamp_of(r.trigger_rise_ns);
       ev.header.frame_id = stage_.frames.camera;
@@ -397,11 +416,13 @@ class StageDriverNodelet : public nodelet::Nodelet {
       res.exposure = ev;
       if (r.valid) exposure_pub_.publish(ev);  // an aborted exposure is void
     }
-    executed_pub_.publish(res.executed);
-    try {
-      executed_path_pub_.publish(to_path(res.executed.t, res.executed.x, stage_.frames.stage_base, t_zero));
-    } catch (const std::exception& e) {
-      NODELET_WARN_STREAM("executed path not published: " << e.what());
+    if (!positioning) {
+      executed_pub_.publish(res.executed);
+      try {
+        executed_path_pub_.publish(to_path(res.executed.t, res.executed.x, stage_.frames.stage_base, t_zero));
+      } catch (const std::exception& e) {
+        NODELET_WARN_STREAM("executed path not published: " << e.what());
+      }
     }
     {
       std::lock_guard<std::mutex> lock(diag_mutex_);
@@ -409,7 +430,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
       last_faults_ = res.faults;
       have_result_ = true;
     }
-    res.success = r.valid && res.drive_rule_violations == 0 && error.empty();
+    res.success = r.valid && res.drive_rule_violations == 0 && error.empty() &&
+                  (!positioning || r.ramp_steps == 0);  // a stopped positioning move did not arrive
     std::ostringstream msg;
     msg << (res.success ? "executed " : "failed ") << p.msg.trajectory_id << ": " << r.steps_played
         << " steps (+" << r.ramp_steps << " stop-ramp), final " << res.final_position << " mm, lateness p50 "
@@ -424,11 +446,16 @@ class StageDriverNodelet : public nodelet::Nodelet {
       canceled = cancel_requested_;
       active_goal_.reset();
       busy_ = false;
+      if (positioning) {
+        positioning_result_ = res;
+        positioning_done_ = true;
+      }
     }
     idle_cv_.notify_all();
-    if (canceled) gh.setCanceled(res, res.message);
-    else if (res.success) gh.setSucceeded(res, res.message);
-    else gh.setAborted(res, res.message);
+    if (!gh) return;
+    if (canceled) gh->setCanceled(res, res.message);
+    else if (res.success) gh->setSucceeded(res, res.message);
+    else gh->setAborted(res, res.message);
   }
 
   static TimingStats to_timing_msg(const ExecutionResult& r) {
@@ -501,6 +528,81 @@ class StageDriverNodelet : public nodelet::Nodelet {
     out.delta = p.msg.delta;
     out.amplitude = p.msg.amplitude;
     return out;
+  }
+
+  // A positioning move from where the carriage is to `target` (rest to rest), or none when it is
+  // there already (within half a step). Throws InvalidArgument with the reason; nothing moves.
+  std::optional<Prepared> prepare_positioning(double target, double speed) const {
+    require_finite("move_to position", target);
+    require_finite("move_to speed", speed);
+    if (speed < 0) throw InvalidArgument("move_to speed", speed, "must be >= 0 (0: ~positioning_speed)");
+    const double v = speed > 0 ? speed : positioning_speed_;
+    const StageLimits& L = stage_.limits;
+    if (L.v_max > 0) require_at_most("move_to speed (stage v_max)", v, L.v_max);
+    const double here = position();
+    Prepared p;
+    p.msg.trajectory_id = "move_to " + number(target) + " mm";
+    p.msg.header.frame_id = stage_.frames.stage_base;
+    p.plan.move = plan_positioning_move(here, target, v, positioning_accel_, 0.0, L.travel_min,
+                                        L.travel_max);
+    if (std::fabs(target - here) < 0.5 / drive_.steps_per_mm) return std::nullopt;
+    p.plan.t_final = p.plan.move.t_end();
+    p.plan.t_center = 0.5 * p.plan.t_final;
+    p.plan.peak_speed = std::min(v, std::sqrt(positioning_accel_ * std::fabs(target - here)));
+    p.plan.peak_accel = positioning_accel_;
+    p.schedule = build_step_schedule(p.plan.move, drive_, home_position_, count_.load());
+    validate_step_schedule(p.schedule);  // too fast for the drive: names step, time, max speed
+    return p;
+  }
+
+  bool on_move_to(MoveTo::Request& req, MoveTo::Response& res) {
+    double duration = 0;
+    {
+      std::lock_guard<std::mutex> lock(goal_mutex_);
+      res.final_position = position();
+      res.success = false;
+      if (busy_) {
+        res.message = "busy: executing '" + active_id_ + "'; cancel it or wait";
+        NODELET_WARN_STREAM("move_to refused: " << res.message);
+        return true;
+      }
+      if (!enabled_) {
+        res.message = "the drive is disabled; call ~enable first";
+        return true;
+      }
+      std::optional<Prepared> p;
+      try {
+        p = prepare_positioning(req.position, req.speed);
+      } catch (const std::exception& e) {
+        res.message = std::string("bad move: ") + e.what();
+        NODELET_WARN_STREAM("move_to refused: " << res.message);
+        return true;
+      }
+      if (!p) {
+        res.success = true;
+        res.message = "already at " + number(res.final_position) + " mm";
+        return true;
+      }
+      duration = p->plan.t_final;
+      busy_ = true;
+      cancel_requested_ = false;
+      active_id_ = p->msg.trajectory_id;
+      active_goal_.reset();
+      positioning_done_ = false;
+      job_ = std::make_unique<Job>(Job{std::nullopt, std::move(*p)});
+    }
+    job_cv_.notify_all();
+    std::unique_lock<std::mutex> lock(goal_mutex_);
+    if (!idle_cv_.wait_for(lock, std::chrono::duration<double>(duration + lead_time_ + 30.0),
+                           [this] { return positioning_done_; })) {
+      executor_->request_stop("move_to did not end in time");
+      res.message = "the positioning move did not end within " + number(duration + 30.0) + " s; stopping";
+      return true;
+    }
+    res.success = positioning_result_.success;
+    res.final_position = positioning_result_.final_position;
+    res.message = positioning_result_.message;
+    return true;
   }
 
   // ---------------------------------------------------------------- services
@@ -651,6 +753,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
   MockDriveConfig mock_cfg_;
   GpiodDriveConfig gpiod_cfg_;
   double spin_us_ = 0, lead_time_ = 0.05, home_position_ = 0, joint_state_rate_ = 50;
+  double positioning_speed_ = 50, positioning_accel_ = 500;
   double executed_dt_ = 0.001, sample_tolerance_ = 1e-6;
   double camera_xyz_[3] = {0, 0, 0}, camera_rpy_[3] = {0, 0, 0};
   bool enable_on_start_ = true;
@@ -670,10 +773,12 @@ class StageDriverNodelet : public nodelet::Nodelet {
   std::string active_id_;
   std::unique_ptr<GoalHandle> active_goal_;
   struct Job {
-    GoalHandle gh;
+    std::optional<GoalHandle> gh;  // none: a ~move_to positioning move
     Prepared prepared;
   };
   std::unique_ptr<Job> job_;
+  bool positioning_done_ = false;                // ~move_to: its move has ended
+  ExecuteTrajectoryResult positioning_result_;   // ... with this outcome
   std::condition_variable job_cv_;
   bool quit_ = false;
   std::thread worker_;
@@ -688,7 +793,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
   tf2_ros::StaticTransformBroadcaster static_tf_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_, joint_timer_;
-  ros::ServiceServer stop_srv_, enable_srv_, disable_srv_;
+  ros::ServiceServer stop_srv_, enable_srv_, disable_srv_, move_to_srv_;
   std::unique_ptr<Server> server_;
 };
 
