@@ -43,8 +43,9 @@ lead_time: 0.05
 
 # ---- positioning moves (~move_to, e.g. back to a capture's x0) ----
 # Cruise speed, mm/s (> 0, <= the stage's v_max), when the request leaves speed 0, and the
-# acceleration of the trapezoid, mm/s^2 (> 0, <= the stage's a_max).
-positioning_speed: 100.0
+# acceleration of the trapezoid, mm/s^2 (> 0, <= the stage's a_max). At 100 mm/s (16 k steps/s)
+# the mock's step thread fell 20-100 ms behind on the shared VM; 40 mm/s keeps up.
+positioning_speed: 40.0
 positioning_accel: 1000.0
 
 # ---- camera trigger ----

@@ -44,13 +44,14 @@ erfinv_launch_stop() {
   [ -z "${1:-}" ] && ERFINV_LAUNCH_PID=""
   kill -0 "$pid" 2> /dev/null || return 0
   local children
-  children=$(pgrep -P "$pid" 2> /dev/null | tr '\n' ' ')
-  kill -INT "$pid" 2> /dev/null
-  local _
+  children=$(pgrep -P "$pid" 2> /dev/null | tr '\n' ' ' || true)
+  # (|| true: callers may run under set -e, and a process may be gone already)
+  kill -INT "$pid" 2> /dev/null || true
+  local _ c
   for _ in $(seq 1 40); do kill -0 "$pid" 2> /dev/null || break; sleep 0.25; done
-  kill -KILL "$pid" 2> /dev/null
-  for c in $children; do kill -KILL "$c" 2> /dev/null; done
-  wait "$pid" 2> /dev/null
+  kill -KILL "$pid" 2> /dev/null || true
+  for c in $children; do kill -KILL "$c" 2> /dev/null || true; done
+  wait "$pid" 2> /dev/null || true
   return 0
 }
 

@@ -14,7 +14,8 @@ struct RlChannelProblem {
   cv::Mat observed;  // CV_32FC1, continuous; pixels of weight 0 set to 0
   cv::Mat weights;   // empty or CV_32FC1 continuous, observed's size
   cv::Mat kernel;    // CV_32FC1, continuous, sums to 1
-  cv::Mat init;      // CV_32FC1 continuous initial estimate
+  cv::Mat init;      // CV_32FC1 continuous initial estimate; row engine: empty = init_value
+  float init_value = 0.5f;
 };
 
 struct RlChannelResult {

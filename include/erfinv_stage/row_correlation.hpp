@@ -17,6 +17,15 @@ void correlate_valid(const float* x, int n_out, const float* a, int k, float* y)
 void correlate_columns(const float* x, std::size_t x_stride, int rows_out, int cols, const float* a,
                        int k, float* y, std::size_t y_stride);
 
+// The pointwise RL steps of the common case, vectorised like the correlation:
+// out[i] = d[i] / ((b[i] + c1) + c2) (the plain ratio, rl_ratio without damping), and
+// out[i] = y[i] * b[i], clamped at 0 when non_negative (rl_update without scale).
+// Same operations in the same order as the scalar versions in rl_step.hpp: same results.
+void divide_offset(const float* d, const float* b, float c1, float c2, int n, float* out);
+void multiply_clamped(const float* y, const float* b, int n, bool non_negative, float* out);
+// out[i] = g[i] + c, clamped at 0 when non_negative (rl_weighted_data without weights).
+void offset_clamped(const float* g, float c, int n, bool non_negative, float* out);
+
 // Fixed row length n and kernel a (k taps); one instance per thread (it owns scratch buffers).
 class RowFftCorrelator {
  public:

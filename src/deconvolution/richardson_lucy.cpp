@@ -54,8 +54,14 @@ RlResult richardson_lucy(const cv::Mat& observed, const cv::Mat& psf, const RlOp
   const bool transpose = rows && kernel.rows > 1;  // N x 1: columns become rows
 
   ThreadCount threads(options.threads);
+  // Float input is used in place (no copy: each 9 MB buffer touched first costs ~2300 page
+  // faults, a large part of the run on a VM); nothing below writes into `img` unless it was
+  // copied (weights mask, transposition, taper all make new buffers).
   cv::Mat img, w;
-  observed.convertTo(img, CV_32F);
+  if (observed.depth() == CV_32F)
+    img = observed;
+  else
+    observed.convertTo(img, CV_32F);
   if (!weights.empty()) weights.convertTo(w, CV_32F);
   if (transpose) {
     img = img.t();
@@ -63,7 +69,10 @@ RlResult richardson_lucy(const cv::Mat& observed, const cv::Mat& psf, const RlOp
     kernel = kernel.t();
   }
   std::vector<cv::Mat> channels;
-  cv::split(img, channels);
+  if (img.channels() == 1)
+    channels.push_back(img);
+  else
+    cv::split(img, channels);
 
   std::vector<cv::Mat> restored;
   result.converged = options.stop_relative_change > 0;
@@ -73,11 +82,14 @@ RlResult richardson_lucy(const cv::Mat& observed, const cv::Mat& psf, const RlOp
     pb.kernel = kernel.isContinuous() ? kernel : kernel.clone();
     if (!w.empty()) {
       pb.weights = w.isContinuous() ? w : w.clone();
+      if (pb.observed.data == observed.data) pb.observed = pb.observed.clone();  // caller's
       pb.observed.setTo(0, pb.weights == 0);  // masked pixels may hold NaN
     }
     if (options.boundary == RlBoundary::Taper) pb.observed = edge_taper(pb.observed, pb.kernel);
+    pb.init_value = static_cast<float>(options.init_value);
     if (options.init == RlInit::Constant) {
-      pb.init = cv::Mat(pb.observed.size(), CV_32F, cv::Scalar(options.init_value));
+      // The row engine fills a constant start row by row itself (pb.init left empty).
+      if (!rows) pb.init = cv::Mat(pb.observed.size(), CV_32F, cv::Scalar(options.init_value));
     } else {
       pb.init = pb.observed.clone();
       if (options.non_negative) pb.init = cv::max(pb.init, 0.0);
@@ -93,7 +105,10 @@ RlResult richardson_lucy(const cv::Mat& observed, const cv::Mat& psf, const RlOp
     result.engine = r.engine;
     restored.push_back(r.estimate);
   }
-  cv::merge(restored, result.image);
+  if (restored.size() == 1)
+    result.image = restored[0];
+  else
+    cv::merge(restored, result.image);
   if (transpose) result.image = result.image.t();
   return result;
 }

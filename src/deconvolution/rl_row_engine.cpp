@@ -18,6 +18,7 @@ namespace {
 struct RowSetup {
   int n, k, c, left;  // row length, taps, kernel centre, left halo of the forward extension
   RlBoundary boundary;
+  float init_value;   // the start when the problem has no init image
   bool use_fft;
   bool need_scale;
   cv::Mat a;          // kernel reversed: the forward model as a correlation
@@ -49,7 +50,10 @@ class RowSolver {
   int solve(const float* g, const float* w, const float* init, float* out, bool& converged,
             int& fallbacks) {
     const int n = s_.n;
-    rl_weighted_data(g, w, n, p_, wdata_.data());
+    if (w)
+      rl_weighted_data(g, w, n, p_, wdata_.data());
+    else
+      offset_clamped(g, p_.readout, n, p_.non_negative, wdata_.data());
     const float* scale = nullptr;
     if (s_.need_scale) {
       if (w) {
@@ -60,7 +64,10 @@ class RowSolver {
       }
       scale = scale_.data();
     }
-    std::copy(init, init + n, x_.begin());
+    if (init)
+      std::copy(init, init + n, x_.begin());
+    else
+      std::fill(x_.begin(), x_.end(), s_.init_value);
     if (o_.accelerate) acc_.reset();
     int it = 0;
     converged = false;
@@ -99,6 +106,16 @@ class RowSolver {
   void step(const float* y, const float* scale, float* x_new) {
     const int n = s_.n, k = s_.k;
     ext_.extend(y, ext_buf_.data());
+    if (!fft_ && s_.boundary == RlBoundary::Zero && p_.damp22 == 0 && !scale) {
+      // The common case fused: the ratio goes straight into the zero-padded buffer of the
+      // backward correlation, and all three passes are vectorised.
+      correlate_valid(ext_buf_.data(), n, s_.a.ptr<float>(0), k, reblur_.data());
+      divide_offset(wdata_.data(), reblur_.data(), p_.readout, kRlDivisionEps, n,
+                    padded_.data() + (k - 1));
+      correlate_valid(padded_.data() + s_.c, n, s_.h.ptr<float>(0), k, back_.data());
+      multiply_clamped(y, back_.data(), n, o_.non_negative, x_new);
+      return;
+    }
     if (fft_)
       fft_->correlate(ext_buf_.data(), reblur_.data());
     else
@@ -148,6 +165,7 @@ RlChannelResult rl_row_engine(const RlChannelProblem& pb, const RlOptions& o) {
   s.k = pb.kernel.cols;
   s.c = (s.k - 1) / 2;
   s.left = s.k - 1 - s.c;
+  s.init_value = pb.init_value;
   s.boundary = o.boundary == RlBoundary::Taper ? RlBoundary::Periodic : o.boundary;
   s.use_fft = o.row_convolution == RlRowConvolution::Fft ||
               (o.row_convolution == RlRowConvolution::Auto && s.k >= o.fft_min_taps);
@@ -174,7 +192,8 @@ RlChannelResult rl_row_engine(const RlChannelProblem& pb, const RlOptions& o) {
           bool conv = false;
           const int it = solver.solve(pb.observed.ptr<float>(r),
                                       pb.weights.empty() ? nullptr : pb.weights.ptr<float>(r),
-                                      pb.init.ptr<float>(r), res.estimate.ptr<float>(r), conv,
+                                      pb.init.empty() ? nullptr : pb.init.ptr<float>(r),
+                                      res.estimate.ptr<float>(r), conv,
                                       local_fb);
           local_max = std::max(local_max, it);
           local_conv = local_conv && conv;

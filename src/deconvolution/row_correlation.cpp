@@ -1,5 +1,6 @@
 #include "erfinv_stage/row_correlation.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 namespace erfinv_stage {
@@ -10,10 +11,106 @@ typedef float vf8 __attribute__((vector_size(32)));
 }  // namespace
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define ERFINV_HAVE_AVX512_PATH 1
+typedef float vf16 __attribute__((vector_size(64)));
+
+// 192 outputs per block in 12 AVX-512 accumulators: half the instructions of the AVX2 block.
+// Returns how many leading outputs it computed (whole blocks only); same tap order.
+__attribute__((target("avx512f,fma"))) int correlate_valid_avx512(const float* x, int n_out,
+                                                                   const float* a, int k,
+                                                                   float* y) {
+  int i = 0;
+  for (; i + 192 <= n_out; i += 192) {
+    vf16 s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {}, s8 = {},
+         s9 = {}, s10 = {}, s11 = {};
+    const float* xp = x + i;
+    for (int m = 0; m < k; ++m) {
+      const float am = a[m];
+      const float* p = xp + m;
+      vf16 v;
+#define ERFINV_TAP(S, OFF)            \
+  std::memcpy(&v, p + (OFF), 64);     \
+  S += am * v;
+      ERFINV_TAP(s0, 0)
+      ERFINV_TAP(s1, 16)
+      ERFINV_TAP(s2, 32)
+      ERFINV_TAP(s3, 48)
+      ERFINV_TAP(s4, 64)
+      ERFINV_TAP(s5, 80)
+      ERFINV_TAP(s6, 96)
+      ERFINV_TAP(s7, 112)
+      ERFINV_TAP(s8, 128)
+      ERFINV_TAP(s9, 144)
+      ERFINV_TAP(s10, 160)
+      ERFINV_TAP(s11, 176)
+#undef ERFINV_TAP
+    }
+    float* yp = y + i;
+    std::memcpy(yp, &s0, 64);
+    std::memcpy(yp + 16, &s1, 64);
+    std::memcpy(yp + 32, &s2, 64);
+    std::memcpy(yp + 48, &s3, 64);
+    std::memcpy(yp + 64, &s4, 64);
+    std::memcpy(yp + 80, &s5, 64);
+    std::memcpy(yp + 96, &s6, 64);
+    std::memcpy(yp + 112, &s7, 64);
+    std::memcpy(yp + 128, &s8, 64);
+    std::memcpy(yp + 144, &s9, 64);
+    std::memcpy(yp + 160, &s10, 64);
+    std::memcpy(yp + 176, &s11, 64);
+  }
+  return i;
+}
+#endif
+
+// The AVX2 (x86-64-v3: AVX2 + FMA) / baseline part of correlate_valid.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
-void correlate_valid(const float* x, int n_out, const float* a, int k, float* y) {
+void correlate_valid_generic(const float* x, int n_out, const float* a, int k, float* y) {
   int i = 0;
+  // 96 outputs per block: 12 accumulators + the broadcast tap fit the 16 AVX registers, so
+  // the broadcast and loop overhead are shared by 12 multiply-adds (each loads from memory).
+  // Every output still sums its taps in order m = 0 .. k-1, as the narrower blocks do.
+  for (; i + 96 <= n_out; i += 96) {
+    vf8 s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {}, s8 = {},
+        s9 = {}, s10 = {}, s11 = {};
+    const float* xp = x + i;
+    for (int m = 0; m < k; ++m) {
+      const float am = a[m];
+      const float* p = xp + m;
+      vf8 v;
+#define ERFINV_TAP(S, OFF)            \
+  std::memcpy(&v, p + (OFF), 32);     \
+  S += am * v;
+      ERFINV_TAP(s0, 0)
+      ERFINV_TAP(s1, 8)
+      ERFINV_TAP(s2, 16)
+      ERFINV_TAP(s3, 24)
+      ERFINV_TAP(s4, 32)
+      ERFINV_TAP(s5, 40)
+      ERFINV_TAP(s6, 48)
+      ERFINV_TAP(s7, 56)
+      ERFINV_TAP(s8, 64)
+      ERFINV_TAP(s9, 72)
+      ERFINV_TAP(s10, 80)
+      ERFINV_TAP(s11, 88)
+#undef ERFINV_TAP
+    }
+    float* yp = y + i;
+    std::memcpy(yp, &s0, 32);
+    std::memcpy(yp + 8, &s1, 32);
+    std::memcpy(yp + 16, &s2, 32);
+    std::memcpy(yp + 24, &s3, 32);
+    std::memcpy(yp + 32, &s4, 32);
+    std::memcpy(yp + 40, &s5, 32);
+    std::memcpy(yp + 48, &s6, 32);
+    std::memcpy(yp + 56, &s7, 32);
+    std::memcpy(yp + 64, &s8, 32);
+    std::memcpy(yp + 72, &s9, 32);
+    std::memcpy(yp + 80, &s10, 32);
+    std::memcpy(yp + 88, &s11, 32);
+  }
   // 32 outputs per block: 4 accumulators stay in registers over all k taps, so each tap is
   // 4 unaligned loads and 4 multiply-adds, no stores.
   for (; i + 32 <= n_out; i += 32) {
@@ -52,6 +149,16 @@ void correlate_valid(const float* x, int n_out, const float* a, int k, float* y)
   }
 }
 
+void correlate_valid(const float* x, int n_out, const float* a, int k, float* y) {
+  int done = 0;
+#ifdef ERFINV_HAVE_AVX512_PATH
+  // Runtime dispatch (checks the OS saves the AVX-512 state too); the build runs anywhere.
+  static const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("fma");
+  if (avx512) done = correlate_valid_avx512(x, n_out, a, k, y);
+#endif
+  if (done < n_out) correlate_valid_generic(x + done, n_out - done, a, k, y + done);
+}
+
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
@@ -85,6 +192,60 @@ void correlate_columns(const float* x, std::size_t x_stride, int rows_out, int c
       for (int m = 0; m < k; ++m) s += a[m] * x[(i + m) * x_stride + j];
       yr[j] = s;
     }
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void divide_offset(const float* d, const float* b, float c1, float c2, int n, float* out) {
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    vf8 vd, vb;
+    std::memcpy(&vd, d + i, 32);
+    std::memcpy(&vb, b + i, 32);
+    const vf8 q = vd / ((vb + c1) + c2);
+    std::memcpy(out + i, &q, 32);
+  }
+  for (; i < n; ++i) out[i] = d[i] / (b[i] + c1 + c2);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void multiply_clamped(const float* y, const float* b, int n, bool non_negative, float* out) {
+  int i = 0;
+  const vf8 zero = {};
+  for (; i + 8 <= n; i += 8) {
+    vf8 vy, vb;
+    std::memcpy(&vy, y + i, 32);
+    std::memcpy(&vb, b + i, 32);
+    vf8 v = vy * vb;
+    if (non_negative) v = v < zero ? zero : v;  // std::max(v, 0): NaN passes as before
+    std::memcpy(out + i, &v, 32);
+  }
+  for (; i < n; ++i) {
+    const float v = y[i] * b[i];
+    out[i] = non_negative ? std::max(v, 0.f) : v;
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void offset_clamped(const float* g, float c, int n, bool non_negative, float* out) {
+  int i = 0;
+  const vf8 zero = {};
+  for (; i + 8 <= n; i += 8) {
+    vf8 v;
+    std::memcpy(&v, g + i, 32);
+    v = v + c;
+    if (non_negative) v = v < zero ? zero : v;
+    std::memcpy(out + i, &v, 32);
+  }
+  for (; i < n; ++i) {
+    const float v = g[i] + c;
+    out[i] = non_negative ? std::max(v, 0.f) : v;
   }
 }
 

@@ -48,6 +48,12 @@ using namespace boost::placeholders;
 class DeblurNodelet : public nodelet::Nodelet {
  public:
   ~DeblurNodelet() override {
+    // Stop every callback source first (each blocks until a running callback returns): the
+    // members they use (mutex_, jobs_) are destroyed before them.
+    diag_timer_.stop();
+    image_sub_.unsubscribe();
+    psf_sub_.unsubscribe();
+    reconfigure_.reset();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stopping_ = true;
@@ -186,6 +192,10 @@ class DeblurNodelet : public nodelet::Nodelet {
       std::size_t warnings = 0;
       try {
         seconds = restore(job, options, warnings);
+      } catch (const InvalidArgument& e) {  // bad input (PSF or image): refused, nothing published
+        error = e.what();
+        NODELET_WARN_STREAM("deblur: refused the image stamped " << job.image->header.stamp
+                            << " and its PSF, not restored, nothing published: " << error);
       } catch (const std::exception& e) {
         error = e.what();
         NODELET_ERROR_STREAM("deblur: image stamped " << job.image->header.stamp
@@ -221,7 +231,7 @@ class DeblurNodelet : public nodelet::Nodelet {
     }
     cv::Mat observed;
     cv->image.convertTo(observed, CV_32F, scale);
-    const Psf psf = from_msg(*job.psf);
+    const Psf psf = from_msg(*job.psf);  // throws unless it sums to 1 and its size is consistent
 
     const auto t0 = std::chrono::steady_clock::now();
     const RlResult r = richardson_lucy(observed, psf.kernel, options);

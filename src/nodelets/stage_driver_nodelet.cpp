@@ -16,7 +16,8 @@
 //                            no trigger), through the same step schedule, validation and executor
 //                            as ~execute; refused (nothing moves) while a move runs, when
 //                            disabled, or off the travel. Returns when the carriage is at rest;
-//                            ~stop (or a cancel) ends it early (success false).
+//                            ~stop ends it early (success false). roscpp serves one call of a
+//                            service at a time: a second move_to waits for the first to end.
 //   service ~stop            std_srvs/Trigger: stop ramp now (returns when at rest)
 //   service ~enable/~disable std_srvs/Trigger: the ENABLE line (disable refused while moving)
 //   joint_states (public)    sensor_msgs/JointState, joint ~joint_name, at ~joint_state_rate
@@ -539,6 +540,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     const double v = speed > 0 ? speed : positioning_speed_;
     const StageLimits& L = stage_.limits;
     if (L.v_max > 0) require_at_most("move_to speed (stage v_max)", v, L.v_max);
+    require_in_range("move_to position (soft travel limit)", target, L.travel_min, L.travel_max);
     const double here = position();
     Prepared p;
     p.msg.trajectory_id = "move_to " + number(target) + " mm";
