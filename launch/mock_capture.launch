@@ -27,6 +27,7 @@
        on this VM, which made its first step late beyond abort_lateness_us; the mock keeps
        SCHED_FIFO but does not lock memory unless asked. -->
   <arg name="lock_memory" default="false" doc="mlockall in the stage driver's step thread"/>
+  <arg name="abort_lateness_us" default="" doc="override config/mock_stage.yaml's abort bound, us (0: never)"/>
   <!-- mock camera: a smaller sensor makes every phase faster -->
   <arg name="sensor_width" default="1936"/>
   <arg name="sensor_height" default="1216"/>
@@ -57,6 +58,7 @@
     <rosparam file="$(find erfinv_stage)/config/mock_stage.yaml" command="load"/>
     <param name="backend" value="mock"/>
     <param name="lock_memory" value="$(arg lock_memory)"/>
+    <param if="$(eval abort_lateness_us != '')" name="abort_lateness_us" value="$(arg abort_lateness_us)"/>
     <param name="mock/lag" value="$(arg fault_lag)"/>
     <param name="mock/scale_error" value="$(arg fault_scale_error)"/>
     <param name="mock/trigger_latency" value="$(arg fault_trigger_latency)"/>

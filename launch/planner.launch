@@ -12,6 +12,7 @@
   <arg name="stage_config" default="$(find erfinv_stage)/config/stage.yaml"/>
   <arg name="planner_config" default="$(find erfinv_stage)/config/planner.yaml"/>
   <arg name="rviz_config" default="$(find erfinv_stage)/config/erfinv_stage.rviz"/>
+  <arg name="rviz_respawn" default="false" doc="restart rviz if it dies (the headless checks)"/>
 
   <node if="$(eval start_manager and not standalone)" pkg="nodelet" type="nodelet"
         name="$(arg manager)" args="manager" output="screen"/>
@@ -28,5 +29,6 @@
     <rosparam file="$(arg planner_config)" command="load"/>
   </node>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"
+        respawn="$(arg rviz_respawn)" respawn_delay="1"/>
 </launch>

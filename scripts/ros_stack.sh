@@ -33,6 +33,7 @@ erfinv_launch_start() {
   roslaunch -p "$ERFINV_ROS_PORT" erfinv_stage "$@" > "$log" 2>&1 &
   ERFINV_LAUNCH_PID=$!
   trap erfinv_launch_stop EXIT
+  trap 'exit 130' INT TERM  # so that Ctrl-C / kill also run the EXIT trap
 }
 
 # roslaunch stops its nodes on SIGINT; the nodes run in sessions of their own, so remember

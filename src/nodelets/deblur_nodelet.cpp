@@ -116,8 +116,10 @@ class DeblurNodelet : public nodelet::Nodelet {
 
     worker_ = std::thread([this] { work(); });
 
-    image_sub_.subscribe(*it_, "camera/image_raw", 4);
-    psf_sub_.subscribe(nh, "psf", 8);
+    // Transport queues as deep as the sync queue: a burst deeper than them would be lost
+    // silently by roscpp before the busy/drop accounting sees it.
+    image_sub_.subscribe(*it_, "camera/image_raw", sync_queue);
+    psf_sub_.subscribe(nh, "psf", sync_queue);
     sync_ = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(SyncPolicy(sync_queue),
                                                                          image_sub_, psf_sub_);
     sync_->registerCallback(boost::bind(&DeblurNodelet::on_pair, this, _1, _2));

@@ -19,7 +19,7 @@ min_window_px=${ERFINV_RVIZ_MIN_WINDOW_PX:-100}
 
 if [ "${2:-}" = "--inner" ]; then
   # ---- inside xvfb-run: DISPLAY is set ----
-  erfinv_launch_start "$launch_log" planner.launch rviz:=true
+  erfinv_launch_start "$launch_log" planner.launch rviz:=true rviz_respawn:=true
   echo "$ERFINV_LAUNCH_PID" > "$3"
   # The planner's service, then one plan (the Table I erfinv capture at v_e = 50 mm/s).
   for _ in $(seq 1 60); do

@@ -8,8 +8,9 @@
 //      its travel (joint_states velocity 0);
 //   4. a goal while a capture runs is rejected with the reason;
 //   5. 20 captures in a row with no failure, and the manager's resident memory (VmRSS) grows by
-//      at most kAllowedRssGrowthMb between the 3rd and the 20th capture (a leak of one stream's
-//      frames per capture, ~120 x 150 kB, would be ~300 MB; allocator noise is a few MB).
+//      at most kAllowedRssGrowthMb (16 MB) between the 3rd and the 20th capture: measured 1.3 -
+//      3.9 MB; keeping one capture's stream (~120 x 150 kB) would add ~300 MB, and four 320 x 240
+//      float images per capture ~20 MB.
 // Images are small (320 x 240 sensor, scene at 1/4) and moves short (x0 50 .. xf 70 mm).
 #include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
 
@@ -33,7 +34,7 @@ using State = actionlib::SimpleClientGoalState;
 
 namespace {
 
-constexpr double kAllowedRssGrowthMb = 40.0;
+constexpr double kAllowedRssGrowthMb = 16.0;
 constexpr double kCaptureTimeout = 60.0;  // s, generous: the VM is shared
 
 CaptureGoal goal_for(const std::string& profile, bool refine = true) {

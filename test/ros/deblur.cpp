@@ -234,7 +234,7 @@ TEST_F(DeblurTest, Mono16KeepsTheEncoding) {
 }
 
 TEST_F(DeblurTest, FloatOutputEncodingByParameter) {
-  // deblur_drop: output_encoding float, 400 iterations; a mono16 image comes back as 32FC1.
+  // deblur_drop: output_encoding float, 2000 iterations; a mono16 image comes back as 32FC1.
   const Psf psf = core_psf();
   cv::Mat mono16;
   blurred_scene(psf.kernel).convertTo(mono16, CV_16U, 65535.0);
@@ -246,7 +246,7 @@ TEST_F(DeblurTest, FloatOutputEncodingByParameter) {
   EXPECT_EQ(out->encoding, enc::TYPE_32FC1);
   cv::Mat input;
   mono16.convertTo(input, CV_32F, 1.0 / 65535.0);
-  const RlResult expected = richardson_lucy(input, psf.kernel, yaml_options(400));
+  const RlResult expected = richardson_lucy(input, psf.kernel, yaml_options(2000));
   EXPECT_LE(max_abs_diff(cv_bridge::toCvCopy(out)->image, expected.image), 1e-5);
 }
 
@@ -267,6 +267,7 @@ TEST_F(DeblurTest, BadPsfIsRefusedAndNothingPublished) {
   wide.kernel = cv::Mat(1, 80, CV_32F, cv::Scalar(1.0 / 80));
   bad.push_back(to_msg(wide));
 
+  // One at a time: a burst of three would overflow queue_size 2 (a counted drop, not a refusal).
   std::vector<ros::Time> stamps;
   for (PSF m : bad) {
     const ros::Time stamp = next_stamp();
@@ -274,13 +275,14 @@ TEST_F(DeblurTest, BadPsfIsRefusedAndNothingPublished) {
     m.header.stamp = stamp;
     psf_pub_->publish(m);
     image_pub_->publish(image_msg(observed, enc::TYPE_32FC1, stamp));
+    const std::size_t n = stamps.size();
+    EXPECT_TRUE(wait_for([&](Inbox& i) {
+      return i.diag["queue"].count("failed") && std::stoul(i.diag["queue"]["failed"]) >= failed0 + n;
+    })) << "bad PSF " << n << " was not counted as failed";
   }
-  EXPECT_TRUE(wait_for([&](Inbox& i) {
-    return i.diag["queue"].count("failed") && std::stoul(i.diag["queue"]["failed"]) >= failed0 + 3;
-  })) << "the three bad PSFs were not all counted as failed";
   EXPECT_EQ(counter("queue", "failed"), failed0 + 3);
   for (const ros::Time& s : stamps) EXPECT_FALSE(restored(s, false, 0.2)) << "published for " << s;
-  EXPECT_TRUE(wait_for([](Inbox&) { return logged("not restored") && logged("sum"); }))
+  EXPECT_TRUE(wait_until([] { return logged("refused") && logged("psf kernel sum"); }))
       << "no clear warning about the PSF sum";
   {
     std::lock_guard<std::mutex> l(in_->m);
@@ -307,7 +309,7 @@ TEST_F(DeblurTest, UnmatchedStampsAreWarnedAndCounted) {
   EXPECT_TRUE(wait_for([&](Inbox& i) {
     return std::stoul(i.diag["queue"]["unmatched (sync)"]) >= unmatched0 + 2;
   })) << "the two unmatched messages were not counted";
-  EXPECT_TRUE(logged("found no partner"));
+  EXPECT_TRUE(wait_until([] { return logged("found no partner"); }));
 }
 
 TEST_F(DeblurTest, DropPolicyWarnsAndCountsEveryImage) {
@@ -327,7 +329,7 @@ TEST_F(DeblurTest, DropPolicyWarnsAndCountsEveryImage) {
     in_->diag_levels["drop"].clear();
   }
   constexpr std::size_t kBurst = 8;
-  for (std::size_t k = 0; k < kBurst; ++k) {  // faster than 400 iterations each
+  for (std::size_t k = 0; k < kBurst; ++k) {  // faster than 2000 iterations each
     const ros::Time stamp = next_stamp();
     drop_psf_pub_->publish(psf_msg(psf, stamp));
     drop_image_pub_->publish(image_msg(observed, enc::TYPE_32FC1, stamp));
@@ -337,7 +339,12 @@ TEST_F(DeblurTest, DropPolicyWarnsAndCountsEveryImage) {
     auto& d = i.diag["drop"];
     return std::stoul(d["matched pairs"]) == pairs0 + kBurst && d["waiting"] == "0" &&
            std::stoul(d["restored"]) + std::stoul(d["dropped (busy)"]) == restored0 + dropped0 + kBurst;
-  }, 25.0)) << "the burst was not fully accounted for in the diagnostics";
+  }, 25.0)) << "the burst was not fully accounted for in the diagnostics: " << [] {
+    std::lock_guard<std::mutex> l(in_->m);
+    std::string s;
+    for (const auto& kv : in_->diag["drop"]) s += kv.first + "=" + kv.second + "; ";
+    return s;
+  }();
   const std::size_t restored = counter("drop", "restored") - restored0;
   const std::size_t dropped = counter("drop", "dropped (busy)") - dropped0;
   EXPECT_GE(dropped, 1u) << "a burst faster than the restoration dropped nothing";
@@ -347,7 +354,7 @@ TEST_F(DeblurTest, DropPolicyWarnsAndCountsEveryImage) {
     std::lock_guard<std::mutex> l(in_->m);
     EXPECT_EQ(in_->restored_drop.size(), outputs0 + restored) << "outputs differ from 'restored'";
   }
-  EXPECT_TRUE(logged("queue_policy drop")) << "no warning for the dropped images";
+  EXPECT_TRUE(wait_until([] { return logged("queue_policy drop"); })) << "no warning for the dropped images";
   EXPECT_TRUE(wait_for([](Inbox& i) {
     for (uint8_t level : i.diag_levels["drop"]) if (level == 1) return true;
     return false;
