@@ -14,6 +14,7 @@
   <arg name="refine" default="true" doc="run the motion estimator (refined PSFs)"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="$(find erfinv_stage)/config/erfinv_stage.rviz"/>
+  <arg name="rviz_respawn" default="false" doc="restart rviz if it dies (the headless checks)"/>
   <arg name="record" default="false" doc="rosbag the capture topics into ROS_HOME"/>
   <arg name="bag_prefix" default="erfinv_capture"/>
   <arg name="live_deblur" default="false" doc="also run the deblur nodelet on every exposure"/>
@@ -98,7 +99,7 @@
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(arg rviz_config)"/>
+        args="-d $(arg rviz_config)" respawn="$(arg rviz_respawn)" respawn_delay="1"/>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o $(arg bag_prefix) /planner/trajectory /planner/psf /stage_driver/commanded

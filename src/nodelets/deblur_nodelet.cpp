@@ -12,7 +12,7 @@
 //   ~sync_queue_size (message_filters queue).
 // Every dropped image or unmatched message is a warning and counted in the diagnostics, with
 // the compute time of the last restoration.
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_updater/diagnostic_updater.h>

@@ -27,7 +27,7 @@
 // A capture whose exposure would leave the scene is refused with an error saying by how much (a
 // stream span that leaves it: no stream, the exposure is still published). Parameters:
 // config/mock_camera.yaml, checked at start-up (a bad value stops the nodelet naming it).
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_updater/diagnostic_updater.h>

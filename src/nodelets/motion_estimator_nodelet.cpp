@@ -17,7 +17,7 @@
 // passing the exposure end (or the camera's exposure echo came), or has been quiet for ~max_wait.
 // Parameters: config/motion_estimator.yaml (checked at start-up; a bad value stops the nodelet
 // naming the key, value and bound).
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_updater/diagnostic_updater.h>

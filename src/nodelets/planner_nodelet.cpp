@@ -23,7 +23,7 @@
 //   paper_timing, rtd_table_*              -> as given
 // A request that fails (InvalidArgument from the core, or bad limits) gets success = false and
 // the exception's message, exactly what erfinv_plan prints; nothing is published.
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <dynamic_reconfigure/server.h>
 #include <erfinv_stage/PlannerConfig.h>

@@ -30,7 +30,7 @@
 // Time: CLOCK_MONOTONIC is mapped to ROS time once at the start of each execution; every stamp
 // of that execution uses the mapping. Parameters: config/stage.yaml (limits, frames, axis
 // direction) + config/mock_stage.yaml or config/str4_stage.yaml, all in ~; checked at start-up.
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/server/action_server.h>
 #include <erfinv_stage/MoveTo.h>

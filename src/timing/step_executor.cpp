@@ -91,6 +91,9 @@ void StepExecutor::start(StepSchedule schedule, std::int64_t start_ns) {
   if (thread_.joinable()) thread_.join();
   stop_requested_.store(false);
   thread_error_ = nullptr;
+  // Progress of the new schedule from the first query on, not the last move's until play() runs.
+  edges_total_.store(static_cast<std::int64_t>(schedule.edges().size()));
+  edges_done_.store(0);
   thread_ = std::thread([this, s = std::move(schedule), start_ns]() {
     RealtimeStatus rt;
     if (!clock_.simulated()) rt = make_thread_realtime(config_.realtime);

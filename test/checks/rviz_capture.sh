@@ -20,7 +20,7 @@ executed="00ffff:${ERFINV_RVIZ_MIN_PATH_PX:-300}:25"
 
 if [ "${2:-}" = "--inner" ]; then
   # ---- inside xvfb-run: DISPLAY is set ----
-  erfinv_launch_start "$launch_log" mock_capture.launch rviz:=true \
+  erfinv_launch_start "$launch_log" mock_capture.launch rviz:=true rviz_respawn:=true \
     sensor_width:=320 sensor_height:=240 scene_scale:=0.25 \
     ${ERFINV_RVIZ_CONFIG:+rviz_config:="$ERFINV_RVIZ_CONFIG"}
   echo "$ERFINV_LAUNCH_PID" > "$3"

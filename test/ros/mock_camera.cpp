@@ -7,7 +7,7 @@
 //   2. The stage driver on the mock STR4 in the same manager: an ExecuteTrajectory goal; the
 //      trigger the driver reports is also checked against the plan's exposure start (0.1 s: only
 //      a wrong clock mapping; the trigger's lateness on the loaded VM reaches tens of ms).
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>

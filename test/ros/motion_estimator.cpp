@@ -6,7 +6,7 @@
 //      (KIND_MEASURED) and path.
 //   2. A commanded move and exposure with no frames at all: the expected PSF, flagged as a
 //      fallback, with the reason.
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // rostest of erfinv_stage/PlannerNodelet (test/planner.test): the service against the core
 // planner, the latched topics against the plan, bad requests, start-up validation and
 // dynamic_reconfigure.
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <dynamic_reconfigure/client.h>
 #include <erfinv_stage/PlannerConfig.h>

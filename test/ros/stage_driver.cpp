@@ -5,7 +5,7 @@
 //   exposure stamps: |stamp - mapped plan time| <= 5 ms (they are the trigger edges' actual
 //     times; lateness is the only error), x at the edges within 0.1 mm of x_eps -+ gamma;
 //   executed (mock ground truth) ends within 1e-6 mm of xf.
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>
