@@ -12,7 +12,7 @@
 //      3.9 MB; keeping one capture's stream (~120 x 150 kB) would add ~300 MB, and four 320 x 240
 //      float images per capture ~20 MB.
 // Images are small (320 x 240 sensor, scene at 1/4) and moves short (x0 50 .. xf 70 mm).
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // richardson_lucy (32FC1 and mono16 in, input encoding or 32FC1 out), PSFs that are refused
 // (not summing to 1, size mismatch, larger than the image), unmatched stamps, the drop policy's
 // warning and counters (never a silent loss), and dynamic_reconfigure of the iterations.
-#include "erfinv_stage/ros/conversions.hpp"  // first: see ros/messages.hpp
+#include "erfinv_stage/ros/conversions.hpp"
 
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
