@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "erfinv_stage/capture_planner.hpp"
+#include "short_capture.hpp"
 
 using namespace erfinv_stage;
 
@@ -169,18 +170,7 @@ TEST_F(MockCameraTest, CaptureOnTheMockStageDriver) {
   actionlib::SimpleActionClient<ExecuteTrajectoryAction> client("stage_driver/execute", true);
   ASSERT_TRUE(client.waitForServer(ros::Duration(30.0))) << "no stage driver";
   rec.clear();
-  // A short erfinv move from home (0 mm) to 20 mm, exposure window around 10 mm.
-  CaptureRequest req;
-  req.profile.name = "erfinv";
-  req.profile.entry_speed = 40.0;
-  req.x0 = 0.0;
-  req.xf = 20.0;
-  req.x_eps = 10.0;
-  req.limits.travel_min = 0;
-  req.limits.travel_max = 120;
-  req.limits.v_max = 250.0;
-  req.limits.a_max = 20000.0;
-  const CapturePlan plan = plan_capture(req);
+  const CapturePlan plan = plan_capture(short_capture());
   ExecuteTrajectoryGoal goal;
   goal.trajectory = to_msg(plan, 0.002, "mock-camera-driver");
   goal.trajectory.header.frame_id = "stage_base";

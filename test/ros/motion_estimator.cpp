@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "erfinv_stage/capture_planner.hpp"
+#include "short_capture.hpp"
 #include "erfinv_stage/psf.hpp"
 #include "erfinv_stage/psf_distance.hpp"
 
@@ -60,20 +61,6 @@ double param(const std::string& name) {
   double v = NAN;
   EXPECT_TRUE(ros::param::get(name, v)) << name;
   return v;
-}
-
-CaptureRequest short_capture() {
-  CaptureRequest req;
-  req.profile.name = "erfinv";
-  req.profile.entry_speed = 40.0;
-  req.x0 = 0.0;
-  req.xf = 20.0;
-  req.x_eps = 10.0;
-  req.limits.travel_min = 0;
-  req.limits.travel_max = 120;
-  req.limits.v_max = 250.0;
-  req.limits.a_max = 20000.0;
-  return req;
 }
 
 class MotionEstimatorTest : public ::testing::Test {
