@@ -3,10 +3,13 @@
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${ERFINV_BUILD_DIR:-$root/build}
 export PATH=/usr/bin:$PATH
+# setup.bash reads unset variables: source it without nounset, then restore the caller's mode.
+case $- in *u*) _erfinv_nounset=1 ;; *) _erfinv_nounset= ;; esac
 set +u
 # shellcheck disable=SC1091
 source "$build/devel/setup.bash"
-set -u
+if [ -n "$_erfinv_nounset" ]; then set -u; fi
+unset _erfinv_nounset
 export ROS_HOSTNAME=${ROS_HOSTNAME:-localhost}
 export ROS_MASTER_URI=${ROS_MASTER_URI:-http://localhost:11311}
 export ROS_HOME=${ROS_HOME:-$build/ros_home}
