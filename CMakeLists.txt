@@ -147,7 +147,8 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${ROSTESTS})
     get_filename_component(name ${t} NAME_WE)
     if(EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${name}.cpp)
-      add_rostest_gtest(${name}_rostest test/${name}.test test/ros/${name}.cpp)
+      add_rostest_gtest(${name}_rostest test/${name}.test test/ros/${name}.cpp
+        test/ros/rostest_main.cpp)
       target_include_directories(${name}_rostest PUBLIC include ${catkin_INCLUDE_DIRS})
       target_link_libraries(${name}_rostest ${ERFINV_ALL_LIBS} ${catkin_LIBRARIES})
       # The ROS <-> core conversions (src/nodelets/conversions.cpp) live in the nodelet library.

@@ -232,13 +232,3 @@ TEST_F(CaptureE2E, TwentyCapturesInARowWithoutFailureOrMemoryGrowth) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "capture_e2e_test");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  spinner.stop();
-  return rc;
-}

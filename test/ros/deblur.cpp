@@ -386,14 +386,3 @@ TEST_F(DeblurTest, DynamicReconfigureSetsIterations) {
 
 }  // namespace
 }  // namespace erfinv_stage
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "deblur_test");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return rc;
-}

@@ -174,13 +174,3 @@ TEST_F(MotionEstimatorTest, NoFramesGiveTheExpectedPsfAsFallback) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "motion_estimator_rostest");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  ros::shutdown();
-  return rc;
-}

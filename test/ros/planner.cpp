@@ -428,14 +428,3 @@ TEST_F(PlannerTest, DynamicReconfigureChangesTheDefaults) {
 
 }  // namespace
 }  // namespace erfinv_stage
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "planner_test");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return rc;
-}

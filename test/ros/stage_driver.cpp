@@ -272,14 +272,3 @@ TEST_F(StageDriverTest, BadTrajectoriesAreRejectedAndNothingMoves) {
   ASSERT_TRUE(a_->waitForResult(ros::Duration(20)));
   EXPECT_EQ(a_->getState(), State::SUCCEEDED) << a_->getState().getText();
 }
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "stage_driver_rostest");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int r = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return r;
-}
