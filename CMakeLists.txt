@@ -33,25 +33,38 @@ if(ERFINV_CFGS)
   generate_dynamic_reconfigure_options(${ERFINV_CFGS})
 endif()
 
+# ---- ROS-free core: one library per component, src/<component>/*.cpp ----
+# include/erfinv_stage/<component>/ holds a component's public API; its internal headers live
+# beside its sources in src/<component>/. Each component sees only the public headers of the
+# components it declares (DEPS): its include root is a folder of links in the build tree holding
+# just those, so a wrong-way include (core including timing, say) fails to compile.
+#   core <- timing, imaging, deconvolution, motion <- experiment <- ros <- nodelets, nodes, tools
+set(ERFINV_COMPONENTS core timing imaging deconvolution motion experiment ros)
+set(ERFINV_ALL_LIBS "")
+foreach(c ${ERFINV_COMPONENTS})
+  list(APPEND ERFINV_ALL_LIBS erfinv_stage_${c})
+endforeach()
+
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES erfinv_stage_core
-  CATKIN_DEPENDS ${ROS_DEPS} message_runtime)
+  LIBRARIES ${ERFINV_ALL_LIBS} erfinv_stage_nodelets
+  CATKIN_DEPENDS ${ROS_DEPS} message_runtime
+  DEPENDS OpenCV Boost)
 
-# ---- ROS-free core: one library per component, src/<component>/*.cpp ----
-# Components link only what they need, so a component stays ROS-free and testable alone.
-set(ERFINV_COMPONENTS "")
+set(ERFINV_INCLUDE_ROOTS ${CMAKE_BINARY_DIR}/component_include)
 function(erfinv_component name)
   cmake_parse_arguments(C "" "" "DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
-  if(NOT srcs)
-    return()
-  endif()
   add_library(erfinv_stage_${name} ${srcs})
-  target_include_directories(erfinv_stage_${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  set(root ${ERFINV_INCLUDE_ROOTS}/${name})
+  file(MAKE_DIRECTORY ${root}/erfinv_stage)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/erfinv_stage/${name} ${root}/erfinv_stage/${name}
+       SYMBOLIC)
+  target_include_directories(erfinv_stage_${name}
+    PUBLIC $<BUILD_INTERFACE:${root}> $<INSTALL_INTERFACE:include>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src/${name})
   target_include_directories(erfinv_stage_${name} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(erfinv_stage_${name} PUBLIC ${C_DEPS})
-  set(ERFINV_COMPONENTS ${ERFINV_COMPONENTS} ${name} PARENT_SCOPE)
 endfunction()
 
 erfinv_component(core DEPS Eigen3::Eigen Boost::boost ${OpenCV_LIBS})
@@ -59,51 +72,48 @@ erfinv_component(timing DEPS erfinv_stage_core PkgConfig::GPIOD Threads::Threads
 erfinv_component(deconvolution DEPS erfinv_stage_core ${OpenCV_LIBS} Threads::Threads)
 erfinv_component(imaging DEPS erfinv_stage_core ${OpenCV_LIBS})
 erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
-if(TARGET erfinv_stage_motion)
-  target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
+target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
+erfinv_component(experiment DEPS erfinv_stage_core erfinv_stage_deconvolution erfinv_stage_imaging)
+# The ROS layer: message conversions, parameters, markers (ROS types, no nodelet).
+erfinv_component(ros DEPS erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
+  ${catkin_LIBRARIES})
+target_include_directories(erfinv_stage_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS}
+  ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+add_dependencies(erfinv_stage_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+if(ERFINV_CFGS)
+  add_dependencies(erfinv_stage_ros ${PROJECT_NAME}_gencfg)
 endif()
-erfinv_component(experiment DEPS erfinv_stage_core)
-foreach(c deconvolution imaging)
-  if(TARGET erfinv_stage_experiment AND TARGET erfinv_stage_${c})
-    target_link_libraries(erfinv_stage_experiment PUBLIC erfinv_stage_${c})
-  endif()
-endforeach()
 
-set(ERFINV_ALL_LIBS "")
-foreach(c ${ERFINV_COMPONENTS})
-  list(APPEND ERFINV_ALL_LIBS erfinv_stage_${c})
-endforeach()
-
-# ---- ROS layer: the nodelet plugin library and one plain node per nodelet ----
+# ---- nodelets (the plugin library) and one plain node per nodelet ----
 file(GLOB NODELET_SRCS CONFIGURE_DEPENDS src/nodelets/*.cpp)
-if(NODELET_SRCS)
-  add_library(erfinv_stage_nodelets ${NODELET_SRCS})
-  target_include_directories(erfinv_stage_nodelets PUBLIC include ${catkin_INCLUDE_DIRS}
-    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-  target_link_libraries(erfinv_stage_nodelets ${ERFINV_ALL_LIBS} ${catkin_LIBRARIES})
-  add_dependencies(erfinv_stage_nodelets ${PROJECT_NAME}_generate_messages_cpp
-    ${catkin_EXPORTED_TARGETS})
-  if(ERFINV_CFGS)
-    add_dependencies(erfinv_stage_nodelets ${PROJECT_NAME}_gencfg)
-  endif()
-endif()
+add_library(erfinv_stage_nodelets ${NODELET_SRCS})
+target_link_libraries(erfinv_stage_nodelets erfinv_stage_ros)
 
 file(GLOB NODE_SRCS CONFIGURE_DEPENDS src/nodes/*.cpp)
+set(ERFINV_NODES "")
 foreach(src ${NODE_SRCS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_include_directories(${name} PUBLIC include ${catkin_INCLUDE_DIRS})
-  target_link_libraries(${name} ${catkin_LIBRARIES} Boost::program_options)
-  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
+  target_link_libraries(${name} erfinv_stage_ros)
+  list(APPEND ERFINV_NODES ${name})
 endforeach()
 
 # ---- tools and benchmarks: devel/lib/erfinv_stage/<name> ----
+# tools/*.cpp are ROS-free, but for the ROS clients listed here.
+set(ERFINV_ROS_TOOLS erfinv_capture)
 file(GLOB TOOL_SRCS CONFIGURE_DEPENDS tools/*.cpp)
+set(ERFINV_TOOLS "")
 foreach(src ${TOOL_SRCS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} ${ERFINV_ALL_LIBS} Boost::program_options)
+  if(name IN_LIST ERFINV_ROS_TOOLS)
+    target_link_libraries(${name} erfinv_stage_ros Boost::program_options)
+  else()
+    target_link_libraries(${name} erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
+      Boost::program_options)
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+  list(APPEND ERFINV_TOOLS ${name})
 endforeach()
 
 find_package(benchmark QUIET)
@@ -111,19 +121,27 @@ file(GLOB BENCH_SRCS CONFIGURE_DEPENDS bench/*.cpp)
 foreach(src ${BENCH_SRCS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} ${ERFINV_ALL_LIBS} Boost::program_options)
+  target_link_libraries(${name} erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
+    Boost::program_options)
+  # Benchmarks may time internal pieces (the RL engines, say).
+  foreach(c ${ERFINV_COMPONENTS})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/${c})
+  endforeach()
   if(benchmark_FOUND)
     target_link_libraries(${name} benchmark::benchmark)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
-install(TARGETS ${ERFINV_ALL_LIBS}
+# ---- install: libraries, nodes, tools, plugin XML, headers, launch/config/cfg/rviz ----
+install(TARGETS ${ERFINV_ALL_LIBS} erfinv_stage_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS ${ERFINV_NODES} ${ERFINV_TOOLS}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch config cfg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---- tests ----
@@ -138,6 +156,7 @@ if(CATKIN_ENABLE_TESTING)
       catkin_add_gtest(test_${c} test/unit/gtest_main.cpp ${tsrcs}
         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/test)
       target_link_libraries(test_${c} erfinv_stage_${c})
+      target_include_directories(test_${c} PRIVATE ${PROJECT_SOURCE_DIR}/src/${c})
       target_compile_definitions(test_${c} PRIVATE
         ERFINV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data")
     endif()
@@ -149,13 +168,8 @@ if(CATKIN_ENABLE_TESTING)
     if(EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${name}.cpp)
       add_rostest_gtest(${name}_rostest test/${name}.test test/ros/${name}.cpp
         test/ros/rostest_main.cpp)
-      target_include_directories(${name}_rostest PUBLIC include ${catkin_INCLUDE_DIRS})
-      target_link_libraries(${name}_rostest ${ERFINV_ALL_LIBS} ${catkin_LIBRARIES})
-      # The ROS <-> core conversions (src/nodelets/conversions.cpp) live in the nodelet library.
-      if(TARGET erfinv_stage_nodelets)
-        target_link_libraries(${name}_rostest erfinv_stage_nodelets)
-      endif()
-      add_dependencies(${name}_rostest ${PROJECT_NAME}_generate_messages_cpp erfinv_stage_nodelets)
+      target_link_libraries(${name}_rostest erfinv_stage_ros)
+      add_dependencies(${name}_rostest erfinv_stage_nodelets ${ERFINV_NODES})
     else()
       add_rostest(test/${name}.test)
     endif()

@@ -6,9 +6,10 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
-#include "erfinv_stage/exposure_profile.hpp"
-#include "erfinv_stage/psf.hpp"
-#include "erfinv_stage/richardson_lucy.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
 
 using namespace erfinv_stage;
 

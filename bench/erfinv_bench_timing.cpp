@@ -18,12 +18,12 @@
 #include <thread>
 #include <vector>
 
-#include "erfinv_stage/clock.hpp"
-#include "erfinv_stage/lateness_stats.hpp"
-#include "erfinv_stage/mock_drive.hpp"
-#include "erfinv_stage/realtime.hpp"
-#include "erfinv_stage/step_executor.hpp"
-#include "erfinv_stage/step_schedule.hpp"
+#include "erfinv_stage/timing/clock.hpp"
+#include "erfinv_stage/timing/lateness_stats.hpp"
+#include "erfinv_stage/timing/mock_drive.hpp"
+#include "erfinv_stage/timing/realtime.hpp"
+#include "erfinv_stage/timing/step_executor.hpp"
+#include "erfinv_stage/timing/step_schedule.hpp"
 
 namespace po = boost::program_options;
 using namespace erfinv_stage;

@@ -17,7 +17,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "erfinv_stage/translation_tracker.hpp"
+#include "erfinv_stage/motion/translation_tracker.hpp"
 
 using namespace erfinv_stage;
 

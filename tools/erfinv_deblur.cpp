@@ -17,10 +17,10 @@
 #include <sstream>
 #include <string>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/image_io.hpp"
-#include "erfinv_stage/image_quality.hpp"
-#include "erfinv_stage/richardson_lucy.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/image_io.hpp"
+#include "erfinv_stage/experiment/image_quality.hpp"
+#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
 
 namespace po = boost::program_options;
 using namespace erfinv_stage;

@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "erfinv_stage/experiment_config.hpp"
-#include "erfinv_stage/experiment_images.hpp"
-#include "erfinv_stage/experiment_report.hpp"
-#include "erfinv_stage/simulation_experiment.hpp"
+#include "erfinv_stage/experiment/experiment_config.hpp"
+#include "erfinv_stage/experiment/experiment_images.hpp"
+#include "erfinv_stage/experiment/experiment_report.hpp"
+#include "erfinv_stage/experiment/simulation_experiment.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;

@@ -16,12 +16,13 @@
 #include <string>
 #include <vector>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/image_io.hpp"
-#include "erfinv_stage/psf.hpp"
-#include "erfinv_stage/step_schedule.hpp"
-#include "erfinv_stage/step_times_csv.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/image_io.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/timing/step_schedule.hpp"
+#include "erfinv_stage/timing/step_times_csv.hpp"
 
 namespace po = boost::program_options;
 using namespace erfinv_stage;
@@ -128,7 +129,6 @@ void print_json(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
       {"peak_speed_window_mm_s", json_number(plan.peak_speed_window)},
       {"peak_accel_window_mm_s2", json_number(plan.peak_accel_window)},
       {"entry_accel_mm_s2", json_number(plan.entry_accel)},
-      {"feasible", plan.feasible ? "true" : "false"},
       {"executable", plan.executable ? "true" : "false"},
       {"paper_timing", plan.request.paper_timing ? "true" : "false"},
       {"psf_length", std::to_string(psf.kernel.cols)},
@@ -165,8 +165,8 @@ void print_summary(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
      << " s (centre " << plan.t_center << " s), t_f " << plan.t_final << " s\n";
   os << "  psf         " << psf.kernel.rows << " x " << psf.kernel.cols << " px at " << psf.px_per_mm
      << " px/mm, " << psf.angle_deg << " deg\n";
-  os << "  feasible    " << (plan.feasible ? "yes" : "no") << ", "
-     << plan.move.segments().size() << " segments\n";
+  os << "  move        " << plan.move.segments().size() << " segments"
+     << (plan.executable ? "" : ", not executable") << "\n";
 }
 
 void write_trajectory_csv(const std::string& path, const Trajectory& move, double dt) {

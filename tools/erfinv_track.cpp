@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/image_io.hpp"
-#include "erfinv_stage/translation_tracker.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/image_io.hpp"
+#include "erfinv_stage/motion/translation_tracker.hpp"
 
 namespace po = boost::program_options;
 using namespace erfinv_stage;

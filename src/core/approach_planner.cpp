@@ -1,4 +1,4 @@
-#include "erfinv_stage/approach_planner.hpp"
+#include "approach_planner.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 
 #include <boost/math/tools/roots.hpp>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/polynomial_segment.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/polynomial_segment.hpp"
 
 namespace erfinv_stage {
 

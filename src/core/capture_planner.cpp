@@ -1,4 +1,5 @@
-#include "erfinv_stage/capture_planner.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +10,10 @@
 
 #include <boost/math/tools/roots.hpp>
 
-#include "erfinv_stage/approach_planner.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_segment.hpp"
-#include "erfinv_stage/polynomial_segment.hpp"
+#include "approach_planner.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/exposure_segment.hpp"
+#include "erfinv_stage/core/polynomial_segment.hpp"
 
 namespace erfinv_stage {
 
@@ -228,7 +229,6 @@ CapturePlan plan_capture(const CaptureRequest& request) {
   plan.entry_accel = profile->entry_acceleration();
   plan.control_effort = profile->control_effort();
   plan.control_effort_move = plan.move.control_effort();
-  plan.feasible = true;  // every check above passed
   plan.executable = !request.paper_timing;
   return plan;
 }

@@ -1,4 +1,4 @@
-#include "erfinv_stage/dawson.hpp"
+#include "dawson.hpp"
 
 #include <cmath>
 

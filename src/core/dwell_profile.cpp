@@ -1,10 +1,10 @@
-#include "erfinv_stage/dwell_profile.hpp"
+#include "dwell_profile.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

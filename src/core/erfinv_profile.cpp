@@ -1,13 +1,13 @@
-#include "erfinv_stage/erfinv_profile.hpp"
+#include "erfinv_profile.hpp"
 
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/special_functions/erf.hpp>
 
 #include <cmath>
 
-#include "erfinv_stage/dawson.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/gaussian_rtd_solver.hpp"
+#include "dawson.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "gaussian_rtd_solver.hpp"
 
 namespace erfinv_stage {
 

@@ -1,9 +1,9 @@
-#include "erfinv_stage/exposure_profile.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,9 +1,9 @@
-#include "erfinv_stage/exposure_segment.hpp"
+#include "erfinv_stage/core/exposure_segment.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,4 +1,4 @@
-#include "erfinv_stage/gaussian_rtd_solver.hpp"
+#include "gaussian_rtd_solver.hpp"
 
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/special_functions/erf.hpp>
@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

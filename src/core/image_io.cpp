@@ -1,4 +1,4 @@
-#include "erfinv_stage/image_io.hpp"
+#include "erfinv_stage/core/image_io.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

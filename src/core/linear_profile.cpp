@@ -1,6 +1,6 @@
-#include "erfinv_stage/linear_profile.hpp"
+#include "linear_profile.hpp"
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

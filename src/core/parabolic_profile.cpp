@@ -1,9 +1,9 @@
-#include "erfinv_stage/parabolic_profile.hpp"
+#include "parabolic_profile.hpp"
 
 #include <cmath>
 #include <limits>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,4 +1,4 @@
-#include "erfinv_stage/polynomial_segment.hpp"
+#include "erfinv_stage/core/polynomial_segment.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <boost/math/tools/roots.hpp>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

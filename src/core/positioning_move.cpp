@@ -1,11 +1,11 @@
-#include "erfinv_stage/positioning_move.hpp"
+#include "erfinv_stage/core/positioning_move.hpp"
 
 #include <cmath>
 #include <memory>
 #include <vector>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/polynomial_segment.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/polynomial_segment.hpp"
 
 namespace erfinv_stage {
 

@@ -1,13 +1,14 @@
 #include <cmath>
 
-#include "erfinv_stage/dwell_profile.hpp"
-#include "erfinv_stage/erfinv_profile.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_profile.hpp"
-#include "erfinv_stage/gaussian_rtd_solver.hpp"
-#include "erfinv_stage/linear_profile.hpp"
-#include "erfinv_stage/parabolic_profile.hpp"
-#include "erfinv_stage/rtd_shape_profile.hpp"
+#include "dwell_profile.hpp"
+#include "erfinv_profile.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "gaussian_rtd_solver.hpp"
+#include "linear_profile.hpp"
+#include "parabolic_profile.hpp"
+#include "rtd_shape_profile.hpp"
 
 namespace erfinv_stage {
 

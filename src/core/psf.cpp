@@ -1,11 +1,12 @@
-#include "erfinv_stage/psf.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "psf_raster.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/residence_time.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/residence_time.hpp"
 
 namespace erfinv_stage {
 

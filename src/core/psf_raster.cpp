@@ -2,8 +2,9 @@
 #include <cmath>
 #include <vector>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/psf.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "psf_raster.hpp"
 
 namespace erfinv_stage {
 

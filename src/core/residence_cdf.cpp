@@ -1,7 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "erfinv_stage/residence_time.hpp"
+#include "erfinv_stage/core/residence_time.hpp"
 
 namespace erfinv_stage {
 

@@ -1,11 +1,11 @@
-#include "erfinv_stage/residence_time.hpp"
+#include "erfinv_stage/core/residence_time.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <string>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

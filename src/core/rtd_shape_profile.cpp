@@ -1,4 +1,4 @@
-#include "erfinv_stage/rtd_shape_profile.hpp"
+#include "rtd_shape_profile.hpp"
 
 #include <boost/math/quadrature/gauss.hpp>
 #include <boost/math/tools/minima.hpp>
@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,11 +1,11 @@
-#include "erfinv_stage/trajectory.hpp"
+#include "erfinv_stage/core/trajectory.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

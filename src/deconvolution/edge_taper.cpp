@@ -1,4 +1,4 @@
-#include "erfinv_stage/edge_taper.hpp"
+#include "edge_taper.hpp"
 
 #include <opencv2/imgproc.hpp>
 

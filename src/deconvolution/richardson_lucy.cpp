@@ -1,13 +1,13 @@
 // Entry point: validation, channel split, PSF orientation (an N x 1 PSF is run on the
 // transposed image by the row engine), initial estimate, edge taper, threads.
-#include "erfinv_stage/richardson_lucy.hpp"
+#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
 
 #include <vector>
 
-#include "erfinv_stage/edge_taper.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/rl_engine.hpp"
-#include "erfinv_stage/rl_validation.hpp"
+#include "edge_taper.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "rl_engine.hpp"
+#include "rl_validation.hpp"
 
 namespace erfinv_stage {
 namespace {

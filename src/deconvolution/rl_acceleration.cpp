@@ -1,4 +1,4 @@
-#include "erfinv_stage/rl_acceleration.hpp"
+#include "rl_acceleration.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "erfinv_stage/rl_boundary.hpp"
+#include "rl_boundary.hpp"
 
 #include <algorithm>
 

@@ -4,11 +4,11 @@
 // extension, not from the DFT's own periodicity).
 #include <opencv2/imgproc.hpp>
 
-#include "erfinv_stage/rl_acceleration.hpp"
-#include "erfinv_stage/rl_boundary.hpp"
-#include "erfinv_stage/rl_engine.hpp"
-#include "erfinv_stage/rl_separable.hpp"
-#include "erfinv_stage/rl_step.hpp"
+#include "rl_acceleration.hpp"
+#include "rl_boundary.hpp"
+#include "rl_engine.hpp"
+#include "rl_separable.hpp"
+#include "rl_step.hpp"
 
 namespace erfinv_stage {
 namespace {

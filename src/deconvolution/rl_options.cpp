@@ -1,6 +1,6 @@
-#include "erfinv_stage/rl_options.hpp"
+#include "erfinv_stage/deconvolution/rl_options.hpp"
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -6,11 +6,11 @@
 #include <memory>
 #include <vector>
 
-#include "erfinv_stage/rl_acceleration.hpp"
-#include "erfinv_stage/rl_boundary.hpp"
-#include "erfinv_stage/rl_engine.hpp"
-#include "erfinv_stage/rl_step.hpp"
-#include "erfinv_stage/row_correlation.hpp"
+#include "rl_acceleration.hpp"
+#include "rl_boundary.hpp"
+#include "rl_engine.hpp"
+#include "rl_step.hpp"
+#include "row_correlation.hpp"
 
 namespace erfinv_stage {
 namespace {

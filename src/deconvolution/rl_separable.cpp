@@ -1,9 +1,9 @@
-#include "erfinv_stage/rl_separable.hpp"
+#include "rl_separable.hpp"
 
 #include <opencv2/imgproc.hpp>
 
-#include "erfinv_stage/rl_boundary.hpp"
-#include "erfinv_stage/row_correlation.hpp"
+#include "rl_boundary.hpp"
+#include "row_correlation.hpp"
 
 namespace erfinv_stage {
 namespace {

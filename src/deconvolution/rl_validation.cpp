@@ -1,8 +1,8 @@
-#include "erfinv_stage/rl_validation.hpp"
+#include "rl_validation.hpp"
 
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 namespace {

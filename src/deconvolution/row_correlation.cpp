@@ -1,4 +1,4 @@
-#include "erfinv_stage/row_correlation.hpp"
+#include "row_correlation.hpp"
 
 #include <algorithm>
 #include <cstring>

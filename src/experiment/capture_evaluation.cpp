@@ -1,14 +1,14 @@
-#include "erfinv_stage/capture_evaluation.hpp"
+#include "erfinv_stage/experiment/capture_evaluation.hpp"
 
 #include <opencv2/core.hpp>
 
 #include <chrono>
 #include <filesystem>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/image_io.hpp"
-#include "erfinv_stage/image_quality.hpp"
-#include "erfinv_stage/richardson_lucy.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/image_io.hpp"
+#include "erfinv_stage/experiment/image_quality.hpp"
+#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
 
 namespace erfinv_stage {
 namespace {

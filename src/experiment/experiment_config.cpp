@@ -1,4 +1,4 @@
-#include "erfinv_stage/experiment_config.hpp"
+#include "erfinv_stage/experiment/experiment_config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_profile.hpp"
-#include "erfinv_stage/rl_options.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/deconvolution/rl_options.hpp"
 
 namespace erfinv_stage {
 namespace {

@@ -1,4 +1,4 @@
-#include "erfinv_stage/experiment_images.hpp"
+#include "erfinv_stage/experiment/experiment_images.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "erfinv_stage/image_io.hpp"
-#include "erfinv_stage/scene.hpp"
+#include "erfinv_stage/core/image_io.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
 
 namespace erfinv_stage {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "erfinv_stage/experiment_report.hpp"
+#include "erfinv_stage/experiment/experiment_report.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -10,8 +10,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/exposure_profile.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
 
 namespace erfinv_stage {
 namespace {

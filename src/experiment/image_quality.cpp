@@ -1,4 +1,4 @@
-#include "erfinv_stage/image_quality.hpp"
+#include "erfinv_stage/experiment/image_quality.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 namespace {

@@ -1,11 +1,11 @@
-#include "erfinv_stage/paired_statistics.hpp"
+#include "erfinv_stage/experiment/paired_statistics.hpp"
 
 #include <boost/math/distributions/students_t.hpp>
 
 #include <cmath>
 #include <limits>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,4 +1,4 @@
-#include "erfinv_stage/simulation_experiment.hpp"
+#include "erfinv_stage/experiment/simulation_experiment.hpp"
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,13 +12,14 @@
 #include <stdexcept>
 #include <thread>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_profile.hpp"
-#include "erfinv_stage/image_quality.hpp"
-#include "erfinv_stage/noise_model.hpp"
-#include "erfinv_stage/psf.hpp"
-#include "erfinv_stage/richardson_lucy.hpp"
-#include "erfinv_stage/scene.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/experiment/image_quality.hpp"
+#include "erfinv_stage/imaging/noise_model.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
 
 namespace erfinv_stage {
 namespace {

@@ -1,8 +1,8 @@
-#include "erfinv_stage/camera_model.hpp"
+#include "erfinv_stage/imaging/camera_model.hpp"
 
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

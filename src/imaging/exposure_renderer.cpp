@@ -1,4 +1,4 @@
-#include "erfinv_stage/exposure_renderer.hpp"
+#include "erfinv_stage/imaging/exposure_renderer.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -6,8 +6,8 @@
 #include <cmath>
 #include <limits>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/scene.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
 
 namespace erfinv_stage {
 namespace {

@@ -1,9 +1,9 @@
-#include "erfinv_stage/noise_model.hpp"
+#include "erfinv_stage/imaging/noise_model.hpp"
 
 #include <limits>
 #include <random>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,10 +1,10 @@
-#include "erfinv_stage/sampled_motion.hpp"
+#include "erfinv_stage/imaging/sampled_motion.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/trajectory.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/trajectory.hpp"
 
 namespace erfinv_stage {
 

@@ -1,8 +1,8 @@
-#include "erfinv_stage/image_to_stage.hpp"
+#include "erfinv_stage/motion/image_to_stage.hpp"
 
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

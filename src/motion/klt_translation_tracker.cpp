@@ -1,4 +1,4 @@
-#include "erfinv_stage/klt_translation_tracker.hpp"
+#include "klt_translation_tracker.hpp"
 
 #include <visp3/klt/vpKltOpencv.h>
 
@@ -10,8 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/tracking_image.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "tracking_image.hpp"
 
 namespace erfinv_stage {
 

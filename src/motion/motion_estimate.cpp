@@ -1,10 +1,10 @@
-#include "erfinv_stage/motion_estimate.hpp"
+#include "erfinv_stage/motion/motion_estimate.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 
@@ -65,12 +65,12 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
   e.reinitialisations = reinitialisations;
   try {
     geometry.validate();
-    require_finite("exposure.begin", window.begin);
+    require_finite("exposure.start", window.start);
     require_finite("exposure.end", window.end);
     require_finite("exposure.x_eps", window.x_eps);
-    if (!(window.end > window.begin))
+    if (!(window.end > window.start))
       throw InvalidArgument("exposure.end", window.end,
-                            "must be > exposure.begin = " + number(window.begin) + " s");
+                            "must be > exposure.begin = " + number(window.start) + " s");
     require_positive("output_dt", options.output_dt);
     require_in_range("max_lost_fraction", options.max_lost_fraction, 0.0, 1.0);
     require_positive("max_residual_rms", options.max_residual_rms);
@@ -92,7 +92,7 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
     samples.push_back({f.t, geometry.along_track_mm(f.translation.dx, f.translation.dy)});
     const double c = geometry.cross_track_px(f.translation.dx, f.translation.dy);
     cross += c * c;
-    if (f.t >= window.begin && f.t <= window.end) ++e.frames_in_window;
+    if (f.t >= window.start && f.t <= window.end) ++e.frames_in_window;
   }
   e.frames_tracked = static_cast<int>(samples.size());
   if (e.frames_tracked) e.cross_track_rms_px = std::sqrt(cross / e.frames_tracked);
@@ -110,7 +110,7 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
     return fail(e, MotionStatus::TooFewFrames, why.str());
   }
   if (e.frames_in_window < options.min_frames_in_window) {
-    why << "too few frames in the exposure window [" << window.begin << ", " << window.end
+    why << "too few frames in the exposure window [" << window.start << ", " << window.end
         << "] s: " << e.frames_in_window << ", need >= " << options.min_frames_in_window;
     return fail(e, MotionStatus::TooFewFrames, why.str());
   }
@@ -125,11 +125,11 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
   // The measured trajectory, densely over the window (jump instants kept as sample times).
   const ResidualCorrection correction(e.fit.t, e.fit.residual,
                                       options.residual_correction ? options.residual_smoothing : 0);
-  const int n = std::max(2, static_cast<int>(std::ceil((window.end - window.begin) /
+  const int n = std::max(2, static_cast<int>(std::ceil((window.end - window.start) /
                                                        options.output_dt)) + 1);
   for (int i = 0; i < n; ++i) {
     const double t = i + 1 == n ? window.end
-                                : window.begin + (window.end - window.begin) * i / (n - 1);
+                                : window.start + (window.end - window.start) * i / (n - 1);
     e.t.push_back(t);
     e.x.push_back(e.fit.position(commanded, t) +
                   (options.residual_correction ? correction(t) : 0.0));
@@ -141,7 +141,7 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
     return fail(e, MotionStatus::PoorFit, why.str());
   }
   try {
-    e.psf = psf_from_samples(e.t, e.x, window.begin, window.end, window.x_eps, geometry.px_per_mm,
+    e.psf = psf_from_samples(e.t, e.x, window.start, window.end, window.x_eps, geometry.px_per_mm,
                              geometry.angle_deg, PsfSource::Measured);
   } catch (const std::exception& ex) {
     return fail(e, MotionStatus::InvalidInput, std::string("measured PSF: ") + ex.what());

@@ -1,4 +1,4 @@
-#include "erfinv_stage/motion_fit.hpp"
+#include "erfinv_stage/motion/motion_fit.hpp"
 
 #include <Eigen/Dense>
 #include <boost/math/tools/minima.hpp>
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

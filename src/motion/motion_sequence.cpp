@@ -1,4 +1,4 @@
-#include "erfinv_stage/motion_sequence.hpp"
+#include "erfinv_stage/motion/motion_sequence.hpp"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "erfinv_stage/template_translation_tracker.hpp"
+#include "template_translation_tracker.hpp"
 
 #include <visp3/core/vpImage.h>
 #include <visp3/core/vpImageConvert.h>
@@ -15,8 +15,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/tracking_image.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "tracking_image.hpp"
 
 namespace erfinv_stage {
 

@@ -1,10 +1,10 @@
-#include "erfinv_stage/tracking_image.hpp"
+#include "tracking_image.hpp"
 
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,9 +1,9 @@
-#include "erfinv_stage/translation_tracker.hpp"
+#include "erfinv_stage/motion/translation_tracker.hpp"
 
 #include <stdexcept>
 
-#include "erfinv_stage/klt_translation_tracker.hpp"
-#include "erfinv_stage/template_translation_tracker.hpp"
+#include "klt_translation_tracker.hpp"
+#include "template_translation_tracker.hpp"
 
 namespace erfinv_stage {
 

@@ -37,8 +37,8 @@
 #include <mutex>
 #include <thread>
 
-#include "erfinv_stage/capture_evaluation.hpp"
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/experiment/capture_evaluation.hpp"
+#include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/ros/params.hpp"
 
 namespace erfinv_stage {

@@ -36,8 +36,8 @@
 #include <thread>
 
 #include "erfinv_stage/DeblurConfig.h"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/richardson_lucy.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
 #include "erfinv_stage/ros/params.hpp"
 
 namespace erfinv_stage {

@@ -46,12 +46,12 @@
 #include <mutex>
 #include <thread>
 
-#include "erfinv_stage/camera_model.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_renderer.hpp"
-#include "erfinv_stage/noise_model.hpp"
+#include "erfinv_stage/imaging/camera_model.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/imaging/exposure_renderer.hpp"
+#include "erfinv_stage/imaging/noise_model.hpp"
 #include "erfinv_stage/ros/params.hpp"
-#include "erfinv_stage/scene.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
 
 namespace erfinv_stage {
 
@@ -135,7 +135,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     cam.roi.height = params::get_int_in_range(pnh, "roi_height", 0, 0, cam.sensor_height - cam.roi.y);
     if (cam.roi.width == 0 || cam.roi.height == 0) {
       if (cam.roi.x != 0 || cam.roi.y != 0 || cam.roi.width != cam.roi.height)
-        throw InvalidParameter(pnh.resolveName("roi_width"), std::to_string(cam.roi.width),
+        throw InvalidArgument(pnh.resolveName("roi_width"), std::to_string(cam.roi.width),
                                "roi_width and roi_height must both be > 0, or all roi_* 0 (full sensor)");
       cam.roi = cv::Rect();
     }
@@ -144,14 +144,14 @@ class MockCameraNodelet : public nodelet::Nodelet {
     try {
       cam.validate();
     } catch (const InvalidArgument& e) {
-      throw InvalidParameter(pnh.resolveName(e.parameter()), number(e.value()), e.bound());
+      throw InvalidArgument(pnh.resolveName(e.parameter()), number(e.value()), e.bound());
     }
     s.encoding = params::get_one_of(pnh, "encoding", s.encoding,
                                     {sensor_msgs::image_encodings::MONO8,
                                      sensor_msgs::image_encodings::MONO16,
                                      sensor_msgs::image_encodings::TYPE_32FC1});
     if (s.encoding == sensor_msgs::image_encodings::MONO8 && cam.bit_depth != 8)
-      throw InvalidParameter(pnh.resolveName("encoding"), "'mono8'",
+      throw InvalidArgument(pnh.resolveName("encoding"), "'mono8'",
                              "needs bit_depth 8 (bit_depth is " + std::to_string(cam.bit_depth) +
                                  "; use mono16 or 32FC1)");
     s.frame_id = params::get_string(pnh, "frame_id", s.frame_id);
@@ -193,7 +193,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     s.stream_rate = params::get_in_range(pnh, "stream_rate", s.stream_rate, 0.1, 10000.0);
     s.stream_exposure = params::get_in_range(pnh, "stream_exposure", s.stream_exposure, 0.0, 1.0);
     if (s.stream_exposure > 1.0 / s.stream_rate)
-      throw InvalidParameter(pnh.resolveName("stream_exposure"), number(s.stream_exposure),
+      throw InvalidArgument(pnh.resolveName("stream_exposure"), number(s.stream_exposure),
                              "must be <= 1 / stream_rate = " + number(1.0 / s.stream_rate) + " s");
     s.stream_span = params::get_one_of(pnh, "stream_span", s.stream_span, {"window", "move"});
     s.stream_margin = params::get_in_range(pnh, "stream_margin", s.stream_margin, 0.0, 100.0);

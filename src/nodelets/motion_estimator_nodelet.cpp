@@ -34,11 +34,11 @@
 #include <sstream>
 #include <string>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/motion_estimate.hpp"
-#include "erfinv_stage/motion_sequence.hpp"
-#include "erfinv_stage/psf.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/motion/motion_estimate.hpp"
+#include "erfinv_stage/motion/motion_sequence.hpp"
+#include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/ros/params.hpp"
 
 namespace erfinv_stage {
@@ -311,7 +311,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
       const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
       if (b > a) m.a[i] = (m.v[b] - m.v[a]) / (est.t[b] - est.t[a]);
     }
-    m.exposure_start = window.begin;
+    m.exposure_start = window.start;
     m.exposure_end = window.end;
     m.exposure_start_x = est.x.front();
     m.exposure_end_x = est.x.back();

@@ -24,6 +24,7 @@
 // A request that fails (InvalidArgument from the core, or bad limits) gets success = false and
 // the exception's message, exactly what erfinv_plan prints; nothing is published.
 #include "erfinv_stage/ros/conversions.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
 
 #include <dynamic_reconfigure/server.h>
 #include <erfinv_stage/PlannerConfig.h>
@@ -38,7 +39,7 @@
 #include <memory>
 #include <mutex>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/ros/params.hpp"
 #include "erfinv_stage/ros/plan_markers.hpp"
 

@@ -55,15 +55,15 @@
 #include <sstream>
 #include <thread>
 
-#include "erfinv_stage/clock.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/gpiod_drive.hpp"
-#include "erfinv_stage/mock_drive.hpp"
-#include "erfinv_stage/positioning_move.hpp"
+#include "erfinv_stage/timing/clock.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/timing/gpiod_drive.hpp"
+#include "erfinv_stage/timing/mock_drive.hpp"
+#include "erfinv_stage/core/positioning_move.hpp"
 #include "erfinv_stage/ros/params.hpp"
-#include "erfinv_stage/schedule_validation.hpp"
-#include "erfinv_stage/step_executor.hpp"
-#include "erfinv_stage/step_schedule.hpp"
+#include "erfinv_stage/timing/schedule_validation.hpp"
+#include "erfinv_stage/timing/step_executor.hpp"
+#include "erfinv_stage/timing/step_schedule.hpp"
 
 namespace erfinv_stage {
 
@@ -147,7 +147,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     try {
       drive_.validate();
     } catch (const InvalidArgument& e) {
-      throw InvalidParameter(pnh.resolveName("drive"), "", e.what());
+      throw InvalidArgument(pnh.resolveName("drive"), "", e.what());
     }
     exec_cfg_.realtime.enabled = params::get_bool(pnh, "realtime", true);
     exec_cfg_.realtime.priority = params::get_int_in_range(pnh, "realtime_priority", 80, 1, 99);
@@ -158,16 +158,16 @@ class StageDriverNodelet : public nodelet::Nodelet {
     exec_cfg_.stop_deceleration = params::get_non_negative(pnh, "stop_deceleration", 0.0);
     if (exec_cfg_.stop_deceleration == 0) exec_cfg_.stop_deceleration = stage_.limits.a_max;
     if (!(exec_cfg_.stop_deceleration > 0))
-      throw InvalidParameter(pnh.resolveName("stop_deceleration"), "0",
+      throw InvalidArgument(pnh.resolveName("stop_deceleration"), "0",
                              "must be > 0 when the stage has no a_max (a stop needs a ramp)");
     lead_time_ = params::get_in_range(pnh, "lead_time", 0.05, 0.001, 5.0);
     positioning_speed_ = params::get_positive(pnh, "positioning_speed", 50.0);
     positioning_accel_ = params::get_positive(pnh, "positioning_accel", 500.0);
     if (stage_.limits.v_max > 0 && positioning_speed_ > stage_.limits.v_max)
-      throw InvalidParameter(pnh.resolveName("positioning_speed"), number(positioning_speed_),
+      throw InvalidArgument(pnh.resolveName("positioning_speed"), number(positioning_speed_),
                              "must be <= the stage's v_max " + number(stage_.limits.v_max) + " mm/s");
     if (stage_.limits.a_max > 0 && positioning_accel_ > stage_.limits.a_max)
-      throw InvalidParameter(pnh.resolveName("positioning_accel"), number(positioning_accel_),
+      throw InvalidArgument(pnh.resolveName("positioning_accel"), number(positioning_accel_),
                              "must be <= the stage's a_max " + number(stage_.limits.a_max) + " mm/s^2");
     trigger_.enabled = params::get_bool(pnh, "trigger_enabled", true);
     trigger_.mode = params::get_one_of(pnh, "trigger_mode", "width", {"width", "edge"}) == "width"
@@ -177,7 +177,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     home_position_ = params::get_double(pnh, "home_position", 0.0);
     if (std::isfinite(stage_.limits.travel_min) &&
         (home_position_ < stage_.limits.travel_min || home_position_ > stage_.limits.travel_max))
-      throw InvalidParameter(pnh.resolveName("home_position"), number(home_position_),
+      throw InvalidArgument(pnh.resolveName("home_position"), number(home_position_),
                              "must be within the travel [" + number(stage_.limits.travel_min) +
                                  ", " + number(stage_.limits.travel_max) + "] mm");
     enable_on_start_ = params::get_bool(pnh, "enable_on_start", true);

@@ -1,4 +1,4 @@
-#include "erfinv_stage/clock.hpp"
+#include "erfinv_stage/timing/clock.hpp"
 
 #include <time.h>
 

@@ -1,8 +1,8 @@
-#include "erfinv_stage/drive_config.hpp"
+#include "erfinv_stage/timing/drive_config.hpp"
 
 #include <algorithm>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

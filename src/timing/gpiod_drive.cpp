@@ -1,6 +1,6 @@
-#include "erfinv_stage/gpiod_drive.hpp"
+#include "erfinv_stage/timing/gpiod_drive.hpp"
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -3,8 +3,8 @@
 #include <cerrno>
 #include <cstring>
 
-#include "erfinv_stage/drive_backend.hpp"
-#include "erfinv_stage/gpio_line.hpp"
+#include "erfinv_stage/timing/drive_backend.hpp"
+#include "erfinv_stage/timing/gpiod_line.hpp"
 
 namespace erfinv_stage {
 

@@ -1,4 +1,4 @@
-#include "erfinv_stage/lateness_stats.hpp"
+#include "erfinv_stage/timing/lateness_stats.hpp"
 
 #include <algorithm>
 #include <cmath>

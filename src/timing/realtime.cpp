@@ -1,4 +1,4 @@
-#include "erfinv_stage/realtime.hpp"
+#include "erfinv_stage/timing/realtime.hpp"
 
 #include <pthread.h>
 #include <sched.h>

@@ -1,9 +1,9 @@
-#include "erfinv_stage/schedule_validation.hpp"
+#include "erfinv_stage/timing/schedule_validation.hpp"
 
 #include <cmath>
 #include <string>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,10 +1,10 @@
-#include "erfinv_stage/step_compression.hpp"
+#include "erfinv_stage/timing/step_compression.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

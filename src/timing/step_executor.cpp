@@ -1,12 +1,12 @@
-#include "erfinv_stage/step_executor.hpp"
+#include "erfinv_stage/timing/step_executor.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
-#include "erfinv_stage/schedule_validation.hpp"
-#include "erfinv_stage/stop_ramp.hpp"
+#include "erfinv_stage/timing/schedule_validation.hpp"
+#include "stop_ramp.hpp"
 
 namespace erfinv_stage {
 

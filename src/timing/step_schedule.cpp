@@ -1,4 +1,4 @@
-#include "erfinv_stage/step_schedule.hpp"
+#include "erfinv_stage/timing/step_schedule.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <boost/math/tools/roots.hpp>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

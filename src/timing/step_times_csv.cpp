@@ -1,9 +1,9 @@
-#include "erfinv_stage/step_times_csv.hpp"
+#include "erfinv_stage/timing/step_times_csv.hpp"
 
 #include <cstdio>
 #include <fstream>
 
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 

@@ -1,10 +1,10 @@
-#include "erfinv_stage/stop_ramp.hpp"
+#include "stop_ramp.hpp"
 
 #include <cmath>
 #include <memory>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/polynomial_segment.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/polynomial_segment.hpp"
 
 namespace erfinv_stage {
 

@@ -22,7 +22,7 @@ if "$tool" --profile erfinv --gamma 3 --entry-speed 50 --paper-timing --json >"$
   [ "$lines" -eq 1 ] && pass "--json prints one line" || fail "--json printed $lines lines"
   for key in profile delta_mm amplitude_s_per_mm t_final_s t_center_s exposure_start_s \
              exposure_end_s min_exposure_speed_mm_s control_effort control_effort_move \
-             peak_speed_mm_s peak_accel_mm_s2 entry_accel_mm_s2 feasible psf_length; do
+             peak_speed_mm_s peak_accel_mm_s2 entry_accel_mm_s2 executable psf_length; do
     json_get "$tmp/p.json" "$key" >/dev/null 2>&1 || fail "JSON key $key missing"
   done
   d=$(json_get "$tmp/p.json" delta_mm); tf=$(json_get "$tmp/p.json" t_final_s)
@@ -34,7 +34,7 @@ if "$tool" --profile erfinv --gamma 3 --entry-speed 50 --paper-timing --json >"$
   near "$ea" -3211.21 0.01 && pass "entry accel $ea" || fail "entry accel $ea != -3211.21"
   e=$(json_get "$tmp/p.json" control_effort)
   near "$e" 310.7861 1e-3 && pass "E $e" || fail "control_effort $e != 310.7861"
-  [ "$(json_get "$tmp/p.json" feasible)" = "True" ] || fail "feasible is not true"
+  [ "$(json_get "$tmp/p.json" executable)" = "False" ] || fail "a paper-timing plan is executable"
 else
   fail "paper-timing plan exited non-zero: $(cat "$tmp/p.err")"
 fi

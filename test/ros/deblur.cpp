@@ -22,9 +22,10 @@
 #include <string>
 #include <vector>
 
-#include "erfinv_stage/exposure_profile.hpp"
-#include "erfinv_stage/psf.hpp"
-#include "erfinv_stage/richardson_lucy.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
 
 namespace erfinv_stage {
 namespace {

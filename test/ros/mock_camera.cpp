@@ -19,7 +19,7 @@
 #include <mutex>
 #include <vector>
 
-#include "erfinv_stage/capture_planner.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
 #include "short_capture.hpp"
 
 using namespace erfinv_stage;

@@ -16,10 +16,10 @@
 #include <mutex>
 #include <vector>
 
-#include "erfinv_stage/capture_planner.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
 #include "short_capture.hpp"
-#include "erfinv_stage/psf.hpp"
-#include "erfinv_stage/psf_distance.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/core/psf_distance.hpp"
 
 using namespace erfinv_stage;
 

@@ -2,6 +2,7 @@
 // planner, the latched topics against the plan, bad requests, start-up validation and
 // dynamic_reconfigure.
 #include "erfinv_stage/ros/conversions.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
 
 #include <dynamic_reconfigure/client.h>
 #include <erfinv_stage/PlannerConfig.h>
@@ -18,9 +19,9 @@
 #include <limits>
 #include <mutex>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/psf.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/ros/params.hpp"
 
 namespace erfinv_stage {

@@ -2,7 +2,7 @@
 // window around 10 mm, v_e 40 mm/s, within the lab stage's limits (config/stage.yaml).
 #pragma once
 
-#include "erfinv_stage/capture_planner.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
 
 namespace erfinv_stage {
 

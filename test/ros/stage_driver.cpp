@@ -16,7 +16,7 @@
 #include <mutex>
 #include <vector>
 
-#include "erfinv_stage/capture_planner.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
 
 using namespace erfinv_stage;
 using Client = actionlib::SimpleActionClient<ExecuteTrajectoryAction>;

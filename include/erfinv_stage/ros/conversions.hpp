@@ -18,9 +18,10 @@
 
 #include "erfinv_stage/ros/messages.hpp"
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/exposure_profile.hpp"
-#include "erfinv_stage/psf.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/core/psf.hpp"
 
 namespace erfinv_stage {
 

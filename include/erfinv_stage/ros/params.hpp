@@ -1,5 +1,5 @@
 // Reading ROS parameters with a default and a check. A bad value (wrong type, NaN, out of range,
-// not one of the allowed strings) throws InvalidParameter (an InvalidArgument) naming the fully
+// not one of the allowed strings) throws InvalidArgument naming the fully
 // resolved parameter, the value and the bound, e.g.
 //   "/planner/v_max = -3 is invalid: must be >= 0"
 //   "/planner/default_profile = 'foo' is invalid: must be one of linear, parabolic, erfinv"
@@ -13,23 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
-
-// An InvalidArgument whose message can show a non-numeric value (a string, a wrong type).
-class InvalidParameter : public InvalidArgument {
- public:
-  InvalidParameter(const std::string& parameter, const std::string& shown_value,
-                   const std::string& bound, double value = NAN, double nearest = NAN)
-      : InvalidArgument(parameter, value, bound, nearest),
-        message_(parameter + " = " + shown_value + " is invalid: " + bound) {}
-  const char* what() const noexcept override { return message_.c_str(); }
-
- private:
-  std::string message_;
-};
 
 namespace params {
 

@@ -22,8 +22,8 @@
 
 #include <string>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/psf.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/psf.hpp"
 
 namespace erfinv_stage {
 

@@ -7,10 +7,11 @@
 #include <random>
 #include <string>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_segment.hpp"
-#include "erfinv_stage/polynomial_segment.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/exposure_segment.hpp"
+#include "erfinv_stage/core/polynomial_segment.hpp"
 
 using namespace erfinv_stage;
 
@@ -101,7 +102,6 @@ TEST(CapturePlanner, PaperTimingReproducesTableOne) {
     EXPECT_NEAR(plan.exposure_start, theta, 1e-12);
     EXPECT_NEAR(plan.exposure_end, theta + 0.5, 1e-12);
     EXPECT_FALSE(plan.executable);
-    EXPECT_TRUE(plan.feasible);
     EXPECT_TRUE(check_plan(plan));
     // Constant speed outside: the move's effort is the window's alone.
     EXPECT_NEAR(plan.control_effort_move, plan.control_effort, 1e-6 * plan.control_effort);

@@ -9,8 +9,8 @@
 #include <cmath>
 #include <random>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/gaussian_rtd_solver.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "gaussian_rtd_solver.hpp"
 
 using namespace erfinv_stage;
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/positioning_move.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/positioning_move.hpp"
 
 using namespace erfinv_stage;
 

@@ -10,12 +10,13 @@
 #include <random>
 #include <string>
 
-#include "erfinv_stage/dawson.hpp"
-#include "erfinv_stage/dwell_profile.hpp"
-#include "erfinv_stage/erfinv_profile.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_profile.hpp"
-#include "erfinv_stage/rtd_shape_profile.hpp"
+#include "dawson.hpp"
+#include "dwell_profile.hpp"
+#include "erfinv_profile.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "rtd_shape_profile.hpp"
 
 using namespace erfinv_stage;
 

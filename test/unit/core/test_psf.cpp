@@ -6,9 +6,11 @@
 #include <cmath>
 #include <random>
 
-#include "erfinv_stage/dwell_profile.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/psf.hpp"
+#include "dwell_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "psf_raster.hpp"
 
 using namespace erfinv_stage;
 

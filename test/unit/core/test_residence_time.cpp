@@ -5,8 +5,8 @@
 #include <numeric>
 #include <random>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/residence_time.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/residence_time.hpp"
 
 using namespace erfinv_stage;
 

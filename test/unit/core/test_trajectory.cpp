@@ -7,10 +7,10 @@
 
 #include <boost/math/special_functions/erf.hpp>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_segment.hpp"
-#include "erfinv_stage/polynomial_segment.hpp"
-#include "erfinv_stage/trajectory.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/exposure_segment.hpp"
+#include "erfinv_stage/core/polynomial_segment.hpp"
+#include "erfinv_stage/core/trajectory.hpp"
 
 using namespace erfinv_stage;
 

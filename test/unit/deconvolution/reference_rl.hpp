@@ -10,7 +10,7 @@
 #include <cmath>
 #include <vector>
 
-#include "erfinv_stage/rl_options.hpp"
+#include "erfinv_stage/deconvolution/rl_options.hpp"
 
 namespace erfinv_stage {
 namespace test {

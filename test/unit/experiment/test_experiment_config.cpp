@@ -3,9 +3,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/experiment_config.hpp"
-#include "erfinv_stage/experiment_images.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/experiment/experiment_config.hpp"
+#include "erfinv_stage/experiment/experiment_images.hpp"
 
 using namespace erfinv_stage;
 

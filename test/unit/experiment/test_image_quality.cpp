@@ -5,9 +5,9 @@
 #include <cmath>
 #include <string>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/image_io.hpp"
-#include "erfinv_stage/image_quality.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/image_io.hpp"
+#include "erfinv_stage/experiment/image_quality.hpp"
 
 using namespace erfinv_stage;
 

@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "erfinv_stage/exposure_renderer.hpp"
-#include "erfinv_stage/richardson_lucy.hpp"
-#include "erfinv_stage/scene.hpp"
+#include "erfinv_stage/imaging/exposure_renderer.hpp"
+#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
 
 using namespace erfinv_stage;
 

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <vector>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/paired_statistics.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/experiment/paired_statistics.hpp"
 
 using namespace erfinv_stage;
 

@@ -8,9 +8,9 @@
 #include <sstream>
 #include <string>
 
-#include "erfinv_stage/experiment_report.hpp"
-#include "erfinv_stage/noise_model.hpp"
-#include "erfinv_stage/simulation_experiment.hpp"
+#include "erfinv_stage/experiment/experiment_report.hpp"
+#include "erfinv_stage/imaging/noise_model.hpp"
+#include "erfinv_stage/experiment/simulation_experiment.hpp"
 
 using namespace erfinv_stage;
 

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <set>
 
-#include "erfinv_stage/camera_model.hpp"
-#include "erfinv_stage/errors.hpp"
+#include "erfinv_stage/imaging/camera_model.hpp"
+#include "erfinv_stage/core/errors.hpp"
 
 using namespace erfinv_stage;
 

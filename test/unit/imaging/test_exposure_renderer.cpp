@@ -7,10 +7,11 @@
 #include <cmath>
 #include <string>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/exposure_profile.hpp"
-#include "erfinv_stage/exposure_renderer.hpp"
-#include "erfinv_stage/scene.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/imaging/exposure_renderer.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
 
 using namespace erfinv_stage;
 

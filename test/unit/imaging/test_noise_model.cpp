@@ -8,8 +8,8 @@
 
 #include <cmath>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/noise_model.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/imaging/noise_model.hpp"
 
 using namespace erfinv_stage;
 

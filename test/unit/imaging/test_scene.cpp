@@ -2,8 +2,8 @@
 
 #include <fstream>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/scene.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
 
 using namespace erfinv_stage;
 

@@ -4,8 +4,8 @@
 
 #include <vector>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/trajectory.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/trajectory.hpp"
 
 namespace erfinv_stage {
 namespace test {

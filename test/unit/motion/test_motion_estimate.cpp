@@ -4,11 +4,11 @@
 #include <random>
 #include <vector>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/motion_estimate.hpp"
-#include "erfinv_stage/motion_sequence.hpp"
-#include "erfinv_stage/psf.hpp"
-#include "erfinv_stage/psf_distance.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/motion/motion_estimate.hpp"
+#include "erfinv_stage/motion/motion_sequence.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/core/psf_distance.hpp"
 
 #include "motion_faults.hpp"
 #include "shifted_frames.hpp"
@@ -45,7 +45,7 @@ void check_refinement(const test::FaultyMotion& m, TrackingMethod method, const 
   EXPECT_NO_THROW(validate_psf(est.psf.kernel));
 
   const std::vector<double> tt = test::times(plan.exposure_start - 0.01, plan.exposure_end + 0.01, 1e-4);
-  const Psf truth = psf_from_samples(tt, m.xs(tt), window.begin, window.end, window.x_eps,
+  const Psf truth = psf_from_samples(tt, m.xs(tt), window.start, window.end, window.x_eps,
                                      kPxPerMm, kAngle, PsfSource::Executed);
   const Psf expected = psf_from_profile(*plan.profile, kPxPerMm, kAngle);
   const double d_refined = psf_l1_distance(est.psf.kernel, truth.kernel);
@@ -113,7 +113,7 @@ class FailureModes : public ::testing::Test {
 };
 
 TEST_F(FailureModes, GoodSyntheticTrackIsOk) {
-  const auto frames = synthetic(test::FaultyMotion(plan.move), window.begin - 0.2, window.end, 100);
+  const auto frames = synthetic(test::FaultyMotion(plan.move), window.start - 0.2, window.end, 100);
   const MotionEstimate e = estimate_motion(frames, plan.move, window, geometry);
   ASSERT_TRUE(e.ok()) << e.reason;
   const PsfChoice c = choose_psf(e, expected);
@@ -122,23 +122,23 @@ TEST_F(FailureModes, GoodSyntheticTrackIsOk) {
   // With no fault the measured PSF is the expected one.
   EXPECT_LT(psf_l1_distance(c.psf.kernel, expected.kernel), 0.02);
   ASSERT_FALSE(e.t.empty());
-  EXPECT_DOUBLE_EQ(e.t.front(), window.begin);
+  EXPECT_DOUBLE_EQ(e.t.front(), window.start);
   EXPECT_DOUBLE_EQ(e.t.back(), window.end);
 }
 
 TEST_F(FailureModes, TooFewFrames) {
-  auto frames = synthetic(test::FaultyMotion(plan.move), window.begin, window.end, 100);
+  auto frames = synthetic(test::FaultyMotion(plan.move), window.start, window.end, 100);
   frames.resize(5);
   expect_fallback(estimate_motion(frames, plan.move, window, geometry), MotionStatus::TooFewFrames,
                   "too few frames");
   // Plenty of frames, but none in the exposure window.
-  const auto before = synthetic(test::FaultyMotion(plan.move), 0.2, window.begin - 0.05, 100);
+  const auto before = synthetic(test::FaultyMotion(plan.move), 0.2, window.start - 0.05, 100);
   expect_fallback(estimate_motion(before, plan.move, window, geometry), MotionStatus::TooFewFrames,
                   "exposure window");
 }
 
 TEST_F(FailureModes, TrackingLost) {
-  auto frames = synthetic(test::FaultyMotion(plan.move), window.begin - 0.2, window.end, 100);
+  auto frames = synthetic(test::FaultyMotion(plan.move), window.start - 0.2, window.end, 100);
   for (size_t i = 0; i < frames.size(); i += 2) {
     frames[i].translation.ok = false;
     frames[i].translation.reason = "lost: ZNCC 0.3 < min_zncc 0.8";
@@ -148,7 +148,7 @@ TEST_F(FailureModes, TrackingLost) {
 }
 
 TEST_F(FailureModes, PoorFit) {
-  auto frames = synthetic(test::FaultyMotion(plan.move), window.begin - 0.2, window.end, 100);
+  auto frames = synthetic(test::FaultyMotion(plan.move), window.start - 0.2, window.end, 100);
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> junk(-20, 20);
   for (auto& f : frames) f.translation.dx += junk(rng);  // tracking a wrong thing
@@ -159,15 +159,15 @@ TEST_F(FailureModes, PoorFit) {
 TEST_F(FailureModes, Textureless) {
   MotionSequence seq(TrackerOptions{});
   const cv::Mat flat(240, 320, CV_32F, cv::Scalar(0.4));
-  for (int i = 0; i < 30; ++i) seq.add_frame(window.begin + 0.01 * i, flat);
+  for (int i = 0; i < 30; ++i) seq.add_frame(window.start + 0.01 * i, flat);
   expect_fallback(seq.estimate(plan.move, window, geometry), MotionStatus::Textureless,
                   "textureless");
 }
 
 TEST_F(FailureModes, InvalidInput) {
-  const auto frames = synthetic(test::FaultyMotion(plan.move), window.begin - 0.2, window.end, 100);
+  const auto frames = synthetic(test::FaultyMotion(plan.move), window.start - 0.2, window.end, 100);
   ExposureWindow bad = window;
-  bad.end = bad.begin - 0.1;
+  bad.end = bad.start - 0.1;
   expect_fallback(estimate_motion(frames, plan.move, bad, geometry), MotionStatus::InvalidInput,
                   "exposure.end");
   expect_fallback(estimate_motion(frames, plan.move, window, ImageToStage{0.0, 0.0}),

@@ -4,9 +4,9 @@
 #include <random>
 #include <vector>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/motion_fit.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/motion/motion_fit.hpp"
 
 #include "motion_faults.hpp"
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/translation_tracker.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/motion/translation_tracker.hpp"
 #include "shifted_frames.hpp"
 
 namespace erfinv_stage {

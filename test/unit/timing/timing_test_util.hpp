@@ -5,11 +5,11 @@
 #include <memory>
 #include <vector>
 
-#include "erfinv_stage/capture_planner.hpp"
-#include "erfinv_stage/drive_config.hpp"
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/polynomial_segment.hpp"
-#include "erfinv_stage/trajectory.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/timing/drive_config.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/polynomial_segment.hpp"
+#include "erfinv_stage/core/trajectory.hpp"
 
 namespace erfinv_stage {
 namespace test {

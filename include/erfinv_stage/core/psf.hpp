@@ -1,0 +1,46 @@
+// The motion-blur PSF: the RTD integrated over each pixel, divided by tau (MATH.md).
+// 1-D kernel (1 x N, N odd) at 0 degrees; 2-D otherwise. Centre pixel c = (N-1)/2 is centred
+// on x_eps; pixel k covers [(k-c-1/2)/px_per_mm, (k-c+1/2)/px_per_mm] mm around it.
+// Positive x maps to increasing column; angle_deg rotates that direction in the image, from
+// +columns towards +rows (image coordinates: 90 deg = down the columns, a column kernel).
+// The 2-D kernel is the same definition on the pixel grid: the motion is a line through the
+// kernel centre, and each pixel holds the residence time of the part of that line inside its
+// square (exact, by differencing the CDF at the line's crossings of the pixel edges). So it
+// sums to 1, and at 0 deg it is exactly the 1-D row kernel.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "erfinv_stage/core/exposure_profile.hpp"
+
+namespace erfinv_stage {
+
+enum class PsfSource { Expected = 0, Executed = 1, Measured = 2 };
+std::string to_string(PsfSource source);
+
+struct Psf {
+  cv::Mat kernel;  // CV_32F, sums to 1
+  double px_per_mm = 0;
+  double angle_deg = 0;
+  PsfSource source = PsfSource::Expected;
+};
+
+// Exact: residence_cdf differenced at pixel edges.
+Psf psf_from_profile(const ExposureProfile& profile, double px_per_mm, double angle_deg = 0.0,
+                     PsfSource source = PsfSource::Expected);
+
+// From a sampled trajectory (commanded, executed or measured): positions x (mm) at times t (s),
+// restricted to [t_begin, t_end], centred on x_eps. Linear interpolation between samples.
+Psf psf_from_samples(const std::vector<double>& t, const std::vector<double>& x, double t_begin,
+                     double t_end, double x_eps, double px_per_mm, double angle_deg = 0.0,
+                     PsfSource source = PsfSource::Measured);
+
+// Throws InvalidArgument unless the kernel is non-empty, finite, non-negative and sums to 1
+// within `tolerance`.
+void validate_psf(const cv::Mat& kernel, double tolerance = 1e-4);
+
+}  // namespace erfinv_stage

@@ -1,0 +1,44 @@
+// What one capture gives back: the exposure restored by Richardson-Lucy with the expected PSF
+// and, when motion estimation produced one, with the refined PSF; each scored against the
+// latent (sharp) view when that is known (mock camera). Used by the capture coordinator.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "erfinv_stage/deconvolution/rl_options.hpp"
+
+namespace erfinv_stage {
+
+struct Restoration {
+  std::string psf_source;  // "expected", "measured", ...
+  cv::Mat image;           // CV_32FC1, clipped to [0, 1]
+  double mse = NAN;        // against the latent view; NaN without one
+  double psnr = NAN;
+  double seconds = 0;      // RL compute time
+  int iterations = 0;
+  std::vector<std::string> warnings;
+};
+
+struct CaptureEvaluation {
+  double mse_blurred = NAN;  // the exposure itself against the latent view
+  double psnr_blurred = NAN;
+  std::vector<Restoration> restorations;  // expected first, then refined when given
+};
+
+// `blurred`: CV_32FC1 in [0, 1]. `latent`: empty, or the same size. `psf_refined` may be empty.
+// Throws InvalidArgument on empty or mismatched images or a bad PSF (richardson_lucy's checks).
+CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent,
+                                   const cv::Mat& psf_expected, const std::string& expected_source,
+                                   const cv::Mat& psf_refined, const std::string& refined_source,
+                                   const RlOptions& options);
+
+// Writes latent.png (if any), blurred.png and restored_<source>.png (16-bit) into `dir`
+// (created if missing) and returns the paths. Throws std::runtime_error on I/O failure.
+std::vector<std::string> save_capture_images(const std::string& dir, const cv::Mat& blurred,
+                                             const cv::Mat& latent,
+                                             const CaptureEvaluation& evaluation);
+
+}  // namespace erfinv_stage

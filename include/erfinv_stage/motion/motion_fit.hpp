@@ -1,0 +1,69 @@
+// The stage's executed motion, fitted to the commanded trajectory from tracked displacements.
+//
+// Model (x_c the commanded position, x_p the scale pivot = where the steps were counted from,
+// normally the commanded start of the move):
+//   x_e(t) = x_p + s * (x_c(t - L) - x_p) + J(t),   J(t) = sum_j a_j * [t >= t_j]
+//   L   time offset: actuation and trigger latency (> 0: the stage is late);
+//   s   scale: nominal / true steps_per_mm (a drive moving 2% too far has s = 1.02);
+//   a_j position jumps (missed steps, a slip; < 0 when a +x move lost ground) at times t_j.
+// Images see displacements only, d_i = x_e(t_i) - x_e(t_ref), so a free constant k is fitted
+// too; the absolute position assumes no jump before the first sample.
+// L is found by a grid scan and Brent's method (Boost.Math) on the least-squares cost, with
+// (s, k, a_j) solved linearly for each L (Eigen QR): a variable-projection fit. Jumps are found
+// greedily as the step that most reduces the residual, accepted when it is above the noise.
+// Latency is only observable where the commanded speed changes (acceleration, the erfinv
+// window), so frames should cover those parts of the move.
+#pragma once
+
+#include <vector>
+
+#include "erfinv_stage/core/trajectory.hpp"
+
+namespace erfinv_stage {
+
+// One tracked frame: its time on the commanded trajectory's time base and the stage
+// displacement since the reference frame along +x, mm.
+struct TrackedDisplacement {
+  double t = 0;
+  double d = 0;
+};
+
+struct MotionFitOptions {
+  double max_latency = 0.1;      // s: L is searched in [-max_latency, max_latency]
+  double latency_grid = 0.002;   // s: coarse scan step before Brent
+  bool fit_scale = true;         // false: s = 1
+  double scale_pivot = 0;        // mm, used when use_scale_pivot; else x_c(commanded.t_begin())
+  bool use_scale_pivot = false;
+  int max_jumps = 4;
+  double min_jump = 0.002;       // mm: smaller steps are treated as noise
+  double jump_threshold = 8.0;   // a jump must cut the cost by jump_threshold^2 sigma^2
+  int min_samples = 8;
+};
+
+struct PositionJump {
+  double t = 0;     // s, midway between the samples it falls between
+  double size = 0;  // mm
+};
+
+struct MotionFit {
+  double latency = 0;  // L, s
+  double scale = 1;    // s
+  double offset = 0;   // k, mm (the displacement origin; not a stage property)
+  double pivot = 0;    // x_p, mm
+  std::vector<PositionJump> jumps;
+  std::vector<double> t, residual;  // per sample (sorted by t), mm
+  double residual_rms = 0;          // mm
+  int samples_used = 0;
+  double latency_stderr = 0, scale_stderr = 0;  // from the linearised fit, for diagnostics
+
+  // x_e(t) per the fitted model (absolute, mm), without the residuals.
+  double position(const Trajectory& commanded, double t) const;
+  double jump_total(double t) const;  // J(t)
+};
+
+// Throws InvalidArgument for fewer than options.min_samples samples, non-finite samples, a
+// non-positive max_latency or latency_grid.
+MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacement> samples,
+                     const MotionFitOptions& options = {});
+
+}  // namespace erfinv_stage

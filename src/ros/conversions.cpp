@@ -1,0 +1,239 @@
+#include "erfinv_stage/ros/conversions.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "erfinv_stage/core/errors.hpp"
+
+namespace erfinv_stage {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void require_not_nan(const std::string& name, double v) {
+  if (std::isnan(v)) throw InvalidArgument(name, v, "must be a number");
+}
+}  // namespace
+
+// ---- StageLimits ----
+
+StageLimitsMsg to_msg(const StageLimits& limits) {
+  StageLimitsMsg msg;
+  const bool unbounded = std::isinf(limits.travel_min) && std::isinf(limits.travel_max);
+  msg.travel_min = unbounded ? 0.0 : limits.travel_min;
+  msg.travel_max = unbounded ? 0.0 : limits.travel_max;
+  msg.v_max = limits.v_max;
+  msg.a_max = limits.a_max;
+  msg.j_max = limits.j_max;
+  return msg;
+}
+
+StageLimits from_msg(const StageLimitsMsg& msg) {
+  require_not_nan("limits.travel_min", msg.travel_min);
+  require_not_nan("limits.travel_max", msg.travel_max);
+  require_non_negative("limits.v_max", msg.v_max);
+  require_non_negative("limits.a_max", msg.a_max);
+  require_non_negative("limits.j_max", msg.j_max);
+  StageLimits limits;
+  limits.v_max = msg.v_max;
+  limits.a_max = msg.a_max;
+  limits.j_max = msg.j_max;
+  if (msg.travel_min == 0.0 && msg.travel_max == 0.0) {
+    limits.travel_min = -kInf;
+    limits.travel_max = kInf;
+    return limits;
+  }
+  if (!(msg.travel_min < msg.travel_max))
+    throw InvalidArgument("limits.travel_min", msg.travel_min,
+                          "must be < limits.travel_max = " + number(msg.travel_max) +
+                              " (both 0: no travel limit)");
+  limits.travel_min = msg.travel_min;
+  limits.travel_max = msg.travel_max;
+  return limits;
+}
+
+// ---- CaptureSpec ----
+
+ProfileSpec to_profile_spec(const CaptureSpec& spec) {
+  ProfileSpec p;
+  p.name = spec.profile;
+  p.tau = spec.tau;
+  p.gamma = spec.gamma;
+  p.entry_speed = spec.entry_speed;
+  p.delta = spec.delta;
+  p.table_y = spec.rtd_table_y;
+  p.table_value = spec.rtd_table_value;
+  return p;
+}
+
+CaptureRequest to_request(const CaptureSpec& spec, const StageLimits& limits) {
+  CaptureRequest r;
+  r.profile = to_profile_spec(spec);
+  r.x0 = spec.x0;
+  r.xf = spec.xf;
+  r.x_eps = spec.x_eps;
+  r.t0 = spec.t0;
+  r.paper_timing = spec.paper_timing;
+  r.limits = limits;
+  return r;
+}
+
+CaptureSpec to_msg(const CaptureRequest& request) {
+  CaptureSpec spec;
+  spec.profile = request.profile.name;
+  spec.x0 = request.x0;
+  spec.xf = request.xf;
+  spec.x_eps = request.x_eps;
+  spec.t0 = request.t0;
+  spec.tau = request.profile.tau;
+  spec.gamma = request.profile.gamma;
+  spec.entry_speed = request.profile.entry_speed;
+  spec.delta = request.profile.delta;
+  spec.paper_timing = request.paper_timing;
+  spec.rtd_table_y = request.profile.table_y;
+  spec.rtd_table_value = request.profile.table_value;
+  return spec;
+}
+
+// ---- StageTrajectory ----
+
+StageTrajectory to_msg(const CapturePlan& plan, double sample_dt, const std::string& trajectory_id) {
+  require_positive("sample_dt", sample_dt);
+  const double duration = plan.move.t_end() - plan.move.t_begin();
+  const double min_dt = duration / static_cast<double>(kMaxTrajectorySamples - 1);
+  if (sample_dt < min_dt)
+    throw InvalidArgument("sample_dt", sample_dt,
+                          "gives more than " + std::to_string(kMaxTrajectorySamples) +
+                              " samples for a " + number(duration) + " s move; must be >= " +
+                              number(min_dt),
+                          min_dt);
+
+  StageTrajectory msg;
+  msg.trajectory_id = trajectory_id;
+  msg.kind = StageTrajectory::KIND_PLANNED;
+  msg.spec = to_msg(plan.request);
+  msg.limits = to_msg(plan.request.limits);
+
+  const std::vector<TrajectoryState> samples = plan.move.sample(sample_dt);
+  msg.t.reserve(samples.size());
+  msg.x.reserve(samples.size());
+  msg.v.reserve(samples.size());
+  msg.a.reserve(samples.size());
+  for (const TrajectoryState& s : samples) {
+    msg.t.push_back(s.t);
+    msg.x.push_back(s.x);
+    msg.v.push_back(s.v);
+    msg.a.push_back(s.a);
+  }
+
+  msg.exposure_start = plan.exposure_start;
+  msg.exposure_end = plan.exposure_end;
+  // The window edges are exact by construction (x_eps -+ gamma); do not re-evaluate the move.
+  msg.exposure_start_x = plan.request.x_eps - plan.request.profile.gamma;
+  msg.exposure_end_x = plan.request.x_eps + plan.request.profile.gamma;
+  if (plan.profile) {
+    msg.exposure_start_x = plan.request.x_eps - plan.profile->gamma();
+    msg.exposure_end_x = plan.request.x_eps + plan.profile->gamma();
+    msg.delta = plan.profile->delta();
+    msg.amplitude = plan.profile->amplitude();
+  }
+  msg.t_center = plan.t_center;
+  msg.t_final = plan.t_final;
+  msg.control_effort = plan.control_effort;
+  msg.control_effort_move = plan.control_effort_move;
+  msg.peak_speed = plan.peak_speed;
+  msg.peak_accel = plan.peak_accel;
+  return msg;
+}
+
+CaptureRequest to_request(const StageTrajectory& msg) {
+  return to_request(msg.spec, from_msg(msg.limits));
+}
+
+// ---- PSF ----
+
+uint8_t to_msg(PsfSource source) {
+  switch (source) {
+    case PsfSource::Expected: return PSF::SOURCE_EXPECTED;
+    case PsfSource::Executed: return PSF::SOURCE_EXECUTED;
+    case PsfSource::Measured: return PSF::SOURCE_MEASURED;
+  }
+  return PSF::SOURCE_EXPECTED;
+}
+
+PsfSource psf_source_from_msg(uint8_t source) {
+  switch (source) {
+    case PSF::SOURCE_EXPECTED: return PsfSource::Expected;
+    case PSF::SOURCE_EXECUTED: return PsfSource::Executed;
+    case PSF::SOURCE_MEASURED: return PsfSource::Measured;
+    default:
+      throw InvalidArgument("psf.source", source,
+                            "must be SOURCE_EXPECTED (0), SOURCE_EXECUTED (1) or SOURCE_MEASURED (2)");
+  }
+}
+
+PSF to_msg(const Psf& psf) {
+  PSF msg;
+  msg.source = to_msg(psf.source);
+  msg.px_per_mm = psf.px_per_mm;
+  msg.angle_deg = psf.angle_deg;
+  cv::Mat k;
+  psf.kernel.convertTo(k, CV_32F);
+  if (!k.isContinuous()) k = k.clone();
+  msg.width = static_cast<uint32_t>(k.cols);
+  msg.height = static_cast<uint32_t>(k.rows);
+  const float* data = k.ptr<float>();
+  msg.kernel.assign(data, data + k.total());
+  return msg;
+}
+
+Psf from_msg(const PSF& msg) {
+  const double n = static_cast<double>(msg.kernel.size());
+  if (msg.width == 0 || msg.height == 0)
+    throw InvalidArgument("psf.width * psf.height", static_cast<double>(msg.width) * msg.height,
+                          "must be > 0");
+  if (static_cast<double>(msg.width) * msg.height != n)
+    throw InvalidArgument("psf.width * psf.height", static_cast<double>(msg.width) * msg.height,
+                          "must equal the kernel length " + number(n));
+  require_positive("psf.px_per_mm", msg.px_per_mm);
+  require_finite("psf.angle_deg", msg.angle_deg);
+  Psf psf;
+  psf.source = psf_source_from_msg(msg.source);
+  psf.px_per_mm = msg.px_per_mm;
+  psf.angle_deg = msg.angle_deg;
+  psf.kernel = cv::Mat(static_cast<int>(msg.height), static_cast<int>(msg.width), CV_32F,
+                       const_cast<float*>(msg.kernel.data()))
+                   .clone();
+  validate_psf(psf.kernel);
+  return psf;
+}
+
+// ---- nav_msgs/Path ----
+
+nav_msgs::Path to_path(const std::vector<double>& t, const std::vector<double>& x,
+                       const std::string& frame, const ros::Time& stamp) {
+  if (t.size() != x.size())
+    throw InvalidArgument("path x.size()", static_cast<double>(x.size()),
+                          "must equal t.size() = " + std::to_string(t.size()));
+  nav_msgs::Path path;
+  path.header.frame_id = frame;
+  path.header.stamp = stamp;
+  path.poses.resize(t.size());
+  const double t_stamp = stamp.toSec();
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    require_finite("path t", t[i]);
+    require_finite("path x", x[i]);
+    if (t_stamp + t[i] < 0)
+      throw InvalidArgument("path t", t[i],
+                            "must be >= " + number(-t_stamp) + " (a pose before ROS time 0)");
+    geometry_msgs::PoseStamped& p = path.poses[i];
+    p.header.frame_id = frame;
+    p.header.stamp = stamp + ros::Duration(t[i]);
+    p.pose.position.x = x[i] * kMetresPerMm;
+    p.pose.orientation.w = 1.0;
+  }
+  return path;
+}
+
+}  // namespace erfinv_stage
