@@ -11,7 +11,8 @@ add_compile_options(-Wall -Wextra)
 set(ROS_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
   visualization_msgs diagnostic_msgs diagnostic_updater actionlib actionlib_msgs tf2 tf2_ros
-  tf2_geometry_msgs image_transport cv_bridge message_filters dynamic_reconfigure rosbag)
+  tf2_geometry_msgs image_transport cv_bridge message_filters dynamic_reconfigure rosbag
+  camera_info_manager)
 
 find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
@@ -21,6 +22,8 @@ find_package(VISP REQUIRED COMPONENTS visp_core visp_tt visp_klt visp_vision vis
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+# GenICam cameras (GigE Vision, USB3 Vision); aravis-0.8.pc also needs libusb-1.0's .pc
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 
 # ---- messages, services, actions, dynamic_reconfigure (all globbed from their folders) ----
 add_message_files(DIRECTORY msg)
@@ -38,8 +41,8 @@ endif()
 # beside its sources in src/<component>/. Each component sees only the public headers of the
 # components it declares (DEPS): its include root is a folder of links in the build tree holding
 # just those, so a wrong-way include (core including timing, say) fails to compile.
-#   core <- timing, imaging, deconvolution, motion <- experiment <- ros <- nodelets, nodes, tools
-set(ERFINV_COMPONENTS core timing imaging deconvolution motion experiment ros)
+#   core <- timing, imaging, deconvolution, motion, camera; experiment <- ros <- nodelets, nodes, tools
+set(ERFINV_COMPONENTS core timing imaging deconvolution motion camera experiment ros)
 set(ERFINV_ALL_LIBS "")
 foreach(c ${ERFINV_COMPONENTS})
   list(APPEND ERFINV_ALL_LIBS erfinv_stage_${c})
@@ -73,10 +76,12 @@ erfinv_component(deconvolution DEPS erfinv_stage_core ${OpenCV_LIBS} Threads::Th
 erfinv_component(imaging DEPS erfinv_stage_core ${OpenCV_LIBS})
 erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
 target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
+# GenICam cameras through Aravis: opening, configuration, stream, stamps (ROS-free).
+erfinv_component(camera DEPS erfinv_stage_core PkgConfig::ARAVIS Threads::Threads)
 erfinv_component(experiment DEPS erfinv_stage_core erfinv_stage_deconvolution erfinv_stage_imaging)
 # The ROS layer: message conversions, parameters, markers (ROS types, no nodelet).
 erfinv_component(ros DEPS erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
-  ${catkin_LIBRARIES})
+  erfinv_stage_camera ${catkin_LIBRARIES})
 target_include_directories(erfinv_stage_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS}
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 add_dependencies(erfinv_stage_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})

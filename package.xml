@@ -33,11 +33,13 @@
   <depend>message_filters</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>rosbag</depend>
+  <depend>camera_info_manager</depend>
   <depend>eigen</depend>
   <depend>boost</depend>
   <depend>libopencv-dev</depend>
   <depend>visp</depend>
   <depend>libgpiod-dev</depend>
+  <depend>libaravis-dev</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
