@@ -17,4 +17,7 @@
   <class name="erfinv_stage/CaptureCoordinatorNodelet" type="erfinv_stage::CaptureCoordinatorNodelet" base_class_type="nodelet::Nodelet">
     <description>Runs one capture per action goal: plan, execute, image, refine PSF, deblur, report.</description>
   </class>
+  <class name="erfinv_stage/AravisCameraNodelet" type="erfinv_stage::AravisCameraNodelet" base_class_type="nodelet::Nodelet">
+    <description>A GenICam camera (GigE Vision, USB3 Vision) through Aravis, triggered by the stage driver; stamps frames with the driver's exposure events.</description>
+  </class>
 </library>

@@ -93,6 +93,20 @@ struct Encoding {
   int bytes;
   int shift;
 };
+const char* status_name(ArvBufferStatus s) {
+  switch (s) {
+    case ARV_BUFFER_STATUS_SUCCESS: return "success";
+    case ARV_BUFFER_STATUS_CLEARED: return "cleared";
+    case ARV_BUFFER_STATUS_TIMEOUT: return "timeout (not all packets in time)";
+    case ARV_BUFFER_STATUS_MISSING_PACKETS: return "missing packets";
+    case ARV_BUFFER_STATUS_WRONG_PACKET_ID: return "wrong packet id";
+    case ARV_BUFFER_STATUS_SIZE_MISMATCH: return "size mismatch (image larger than the buffer)";
+    case ARV_BUFFER_STATUS_FILLING: return "still filling";
+    case ARV_BUFFER_STATUS_ABORTED: return "aborted";
+    default: return "unknown status";
+  }
+}
+
 std::optional<Encoding> encoding_of(ArvPixelFormat format) {
   switch (format) {
     case ARV_PIXEL_FORMAT_MONO_8: return Encoding{"mono8", 1, 0};
@@ -187,6 +201,7 @@ struct AravisCamera::Impl {
       if (id != 0) last_frame_id = id;
       if (status != ARV_BUFFER_STATUS_SUCCESS) {
         ++counters.incomplete;
+        counters.last_incomplete = status_name(status);
         return;
       }
     }
@@ -200,6 +215,7 @@ struct AravisCamera::Impl {
         size < static_cast<std::size_t>(f.width) * f.height * static_cast<std::size_t>(enc->bytes)) {
       std::lock_guard<std::mutex> lock(mutex);
       ++counters.incomplete;
+      counters.last_incomplete = enc ? "short image data" : "pixel format not Mono8/12/16";
       return;
     }
     f.data = static_cast<const std::uint8_t*>(data);

@@ -18,7 +18,8 @@ namespace {
 
 StreamCounters operator+(const StreamCounters& a, const StreamCounters& b) {
   return {a.completed + b.completed, a.incomplete + b.incomplete, a.underruns + b.underruns,
-          a.frame_id_gaps + b.frame_id_gaps};
+          a.frame_id_gaps + b.frame_id_gaps,
+          b.last_incomplete.empty() ? a.last_incomplete : b.last_incomplete};
 }
 
 }  // namespace
@@ -164,6 +165,7 @@ void CameraSupervisor::set_exposure_time_us(double us) {
   queue([this, us](AravisCamera& c) {
     try {
       const double v = c.set_exposure_time_us(us);
+      options_.config.exposure_time_us = v;  // a reconnection keeps it (control thread only)
       std::lock_guard<std::mutex> lock(mutex_);
       status_.settings.exposure_time_us = v;
     } catch (const InvalidArgument& e) {
@@ -177,6 +179,7 @@ void CameraSupervisor::set_gain(double gain) {
   queue([this, gain](AravisCamera& c) {
     try {
       const double v = c.set_gain(gain);
+      options_.config.gain = v;
       std::lock_guard<std::mutex> lock(mutex_);
       status_.settings.gain_value = v;
     } catch (const InvalidArgument& e) {

@@ -8,7 +8,11 @@
 //           stage_driver/execute     erfinv_stage/ExecuteTrajectory (cancel -> stage to rest)
 //           joint_states             where the carriage is (joint ~joint_name)
 //           camera/image_raw         the long exposure (stamp: exposure start)
-//           camera/latent            the sharp view (mock camera only; optional)
+//           camera/latent            the sharp view (mock camera only; optional: without it the
+//                                    report's MSE/PSNR are NaN and its message says so)
+//           camera/status            diagnostic_msgs/DiagnosticStatus (optional; the Aravis camera):
+//                                    ERROR before the move fails the capture before anything moves;
+//                                    ERROR during it (camera lost) fails it with that reason
 //           motion_estimator/psf     the refined PSF (when the goal asks for refinement)
 //   publishes ~restored, ~restored_expected (32FC1, the exposure's header), ~report (latched)
 //
@@ -21,6 +25,7 @@
 #include <actionlib/client/simple_action_client.h>
 #include <actionlib/server/action_server.h>
 #include <cv_bridge/cv_bridge.h>
+#include <diagnostic_msgs/DiagnosticStatus.h>
 #include <image_transport/image_transport.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -147,6 +152,15 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     latent_sub_ = it.subscribe("camera/latent", 2, [this](const sensor_msgs::ImageConstPtr& m) {
       latents_.push(m);
     });
+    camera_status_sub_ = nh.subscribe<diagnostic_msgs::DiagnosticStatus>(
+        "camera/status", 4, [this](const diagnostic_msgs::DiagnosticStatus::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(camera_mutex_);
+          camera_error_ = m->level >= diagnostic_msgs::DiagnosticStatus::ERROR;
+          if (camera_error_) {
+            camera_error_since_ = std::chrono::steady_clock::now();
+            camera_error_message_ = m->message;
+          }
+        });
     psf_sub_ = nh.subscribe<PSF>("motion_estimator/psf", 4,
                                  [this](const PSF::ConstPtr& m) { psfs_.push(m); });
     joint_sub_ = nh.subscribe<sensor_msgs::JointState>(
@@ -273,6 +287,11 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     if (!stage_->waitForServer(ros::Duration(plan_timeout_)))
       throw CaptureFailed("moving: action stage_driver/execute not available within " +
                           number(plan_timeout_) + " s");
+    {
+      std::lock_guard<std::mutex> lock(camera_mutex_);
+      if (camera_error_) throw CaptureFailed("camera not ready (nothing moved): " + camera_error_message_);
+    }
+    const auto move_begin = std::chrono::steady_clock::now();
     images_.clear();
     latents_.clear();
     psfs_.clear();
@@ -321,8 +340,15 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
                  std::chrono::duration<double>(seconds));
     };
     auto stop = [this] { return stopping(); };
-    const auto image = images_.wait(stamped_at_start, within(image_timeout_), stop);
+    const auto camera_lost = [this, move_begin]() -> std::string {
+      std::lock_guard<std::mutex> lock(camera_mutex_);
+      return camera_error_since_ >= move_begin ? camera_error_message_ : std::string();
+    };
+    const auto image = images_.wait(stamped_at_start, within(image_timeout_),
+                                    [&] { return stopping() || !camera_lost().empty(); });
     check_cancel("exposing");
+    if (!image && !camera_lost().empty())
+      throw CaptureFailed("image: the camera was lost during the capture: " + camera_lost());
     if (!image)
       throw CaptureFailed("image: no exposure on camera/image_raw stamped at the exposure start " +
                           number(start.toSec()) + " s within " + number(image_timeout_) +
@@ -389,6 +415,8 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     feedback(gh, "done", 1.0);
     report.message = "captured " + report.profile + " in " + number(report.t_final) +
                      " s; restored with " + eval.restorations.back().psf_source + " PSF";
+    if (latent.empty())
+      report.message += "; no latent view (a real camera): MSE and PSNR are NaN";
   }
 
   // Brings the carriage to rest at `x0` with stage_driver/move_to unless joint_states says it
@@ -457,6 +485,12 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   bool have_position_ = false;
   ros::Subscriber joint_sub_;
   ros::ServiceClient move_client_;
+
+  ros::Subscriber camera_status_sub_;
+  std::mutex camera_mutex_;
+  bool camera_error_ = false;
+  std::chrono::steady_clock::time_point camera_error_since_{};  // the newest ERROR status
+  std::string camera_error_message_;
 
   Inbox<sensor_msgs::Image> images_, latents_;
   Inbox<PSF> psfs_;

@@ -57,6 +57,7 @@ struct StreamCounters {
   std::uint64_t incomplete = 0;     // buffers back unfinished: missing packets, timeout, size...
   std::uint64_t underruns = 0;      // frames lost because the pool had no free buffer
   std::uint64_t frame_id_gaps = 0;  // frames the camera numbered but never delivered
+  std::string last_incomplete;      // the newest incomplete buffer's status, e.g. "missing packets"
 };
 
 // What configure() set, read back from the camera.

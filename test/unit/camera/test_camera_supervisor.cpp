@@ -53,6 +53,9 @@ TEST(CameraSupervisor, SoftwareTriggersLossAndRecovery) {
   ASSERT_TRUE(arv_gv_fake_camera_is_running(fake)) << "the GigE fake could not bind 127.0.0.1:3956";
   std::atomic<int> frames{0};
   std::atomic<int> lost_events{0};
+  // The supervisor closes its camera before the fake goes (a gone camera takes seconds).
+  std::unique_ptr<ArvGvFakeCamera, void (*)(ArvGvFakeCamera*)> owner(
+      nullptr, [](ArvGvFakeCamera* f) { g_object_unref(f); });
   CameraSupervisor sup(
       gv_options(), [&](const FrameView& f) {
         EXPECT_EQ(f.width, 128u);
@@ -88,6 +91,7 @@ TEST(CameraSupervisor, SoftwareTriggersLossAndRecovery) {
 
   // It comes back: reconnected and configured again; triggers work again.
   fake = start_gv_fake();
+  owner.reset(fake);
   ASSERT_TRUE(arv_gv_fake_camera_is_running(fake));
   const double t_back = wait_for([&] { return sup.status().state == CameraState::kStreaming; }, 15.0);
   ASSERT_GE(t_back, 0.0) << sup.status().reason << " / " << sup.status().retry_error;
@@ -98,7 +102,6 @@ TEST(CameraSupervisor, SoftwareTriggersLossAndRecovery) {
   const int before = frames.load();
   sup.software_trigger();
   EXPECT_GE(wait_for([&] { return frames.load() == before + 1; }, 5.0), 0.0);
-  g_object_unref(fake);
 }
 
 // A camera that is not there at start is not a start-up error: the supervisor keeps trying and
