@@ -1,12 +1,18 @@
 <!-- The lab PC: the STR4 drive on GPIO (libgpiod), a real camera driven by the trigger line.
-       roslaunch erfinv_stage capture.launch image:=/xi/image_raw trigger_mode:=width [rviz:=true]
-     Start the camera driver yourself (hardware-triggered; exposure by trigger width or by the
-     camera), and remap its image topic here. Check config/str4_stage.yaml (GPIO chip, line
-     offsets, steps_per_mm) against your wiring before the first move.
+       roslaunch erfinv_stage capture.launch camera_id:=<Aravis id, IP or serial> [rviz:=true]
+         (camera:=aravis, the default: a GigE Vision / USB3 Vision camera through Aravis, in the
+          manager, configured by camera_config; its exposure mode follows trigger_mode)
+       roslaunch erfinv_stage capture.launch camera:=external image:=/xi/image_raw trigger_mode:=width
+         (another driver, started by you, hardware-triggered; its image topic remapped here)
+     Check config/str4_stage.yaml (GPIO chip, line offsets, steps_per_mm) and
+     config/aravis_camera.yaml (trigger line, activation) against your wiring before the first move.
      A witness camera (or the capture camera in a rehearsal pass) may feed motion estimation
      through stream:=...; without one, captures restore with the expected PSF (refine_psf false). -->
 <launch>
-  <arg name="image" default="/camera/image_raw" doc="the camera driver's long-exposure image"/>
+  <arg name="camera" default="aravis" doc="aravis: the Aravis camera nodelet; external: another driver"/>
+  <arg name="camera_id" default="" doc="aravis: device id, IP address or serial ('': the first camera)"/>
+  <arg name="camera_config" default="$(find erfinv_stage)/config/aravis_camera.yaml"/>
+  <arg name="image" default="/camera/image_raw" doc="external: the driver's long-exposure image"/>
   <arg name="camera_info" default="/camera/camera_info"/>
   <arg name="stream" default="/stream/image_raw" doc="short-exposure frames for motion estimation"/>
   <arg name="trigger_mode" default="width" doc="width: exposure = trigger pulse; edge: camera sets it"/>
@@ -39,6 +45,14 @@
     <param name="trigger_mode" value="$(arg trigger_mode)"/>
   </node>
 
+  <node if="$(eval camera == 'aravis')" pkg="nodelet" type="nodelet" name="aravis_camera" output="screen"
+        required="true" args="load erfinv_stage/AravisCameraNodelet $(arg manager)">
+    <rosparam file="$(arg camera_config)" command="load"/>
+    <param name="camera_id" value="$(arg camera_id)"/>
+    <!-- the driver's pulse is the exposure (width), or its edge starts a timed one (edge) -->
+    <param name="exposure_mode" value="$(eval 'TriggerWidth' if trigger_mode == 'width' else 'Timed')"/>
+  </node>
+
   <node pkg="nodelet" type="nodelet" name="motion_estimator" output="screen"
         args="load erfinv_stage/MotionEstimatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/motion_estimator.yaml" command="load"/>
@@ -49,7 +63,7 @@
   <node pkg="nodelet" type="nodelet" name="coordinator" output="screen" required="true"
         args="load erfinv_stage/CaptureCoordinatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/coordinator.yaml" command="load"/>
-    <remap from="camera/image_raw" to="$(arg image)"/>
+    <remap if="$(eval camera == 'external')" from="camera/image_raw" to="$(arg image)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
@@ -58,6 +72,6 @@
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o erfinv_capture /planner/trajectory /planner/psf /stage_driver/commanded
               /stage_driver/exposure /stage_driver/executed /joint_states /tf /tf_static
-              $(arg image) $(arg camera_info) /motion_estimator/psf /motion_estimator/measured
+              $(arg image) $(arg camera_info) /camera/status /motion_estimator/psf /motion_estimator/measured
               /coordinator/restored /coordinator/report"/>
 </launch>

@@ -38,7 +38,7 @@ CameraHealth assess_camera(const CameraStatus& st, const StamperStats& sp, doubl
   add("stamp_offset_residual_max_us", us(sp.residual_max_s));
   add("stamp_offset_rate_ppm", number(sp.rate_ppm));
   add("stamp_offset_samples", std::to_string(sp.offset_samples));
-  add("camera_stamp_minus_trigger_us", us(sp.last_stamp_error_s));
+  add("camera_stamp_minus_exposure_start_us", us(sp.last_stamp_error_s));
   add("temperature_c", st.temperature_c ? number(*st.temperature_c) : "n/a (no DeviceTemperature)");
   add("pixel_format", st.settings.pixel_format);
   add("size", std::to_string(st.settings.width) + " x " + std::to_string(st.settings.height));

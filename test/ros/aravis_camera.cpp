@@ -12,6 +12,7 @@
 //      on; the camera is back when the fake returns, and triggers work again.
 #include <actionlib/client/simple_action_client.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <dynamic_reconfigure/Reconfigure.h>
 #include <erfinv_stage/CaptureAction.h>
 #include <erfinv_stage/ExposureEvent.h>
 #include <gtest/gtest.h>
@@ -280,6 +281,29 @@ TEST_F(AravisCamera, OneTriggerAfterALongIdleYieldsItsFrame) {
            diag_value(kGigeDiag, "frames_published").c_str());
 }
 
+// dynamic_reconfigure: a value the camera takes is set (and read back in the diagnostics); one
+// it refuses leaves the old one, and the reply says so.
+TEST_F(AravisCamera, ReconfigureExposure) {
+  auto set_exposure = [](double us) {
+    dynamic_reconfigure::Reconfigure srv;
+    dynamic_reconfigure::DoubleParameter p;
+    p.name = "exposure_time_us";
+    p.value = us;
+    srv.request.config.doubles.push_back(p);
+    EXPECT_TRUE(ros::service::call("/gige/aravis_camera/set_parameters", srv));
+    for (const auto& d : srv.response.config.doubles)
+      if (d.name == "exposure_time_us") return d.value;
+    return NAN;
+  };
+  EXPECT_EQ(set_exposure(2500.0), 2500.0);
+  EXPECT_TRUE(wait_for([] { return diag_value(kGigeDiag, "ExposureTimeAbs") == "2500"; }, 5.0))
+      << diag_value(kGigeDiag, "ExposureTimeAbs");
+  EXPECT_EQ(set_exposure(5.0), 2500.0);  // below the Fake's 10 us
+  ros::WallDuration(1.2).sleep();
+  EXPECT_EQ(diag_value(kGigeDiag, "ExposureTimeAbs"), "2500");
+  EXPECT_EQ(diag_level(kGigeDiag), 0);
+}
+
 TEST_F(AravisCamera, RefusedFeatureValueIsAStartUpError) {
   ros::param::set("/refused_camera/enable_fake_interface", true);
   ros::param::set("/refused_camera/camera_id", std::string("Fake_1"));
@@ -329,7 +353,7 @@ TEST_F(AravisCamera, CaptureWithTheFakeCameraEndsWithAReport) {
            diag_value(kFakeDiag, "stamp_offset_s").c_str(),
            diag_value(kFakeDiag, "stamp_offset_residual_rms_us").c_str(),
            diag_value(kFakeDiag, "stamp_offset_residual_max_us").c_str(),
-           diag_value(kFakeDiag, "camera_stamp_minus_trigger_us").c_str(),
+           diag_value(kFakeDiag, "camera_stamp_minus_exposure_start_us").c_str(),
            diag_value(kFakeDiag, "triggers_matched").c_str(), diag_value(kFakeDiag, "triggers_missed").c_str());
   EXPECT_EQ(diag_value(kFakeDiag, "triggers_missed"), "0");
   EXPECT_NE(diag_value(kFakeDiag, "triggers_matched"), "0");
