@@ -199,6 +199,10 @@ struct AravisCamera::Impl {
       // GigE Vision 1.x numbers frames 1..65535 (0 is invalid); a jump forward is frames lost.
       if (last_frame_id != 0 && id > last_frame_id + 1) counters.frame_id_gaps += id - last_frame_id - 1;
       if (id != 0) last_frame_id = id;
+      if (status == ARV_BUFFER_STATUS_CLEARED) {
+        ++counters.unused;
+        return;
+      }
       if (status != ARV_BUFFER_STATUS_SUCCESS) {
         ++counters.incomplete;
         counters.last_incomplete = status_name(status);

@@ -31,6 +31,7 @@ CameraHealth assess_camera(const CameraStatus& st, const StamperStats& sp, doubl
   add("triggers_missed_last", missed_ids.empty() ? "none" : missed_ids);
   add("buffers_incomplete", std::to_string(c.incomplete));
   add("buffers_incomplete_last", c.last_incomplete.empty() ? "none" : c.last_incomplete);
+  add("buffers_returned_unused", std::to_string(c.unused));
   add("frames_dropped_underrun", std::to_string(c.underruns));
   add("frames_dropped_id_gaps", std::to_string(c.frame_id_gaps));
   add("stamp_offset_s", number(sp.offset_s));

@@ -19,7 +19,7 @@ namespace {
 StreamCounters operator+(const StreamCounters& a, const StreamCounters& b) {
   return {a.completed + b.completed, a.incomplete + b.incomplete, a.underruns + b.underruns,
           a.frame_id_gaps + b.frame_id_gaps,
-          b.last_incomplete.empty() ? a.last_incomplete : b.last_incomplete};
+          b.last_incomplete.empty() ? a.last_incomplete : b.last_incomplete, a.unused + b.unused};
 }
 
 }  // namespace

@@ -274,6 +274,7 @@ TEST_F(AravisCamera, OneTriggerAfterALongIdleYieldsItsFrame) {
   EXPECT_EQ(diag_value(kGigeDiag, "triggers_missed"), missed_before);
   EXPECT_EQ(diag_value(kGigeDiag, "triggers_missed"), "0");
   EXPECT_EQ(diag_value(kGigeDiag, "buffers_incomplete"), "0") << diag_value(kGigeDiag, "buffers_incomplete_last");
+  ROS_INFO("GigE fake: buffers returned unused %s", diag_value(kGigeDiag, "buffers_returned_unused").c_str());
   ROS_INFO("GigE fake: stamp offset %s s, residual RMS %s us (max %s us), frames %s",
            diag_value(kGigeDiag, "stamp_offset_s").c_str(),
            diag_value(kGigeDiag, "stamp_offset_residual_rms_us").c_str(),
@@ -284,7 +285,7 @@ TEST_F(AravisCamera, OneTriggerAfterALongIdleYieldsItsFrame) {
 // dynamic_reconfigure: a value the camera takes is set (and read back in the diagnostics); one
 // it refuses leaves the old one, and the reply says so.
 TEST_F(AravisCamera, ReconfigureExposure) {
-  auto set_exposure = [](double us) {
+  auto set_exposure = [](double us) -> double {
     dynamic_reconfigure::Reconfigure srv;
     dynamic_reconfigure::DoubleParameter p;
     p.name = "exposure_time_us";

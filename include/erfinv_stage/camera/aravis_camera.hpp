@@ -58,6 +58,10 @@ struct StreamCounters {
   std::uint64_t underruns = 0;      // frames lost because the pool had no free buffer
   std::uint64_t frame_id_gaps = 0;  // frames the camera numbered but never delivered
   std::string last_incomplete;      // the newest incomplete buffer's status, e.g. "missing packets"
+  // Buffers Aravis handed back unfilled (status "cleared": a packet it could not use claimed
+  // one; seen now and then on loopback). No frame is lost by it: a lost frame shows as a missed
+  // trigger, or a frame id gap.
+  std::uint64_t unused = 0;
 };
 
 // What configure() set, read back from the camera.

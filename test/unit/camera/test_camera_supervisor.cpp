@@ -77,6 +77,9 @@ TEST(CameraSupervisor, SoftwareTriggersLossAndRecovery) {
   EXPECT_GE(wait_for([&] { return frames.load() >= 3; }, 5.0), 0.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(frames.load(), 3);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // a health round: counters
+  EXPECT_EQ(sup.status().counters.completed, 3u);
+  EXPECT_EQ(sup.status().counters.incomplete, 0u) << sup.status().counters.last_incomplete;
 
   // The camera stops answering: lost, with the reason, and nothing else breaks.
   g_object_unref(fake);
