@@ -17,6 +17,7 @@
 #include <erfinv_stage/ExposureEvent.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <nodelet/NodeletUnload.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -193,6 +194,10 @@ class AravisCamera : public ::testing::Test {
   }
   void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << setup_error_; }
   static void TearDownTestSuite() {
+    // The GigE camera goes first: closing a camera that no longer answers takes Aravis seconds.
+    nodelet::NodeletUnload unload;
+    unload.request.name = "/gige/aravis_camera";
+    ros::service::call("/erfinv_manager/unload_nodelet", unload);
     delete fake_;
     gige_events_.shutdown();
     subs_.clear();
