@@ -116,11 +116,21 @@ foreach(src ${TOOL_SRCS})
   list(APPEND ERFINV_TOOLS ${name})
 endforeach()
 
+# Python tools: copied beside the C++ tools in the devel space (erfinv_experiment runs
+# erfinv_figures.py from its own folder) and installed there.
+file(GLOB TOOL_SCRIPTS CONFIGURE_DEPENDS tools/*.py)
+foreach(s ${TOOL_SCRIPTS})
+  get_filename_component(name ${s} NAME)
+  configure_file(${s} ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/${name} COPYONLY)
+endforeach()
+
 find_package(benchmark QUIET)
 file(GLOB BENCH_SRCS CONFIGURE_DEPENDS bench/*.cpp)
+set(ERFINV_BENCHES "")
 foreach(src ${BENCH_SRCS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  list(APPEND ERFINV_BENCHES ${name})
   target_link_libraries(${name} erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
     Boost::program_options)
   # Benchmarks may time internal pieces (the RL engines, say).
@@ -133,13 +143,18 @@ foreach(src ${BENCH_SRCS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
-# ---- install: libraries, nodes, tools, plugin XML, headers, launch/config/cfg/rviz ----
+# ---- install: libraries, nodes, tools, benchmarks, plugin XML, headers, launch/config/cfg/rviz ----
+# (generate_messages and generate_dynamic_reconfigure_options install the message headers and
+# Python modules.) test/checks/install_space.sh installs into build/install and runs a capture
+# from there. catkin writes the prefix into setup.sh and the CMake config at configure time, so
+# scripts/setup sets it (ERFINV_INSTALL_PREFIX); `cmake --install --prefix` cannot move it.
 install(TARGETS ${ERFINV_ALL_LIBS} erfinv_stage_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS ${ERFINV_NODES} ${ERFINV_TOOLS}
+install(TARGETS ${ERFINV_NODES} ${ERFINV_TOOLS} ${ERFINV_BENCHES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS ${TOOL_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config cfg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -179,5 +194,6 @@ if(CATKIN_ENABLE_TESTING)
   foreach(s ${CHECKS})
     get_filename_component(name ${s} NAME_WE)
     add_test(NAME check_${name} COMMAND bash ${s} ${CMAKE_BINARY_DIR})
+    set_tests_properties(check_${name} PROPERTIES SKIP_RETURN_CODE 77)  # 77: skipped
   endforeach()
 endif()

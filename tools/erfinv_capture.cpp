@@ -20,30 +20,14 @@
 #include <string>
 #include <vector>
 
+#include "tool_main.hpp"
+
 namespace po = boost::program_options;
 using Client = actionlib::SimpleActionClient<erfinv_stage::CaptureAction>;
+using erfinv_stage::tool::json_number;
+using erfinv_stage::tool::json_string;
 
 namespace {
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream os;
-  os << std::setprecision(10) << v;
-  return os.str();
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
 
 std::string cell(double v, int precision = 4) {
   if (!std::isfinite(v)) return "-";
@@ -76,100 +60,94 @@ int main(int argc, char** argv) {
       "out", po::value(&out)->default_value(""), "folder for report.json and images")(
       "action", po::value(&action)->default_value("coordinator/capture"), "capture action")(
       "timeout", po::value(&timeout)->default_value(120.0), "seconds per capture");
-  po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, opts), vm);
-    po::notify(vm);
-  } catch (const std::exception& e) {
-    std::cerr << "erfinv_capture: " << e.what() << "\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
-  std::vector<std::string> names;
-  boost::split(names, profiles, boost::is_any_of(","), boost::token_compress_on);
+  return erfinv_stage::tool::main("erfinv_capture", [&] {
+    po::variables_map vm;
+    if (!erfinv_stage::tool::parse(argc, argv, opts, vm)) return 0;
+    std::vector<std::string> names;
+    boost::split(names, profiles, boost::is_any_of(","), boost::token_compress_on);
 
-  Client client(action, true);
-  if (!client.waitForServer(ros::Duration(30.0))) {
-    std::cerr << "erfinv_capture: action " << action << " is not available after 30 s\n";
-    return 1;
-  }
-
-  std::vector<erfinv_stage::CaptureReport> reports;
-  bool all_ok = true;
-  for (const std::string& name : names) {
-    erfinv_stage::CaptureGoal goal;
-    goal.spec.profile = name;
-    goal.spec.x0 = x0;
-    goal.spec.xf = xf;
-    goal.spec.x_eps = x_eps;
-    goal.spec.tau = tau;
-    goal.spec.gamma = gamma;
-    goal.spec.entry_speed = entry_speed;
-    goal.refine_psf = !no_refine;
-    goal.iterations = static_cast<uint32_t>(iterations);
-    goal.boundary = boundary;
-    if (!out.empty()) goal.save_dir = (std::filesystem::path(out) / name).string();
-    client.sendGoal(goal);
-    if (!client.waitForResult(ros::Duration(timeout))) {
-      client.cancelGoal();
-      client.waitForResult(ros::Duration(10.0));
-      std::cerr << "erfinv_capture: " << name << " did not finish within " << timeout << " s\n";
+    Client client(action, true);
+    if (!client.waitForServer(ros::Duration(30.0))) {
+      std::cerr << "erfinv_capture: action " << action << " is not available after 30 s\n";
+      return 1;
     }
-    auto result = client.getResult();
-    erfinv_stage::CaptureReport report = result ? result->report : erfinv_stage::CaptureReport();
-    if (report.profile.empty()) report.profile = name;
-    if (!report.success) {
-      all_ok = false;
-      std::cerr << "erfinv_capture: " << name << " failed: " << report.message << "\n";
-    }
-    reports.push_back(report);
-  }
 
-  std::printf("\n%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", "profile", "delta_mm", "t_f_s",
-              "E", "p99_us", "mse_blurred", "mse_expected", "mse_refined", "psf");
-  for (const auto& r : reports) {
-    std::printf("%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", r.profile.c_str(),
-                cell(r.delta, 6).c_str(), cell(r.t_final).c_str(), cell(r.control_effort).c_str(),
-                cell(r.timing.p99_us).c_str(), cell(r.mse_blurred).c_str(),
-                cell(r.mse_restored_expected).c_str(), cell(r.mse_restored_refined).c_str(),
-                r.success ? boost::join(r.psf_sources, "+").c_str() : ("FAILED: " + r.message).c_str());
-  }
-
-  if (!out.empty()) {
-    std::filesystem::create_directories(out);
-    const std::string path = (std::filesystem::path(out) / "report.json").string();
-    std::ofstream f(path);
-    f << "{\"entry_speed_mm_s\": " << json_number(entry_speed)
-      << ", \"gamma_mm\": " << json_number(gamma) << ", \"tau_s\": " << json_number(tau)
-      << ", \"captures\": [";
-    for (std::size_t i = 0; i < reports.size(); ++i) {
-      const auto& r = reports[i];
-      f << (i ? ",\n  " : "\n  ") << "{\"profile\": " << json_string(r.profile)
-        << ", \"success\": " << (r.success ? "true" : "false")
-        << ", \"message\": " << json_string(r.message)
-        << ", \"trajectory_id\": " << json_string(r.trajectory_id)
-        << ", \"delta_mm\": " << json_number(r.delta)
-        << ", \"t_final_s\": " << json_number(r.t_final)
-        << ", \"control_effort\": " << json_number(r.control_effort)
-        << ", \"lateness_p50_us\": " << json_number(r.timing.p50_us)
-        << ", \"lateness_p99_us\": " << json_number(r.timing.p99_us)
-        << ", \"lateness_max_us\": " << json_number(r.timing.max_us)
-        << ", \"mse_blurred\": " << json_number(r.mse_blurred)
-        << ", \"mse_restored_expected\": " << json_number(r.mse_restored_expected)
-        << ", \"mse_restored_refined\": " << json_number(r.mse_restored_refined)
-        << ", \"psf_sources\": [";
-      for (std::size_t k = 0; k < r.psf_sources.size(); ++k)
-        f << (k ? ", " : "") << json_string(r.psf_sources[k]);
-      f << "], \"saved_files\": [";
-      for (std::size_t k = 0; k < r.saved_files.size(); ++k)
-        f << (k ? ", " : "") << json_string(r.saved_files[k]);
-      f << "]}";
+    std::vector<erfinv_stage::CaptureReport> reports;
+    bool all_ok = true;
+    for (const std::string& name : names) {
+      erfinv_stage::CaptureGoal goal;
+      goal.spec.profile = name;
+      goal.spec.x0 = x0;
+      goal.spec.xf = xf;
+      goal.spec.x_eps = x_eps;
+      goal.spec.tau = tau;
+      goal.spec.gamma = gamma;
+      goal.spec.entry_speed = entry_speed;
+      goal.refine_psf = !no_refine;
+      goal.iterations = static_cast<uint32_t>(iterations);
+      goal.boundary = boundary;
+      if (!out.empty()) goal.save_dir = (std::filesystem::path(out) / name).string();
+      client.sendGoal(goal);
+      if (!client.waitForResult(ros::Duration(timeout))) {
+        client.cancelGoal();
+        client.waitForResult(ros::Duration(10.0));
+        std::cerr << "erfinv_capture: " << name << " did not finish within " << timeout << " s\n";
+      }
+      auto result = client.getResult();
+      erfinv_stage::CaptureReport report = result ? result->report : erfinv_stage::CaptureReport();
+      if (report.profile.empty()) report.profile = name;
+      if (!report.success) {
+        all_ok = false;
+        std::cerr << "erfinv_capture: " << name << " failed: " << report.message << "\n";
+      }
+      reports.push_back(report);
     }
-    f << "\n]}\n";
-    std::printf("\nreport: %s\n", path.c_str());
-  }
-  return all_ok ? 0 : 1;
+
+    std::printf("\n%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", "profile", "delta_mm", "t_f_s",
+                "E", "p99_us", "mse_blurred", "mse_expected", "mse_refined", "psf");
+    for (const auto& r : reports) {
+      std::printf("%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", r.profile.c_str(),
+                  cell(r.delta, 6).c_str(), cell(r.t_final).c_str(),
+                  cell(r.control_effort).c_str(), cell(r.timing.p99_us).c_str(),
+                  cell(r.mse_blurred).c_str(), cell(r.mse_restored_expected).c_str(),
+                  cell(r.mse_restored_refined).c_str(),
+                  r.success ? boost::join(r.psf_sources, "+").c_str()
+                            : ("FAILED: " + r.message).c_str());
+    }
+
+    if (!out.empty()) {
+      std::filesystem::create_directories(out);
+      const std::string path = (std::filesystem::path(out) / "report.json").string();
+      std::ofstream f(path);
+      f << "{\"entry_speed_mm_s\": " << json_number(entry_speed)
+        << ", \"gamma_mm\": " << json_number(gamma) << ", \"tau_s\": " << json_number(tau)
+        << ", \"captures\": [";
+      for (std::size_t i = 0; i < reports.size(); ++i) {
+        const auto& r = reports[i];
+        f << (i ? ",\n  " : "\n  ") << "{\"profile\": " << json_string(r.profile)
+          << ", \"success\": " << (r.success ? "true" : "false")
+          << ", \"message\": " << json_string(r.message)
+          << ", \"trajectory_id\": " << json_string(r.trajectory_id)
+          << ", \"delta_mm\": " << json_number(r.delta)
+          << ", \"t_final_s\": " << json_number(r.t_final)
+          << ", \"control_effort\": " << json_number(r.control_effort)
+          << ", \"lateness_p50_us\": " << json_number(r.timing.p50_us)
+          << ", \"lateness_p99_us\": " << json_number(r.timing.p99_us)
+          << ", \"lateness_max_us\": " << json_number(r.timing.max_us)
+          << ", \"mse_blurred\": " << json_number(r.mse_blurred)
+          << ", \"mse_restored_expected\": " << json_number(r.mse_restored_expected)
+          << ", \"mse_restored_refined\": " << json_number(r.mse_restored_refined)
+          << ", \"psf_sources\": [";
+        for (std::size_t k = 0; k < r.psf_sources.size(); ++k)
+          f << (k ? ", " : "") << json_string(r.psf_sources[k]);
+        f << "], \"saved_files\": [";
+        for (std::size_t k = 0; k < r.saved_files.size(); ++k)
+          f << (k ? ", " : "") << json_string(r.saved_files[k]);
+        f << "]}";
+      }
+      f << "\n]}\n";
+      std::printf("\nreport: %s\n", path.c_str());
+    }
+    return all_ok ? 0 : 1;
+  });
 }

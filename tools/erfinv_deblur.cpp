@@ -21,6 +21,7 @@
 #include "erfinv_stage/core/image_io.hpp"
 #include "erfinv_stage/experiment/image_quality.hpp"
 #include "erfinv_stage/deconvolution/richardson_lucy.hpp"
+#include "tool_main.hpp"
 
 namespace po = boost::program_options;
 using namespace erfinv_stage;
@@ -130,25 +131,12 @@ int main(int argc, char** argv) {
       ("reference", po::value(&a.reference), "latent image: report MSE and PSNR against it")
       ("json", po::bool_switch(&a.json),
        "print {\"seconds\":..,\"iterations\":..[,\"mse\":..,\"psnr\":..]}");
-  po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, d), vm);
-    if (vm.count("help")) {
-      std::cout << d << "\n";
-      return 0;
-    }
-    po::notify(vm);
+  return tool::main("erfinv_deblur", [&] {
+    po::variables_map vm;
+    if (!tool::parse(argc, argv, d, vm)) return 0;
     a.rl.non_negative = vm.count("allow-negative") == 0;
-  } catch (const po::error& e) {
-    std::cerr << "erfinv_deblur: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  try {
     a.rl.boundary = parse_rl_boundary(a.boundary);
     a.rl.init = parse_init(a.init, a.rl.init_value);
     return run(a);
-  } catch (const std::exception& e) {
-    std::cerr << "erfinv_deblur: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

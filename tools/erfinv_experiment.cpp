@@ -1,5 +1,5 @@
 // erfinv_experiment: the paper's simulation experiment (Tables II-IV, Figs. 4-7) on your own
-// images, with both Richardson-Lucy boundary models reported (MATH.md, "known traps").
+// images, with both Richardson-Lucy boundary models reported (docs/MATH.md, "Traps in the paper's evaluation").
 //
 //   erfinv_experiment IMAGES... [--crop 256x256] [--tables II,III,IV] [--boundary both]
 //                     [--csv results.csv] [--json results.json] [--figures DIR]
@@ -20,6 +20,7 @@
 #include "erfinv_stage/experiment/experiment_images.hpp"
 #include "erfinv_stage/experiment/experiment_report.hpp"
 #include "erfinv_stage/experiment/simulation_experiment.hpp"
+#include "tool_main.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -27,9 +28,11 @@ using namespace erfinv_stage;
 
 namespace {
 
-// Where the figures script lives: beside this source file, unless told otherwise.
+// The figures script is installed (and copied in the devel space) beside this tool.
 std::string default_figures_script() {
-  return (fs::path(__FILE__).parent_path() / "erfinv_figures.py").string();
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  return ((error ? fs::path() : self.parent_path()) / "erfinv_figures.py").string();
 }
 
 std::string shell_quoted(const std::string& s) {
@@ -37,10 +40,6 @@ std::string shell_quoted(const std::string& s) {
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
-
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 }  // namespace
 
@@ -87,40 +86,30 @@ int main(int argc, char** argv) {
   po::positional_options_description pos;
   pos.add("images", -1);
 
-  std::vector<LatentImage> images;
-  try {
+  return tool::main("erfinv_experiment", [&] {
     po::variables_map vm;
-    try {
-      po::store(po::command_line_parser(argc, argv).options(opts).positional(pos).run(), vm);
-      if (vm.count("help")) {
-        std::cout << opts << "\n";
-        return 0;
-      }
-      po::notify(vm);
-    } catch (const po::error& e) {
-      throw UsageError(e.what());
-    }
-    cfg.entry_speeds = parse_number_list("--entry-speeds", entry_speeds);
-    cfg.gammas = parse_number_list("--gammas", gammas);
-    cfg.sigmas = parse_number_list("--sigmas", sigmas);
-    cfg.profiles = parse_name_list("--profiles", profiles);
-    cfg.tables = parse_name_list("--tables", tables);
-    if (boundary == "both")
-      cfg.boundaries = {"zero", "symmetric"};
-    else
-      cfg.boundaries = parse_name_list("--boundary", boundary);
-    validate(cfg);
-    const cv::Size crop_size = crop.empty() ? cv::Size() : parse_size("--crop", crop);
-    const cv::Size resize_size = resize.empty() ? cv::Size() : parse_size("--resize", resize);
-    images = load_latent_images(collect_image_paths(inputs), crop_size, resize_size);
-  } catch (const std::exception& e) {
-    std::cerr << "erfinv_experiment: error: " << e.what() << "\n(see --help)\n";
-    return 2;
-  }
+    // Bad options and bad input (lists, sizes, image files) are usage errors (exit 2).
+    const std::vector<LatentImage> images = tool::as_usage([&] {
+      if (!tool::parse(argc, argv, opts, vm, pos)) return std::vector<LatentImage>();
+      cfg.entry_speeds = parse_number_list("--entry-speeds", entry_speeds);
+      cfg.gammas = parse_number_list("--gammas", gammas);
+      cfg.sigmas = parse_number_list("--sigmas", sigmas);
+      cfg.profiles = parse_name_list("--profiles", profiles);
+      cfg.tables = parse_name_list("--tables", tables);
+      if (boundary == "both")
+        cfg.boundaries = {"zero", "symmetric"};
+      else
+        cfg.boundaries = parse_name_list("--boundary", boundary);
+      validate(cfg);
+      const cv::Size crop_size = crop.empty() ? cv::Size() : parse_size("--crop", crop);
+      const cv::Size resize_size = resize.empty() ? cv::Size() : parse_size("--resize", resize);
+      return load_latent_images(collect_image_paths(inputs), crop_size, resize_size);
+    });
+    if (vm.count("help")) return 0;
 
-  try {
     const auto start = std::chrono::steady_clock::now();
-    const ExperimentResult result = run_experiment(cfg, images);
+    const ExperimentResult result =
+        tool::as_usage<std::invalid_argument>([&] { return run_experiment(cfg, images); });
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     print_tables(std::cout, result);
@@ -142,12 +131,6 @@ int main(int argc, char** argv) {
       if (std::system(cmd.c_str()) != 0)
         throw std::runtime_error("the figures script failed: " + cmd);
     }
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "erfinv_experiment: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "erfinv_experiment: error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -12,7 +12,6 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,9 +22,12 @@
 #include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/timing/step_schedule.hpp"
 #include "erfinv_stage/timing/step_times_csv.hpp"
+#include "tool_main.hpp"
 
 namespace po = boost::program_options;
 using namespace erfinv_stage;
+using tool::json_number;
+using tool::json_string;
 
 namespace {
 
@@ -89,23 +91,6 @@ void add_output_options(po::options_description& d, Options& o) {
       ("dt", po::value(&o.dt)->default_value(o.dt), "sample interval for --trajectory, s")
       ("psf", po::value(&o.psf_file),
        "write the PSF: CSV (one kernel row per line), or 32-bit float TIFF for .tif/.tiff");
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
 }
 
 void print_json(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
@@ -230,12 +215,7 @@ int run(int argc, char** argv) {
   all.add_options()("help,h", "show this help");
   all.add(capture).add(limits).add(output);
   po::variables_map vm;
-  po::store(po::parse_command_line(argc, argv, all), vm);
-  if (vm.count("help")) {
-    std::cout << all << "\n";
-    return 0;
-  }
-  po::notify(vm);
+  if (!tool::parse(argc, argv, all, vm)) return 0;
 
   ProfileSpec& spec = o.request.profile;
   if (vm.count("delta")) {
@@ -275,13 +255,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const po::error& e) {
-    std::cerr << "erfinv_plan: " << e.what() << " (see --help)\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "erfinv_plan: " << e.what() << "\n";
-    return 1;
-  }
+  return tool::main("erfinv_plan", [&] { return run(argc, argv); });
 }

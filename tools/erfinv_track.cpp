@@ -13,7 +13,6 @@
 // or textureless reference), 2 for a bad command line.
 #include <boost/program_options.hpp>
 
-#include <cstdio>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -22,34 +21,13 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/image_io.hpp"
 #include "erfinv_stage/motion/translation_tracker.hpp"
+#include "tool_main.hpp"
 
 namespace po = boost::program_options;
 using namespace erfinv_stage;
+using tool::json_string;
 
 namespace {
-
-std::string json_string(const std::string& s) {
-  std::ostringstream os;
-  os << '"';
-  for (const char c : s) {
-    switch (c) {
-      case '"': os << "\\\""; break;
-      case '\\': os << "\\\\"; break;
-      case '\n': os << "\\n"; break;
-      case '\t': os << "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          os << buf;
-        } else {
-          os << c;
-        }
-    }
-  }
-  os << '"';
-  return os.str();
-}
 
 struct Result {
   std::string file;
@@ -127,28 +105,19 @@ int main(int argc, char** argv) {
       ("json", po::bool_switch(&json), "print one JSON object");
   po::positional_options_description pos;
   pos.add("frame", -1);
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(d).positional(pos).run(), vm);
-    if (vm.count("help")) {
-      std::cout << "erfinv_track --reference REF.png FRAME... [--method template|klt] [--json]\n"
-                << d << "\n";
-      return 0;
-    }
-    po::notify(vm);
-    if (frames.empty()) throw po::error("give at least one FRAME");
-    o.method = tracking_method_from_string(method);
-    if (cost == "ssd") o.cost = TemplateCost::Ssd;
-    else if (cost == "zncc") o.cost = TemplateCost::Zncc;
-    else throw po::error("--cost '" + cost + "' is unknown: use ssd or zncc");
-  } catch (const std::exception& e) {
-    std::cerr << "erfinv_track: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  try {
-    return run(reference, frames, o, json);
-  } catch (const std::exception& e) {
-    std::cerr << "erfinv_track: " << e.what() << "\n";
-    return 1;
-  }
+  return tool::main("erfinv_track", [&] {
+    po::variables_map vm;
+    const bool go_on = tool::as_usage([&] {
+      const std::string usage =
+          "erfinv_track --reference REF.png FRAME... [--method template|klt] [--json]";
+      if (!tool::parse(argc, argv, d, vm, pos, usage)) return false;
+      if (frames.empty()) throw tool::UsageError("give at least one FRAME");
+      o.method = tracking_method_from_string(method);
+      if (cost == "ssd") o.cost = TemplateCost::Ssd;
+      else if (cost == "zncc") o.cost = TemplateCost::Zncc;
+      else throw tool::UsageError("--cost '" + cost + "' is unknown: use ssd or zncc");
+      return true;
+    });
+    return go_on ? run(reference, frames, o, json) : 0;
+  });
 }
