@@ -14,7 +14,7 @@ stamp_tolerance: 0.005
 
 # Richardson-Lucy defaults when the goal leaves them 0 / empty.
 iterations: 30             # 1 .. 100000
-boundary: symmetric        # zero | symmetric | periodic | taper (MATH.md: symmetric is honest)
+boundary: symmetric        # zero | symmetric | periodic | taper (docs/MATH.md §13)
 threads: 0                 # 0: OpenCV's default
 
 # Positioning: the stage driver runs a plan only from where the carriage is, so a capture whose

@@ -2,7 +2,7 @@
 # A planner/plan request falls back to these where it leaves a field 0 / empty (rule in
 # srv/PlanCapture.srv and README of the nodelet, src/nodelets/planner_nodelet.cpp).
 # Every key is checked at start-up; a bad value stops the nodelet naming key, value and bound.
-# Units: mm, s, mm/s (MATH.md's symbols). Defaults: the paper's Table I at v_e = 50 mm/s.
+# Units: mm, s, mm/s (docs/MATH.md §1). Defaults: the paper's Table I at v_e = 50 mm/s.
 
 # Exposure profile: linear | parabolic | erfinv | dwell | uniform | gaussian | parabolic_rtd
 # (dynamic_reconfigure: profile).
@@ -28,7 +28,7 @@ delta: 0.0
 paper_timing: false
 
 # Image scale for the expected PSF, px/mm (> 0): the magnification, focal length in px over the
-# working distance. 8 px/mm gives the MATH.md reference PSF (erfinv peak 0.03433).
+# working distance. 8 px/mm gives docs/MATH.md §14's reference PSF (erfinv peak 0.03433).
 px_per_mm: 8.0
 # Motion direction in the image, degrees, in [-360, 360]; 0 = along +columns (1 x N kernel).
 angle_deg: 0.0

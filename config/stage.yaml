@@ -13,8 +13,8 @@ travel_max: 120.0
 v_max: 250.0
 
 # Acceleration limit, mm/s^2 (>= 0; 0: no limit). The erfinv window's entry acceleration is
-# -gamma v_e^2 / delta^2 (MATH.md: -3211 mm/s^2 at gamma 3, v_e 50); plans above it are refused
-# with the largest feasible entry speed.
+# -gamma v_e^2 / delta^2 (-3211 mm/s^2 at gamma 3, v_e 50: docs/MATH.md §4.5); plans above the
+# limit are refused with the largest feasible entry speed.
 a_max: 20000.0
 
 # Jerk limit of the approach and exit segments, mm/s^3 (>= 0; 0: no limit).

@@ -1,4 +1,4 @@
-# What to capture: the geometry of the move and the exposure profile (MATH.md's symbols).
+# What to capture: the geometry of the move and the exposure profile (docs/MATH.md §1).
 # Units: mm, s, mm/s.
 string profile        # linear | parabolic | erfinv | dwell | uniform | gaussian | parabolic_rtd | table
 float64 x0            # start of the move, mm

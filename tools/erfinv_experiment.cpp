@@ -1,5 +1,5 @@
 // erfinv_experiment: the paper's simulation experiment (Tables II-IV, Figs. 4-7) on your own
-// images, with both Richardson-Lucy boundary models reported (docs/MATH.md, "Traps in the paper's evaluation").
+// images, with both Richardson-Lucy boundary models reported (docs/MATH.md §13).
 //
 //   erfinv_experiment IMAGES... [--crop 256x256] [--tables II,III,IV] [--boundary both]
 //                     [--csv results.csv] [--json results.json] [--figures DIR]

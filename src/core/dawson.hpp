@@ -1,5 +1,5 @@
 // Dawson's integral D(x) = exp(-x^2) * integral_0^x exp(t^2) dt (Boost 1.74 has none).
-// Needed for the erfinv profile's closed-form control effort (MATH.md, eq. 15).
+// Needed for the erfinv profile's closed-form control effort (docs/MATH.md §4.5, eq. 15).
 #pragma once
 
 namespace erfinv_stage {

@@ -28,7 +28,7 @@ class ErfinvProfile : public ExposureProfile {
   double min_speed() const override { return 1.0 / a_; }
   double peak_speed() const override { return v_e_; }
   double peak_acceleration() const override { return -entry_acceleration(); }
-  // Closed form with Dawson's integral (MATH.md).
+  // Closed form with Dawson's integral (docs/MATH.md §4.5).
   double control_effort() const override;
   double delta() const override { return delta_; }
   double amplitude() const override { return a_; }

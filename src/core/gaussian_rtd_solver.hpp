@@ -1,4 +1,4 @@
-// The Gaussian RTD tau_r(y) = A exp(-y^2 / (2 delta^2)) on [-gamma, gamma] (MATH.md): its
+// The Gaussian RTD tau_r(y) = A exp(-y^2 / (2 delta^2)) on [-gamma, gamma] (docs/MATH.md §4): its
 // amplitude A and the delta that makes the entry speed xdot(-gamma) equal v_e.
 // With u = gamma / (sqrt2 delta) the entry-speed condition is v_e tau / gamma = g(u),
 // g(u) = sqrt(pi) e^{u^2} erf(u) / u = 2 sum_n (2u^2)^n / (2n+1)!!, rising strictly from 2:

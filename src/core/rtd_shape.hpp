@@ -28,7 +28,7 @@ std::shared_ptr<const RtdShape> make_parabolic_shape(double b, double c, double 
 std::shared_ptr<const RtdShape> make_table_shape(const std::vector<double>& y,
                                                  const std::vector<double>& value, double gamma);
 
-// MATH.md's entry-speed-matched parabolic RTD: tau_r(+-gamma) = 1/v_e, integral tau:
+// The entry-speed-matched parabolic RTD (docs/MATH.md §5.5): tau_r(+-gamma) = 1/v_e, integral tau:
 // b = 3 (tau - 2 gamma / v_e) / (4 gamma^3), c = 1/v_e + b gamma^2.
 struct ParabolicRtdCoefficients {
   double b, c;

@@ -95,7 +95,7 @@ void validate(const ExperimentConfig& c) {
   require_at_least("iterations", c.iterations, 1);
   require_at_least("threads", c.threads, 0);
   require_known("profiles", c.profiles, profile_names());
-  // The experiment compares the two boundary models of MATH.md's "known traps".
+  // The experiment compares the two boundary models of docs/MATH.md §13.
   require_known("boundary", c.boundaries,
                 {to_string(RlBoundary::Zero), to_string(RlBoundary::Symmetric)});
   require_known("tables", c.tables, table_names());

@@ -1,7 +1,7 @@
 // erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4 or
 // libgpiod lines) with hard timing, fires the camera trigger on the same clock, and reports.
 //
-// Private (~) interface, see /work/notes/topics.md:
+// Private (~) interface, see the README's nodelet table:
 //   action  ~execute         erfinv_stage/ExecuteTrajectory. A goal is REJECTED (nothing moves)
 //                            when one is running, the drive is disabled, or the trajectory is bad:
 //                            non-monotonic t, NaN, samples beyond the soft travel, a plan that

@@ -267,7 +267,7 @@ TEST_F(PlannerTest, EmptyRequestTakesTheConfiguredDefaults) {
   EXPECT_DOUBLE_EQ(res.trajectory.spec.entry_speed, v_e);
   EXPECT_NEAR(res.trajectory.t[1] - res.trajectory.t[0], dt, 1e-12);
   EXPECT_DOUBLE_EQ(res.psf.px_per_mm, ppm);
-  // Table I erfinv at v_e = 50 mm/s (MATH.md): delta = 1.528256 mm.
+  // Table I erfinv at v_e = 50 mm/s (docs/MATH.md §14): delta = 1.528256 mm.
   if (profile == "erfinv") EXPECT_NEAR(res.trajectory.delta, 1.528256, 1e-5);
 }
 

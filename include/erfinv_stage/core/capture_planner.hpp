@@ -21,7 +21,7 @@ struct StageLimits {
 
 struct CaptureRequest {
   ProfileSpec profile;  // tau, gamma, entry speed / delta
-  double x0 = 0.0;      // mm (MATH.md Table I)
+  double x0 = 0.0;      // mm (Table I, docs/MATH.md §2)
   double xf = 120.0;
   double x_eps = 60.0;
   double t0 = 0.0;      // s

@@ -1,4 +1,4 @@
-// The motion inside the exposure window, in window coordinates (MATH.md):
+// The motion inside the exposure window, in window coordinates (docs/MATH.md §1):
 //   s = t - t_c in [-tau/2, tau/2],  y = x - x_eps in [-gamma, gamma].
 // Every profile moves monotonically from y = -gamma to y = +gamma (it may rest, never reverse).
 #pragma once

@@ -1,4 +1,4 @@
-// The motion-blur PSF: the RTD integrated over each pixel, divided by tau (MATH.md).
+// The motion-blur PSF: the RTD integrated over each pixel, divided by tau (docs/MATH.md §7).
 // 1-D kernel (1 x N, N odd) at 0 degrees; 2-D otherwise. Centre pixel c = (N-1)/2 is centred
 // on x_eps; pixel k covers [(k-c-1/2)/px_per_mm, (k-c+1/2)/px_per_mm] mm around it.
 // Positive x maps to increasing column; angle_deg rotates that direction in the image, from

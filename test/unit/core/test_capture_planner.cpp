@@ -88,7 +88,7 @@ CaptureRequest table_one(const std::string& profile, double gamma, double v_e) {
 
 }  // namespace
 
-// MATH.md's reference t_f (Table I, constant v_e outside the window).
+// docs/MATH.md §14's reference t_f (Table I, constant v_e outside the window).
 TEST(CapturePlanner, PaperTimingReproducesTableOne) {
   struct Row { double gamma, v_e, t_f; };
   for (Row row : {Row{3, 15, 8.1}, Row{3, 25, 5.06}, Row{3, 50, 2.78}, Row{3, 100, 1.64},

@@ -1,5 +1,5 @@
-// The delta solver and the Gaussian amplitude against MATH.md, the equation's residual in long
-// double, and an independent 50-digit solve.
+// The delta solver and the Gaussian amplitude against docs/MATH.md §14, the equation's residual
+// in long double, and an independent 50-digit solve.
 #include <gtest/gtest.h>
 
 #include <boost/math/special_functions/erf.hpp>
@@ -19,7 +19,7 @@ namespace {
 struct Reference {
   double gamma, v_e, delta, a, inv_a;
 };
-// MATH.md reference values, tau = 0.5.
+// docs/MATH.md §14 reference values, tau = 0.5.
 const Reference kTable[] = {
     {3, 15, 3.705629, 0.092519, 10.8086}, {3, 25, 2.085505, 0.112564, 8.8838},
     {3, 50, 1.528256, 0.137340, 7.2812},  {3, 100, 1.274788, 0.159440, 6.2719},

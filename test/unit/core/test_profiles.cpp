@@ -1,4 +1,4 @@
-// Exposure profiles: MATH.md values, endpoints, inverses, derivatives, RTD mass, E in closed
+// Exposure profiles: docs/MATH.md values, endpoints, inverses, derivatives, RTD mass, E in closed
 // form against quadrature, the general engine against the closed forms, and bad input.
 #include <gtest/gtest.h>
 

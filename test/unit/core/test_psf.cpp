@@ -1,4 +1,4 @@
-// PSF: MATH.md peaks, exact CDF differencing, the 2-D kernel (against an independent clipping
+// PSF: docs/MATH.md peaks, exact CDF differencing, the 2-D kernel (against an independent clipping
 // of the line for the box profile), exact against sampled, validation and bad input.
 #include <gtest/gtest.h>
 

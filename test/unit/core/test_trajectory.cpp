@@ -16,7 +16,7 @@ using namespace erfinv_stage;
 
 namespace {
 
-// A Gaussian-RTD window written from MATH.md's closed forms, local to this test so the segment
+// A Gaussian-RTD window from docs/MATH.md §4's closed forms, local to this test so the segment
 // is checked independently of the profile library.
 class TestErfinvProfile : public ExposureProfile {
  public:
@@ -131,14 +131,14 @@ TEST(ExposureSegment, PlacesTheProfileAndInvertsExactly) {
   EXPECT_NEAR(seg.state(1.14).x, 57.0, 1e-9);
   EXPECT_NEAR(seg.state(1.64).x, 63.0, 1e-9);
   EXPECT_NEAR(seg.state(1.39).x, 60.0, 1e-12);
-  EXPECT_NEAR(seg.state(1.14).v, 50.0, 1e-3);  // MATH.md: delta 1.528256 at v_e = 50
+  EXPECT_NEAR(seg.state(1.14).v, 50.0, 1e-3);  // delta 1.528256 at v_e = 50 (docs/MATH.md §14)
   EXPECT_NEAR(seg.state(1.39).v, 7.2812, 1e-4);
   for (int k = 1; k < 100; ++k) {
     double t = 1.14 + 0.5 * k / 100;
     EXPECT_NEAR(seg.time_at(seg.state(t).x), t, 1e-9);
   }
   EXPECT_TRUE(seg.in_exposure());
-  // The generic quadrature of xddot^2 over the window: MATH.md's E = 310.7861 at v_e = 50.
+  // The generic quadrature of xddot^2 over the window: docs/MATH.md §14's E = 310.7861.
   EXPECT_NEAR(std::sqrt(seg.TrajectorySegment::acceleration_squared_integral()), 310.7861, 1e-3);
   EXPECT_THROW(ExposureSegment(nullptr, 0, 0), InvalidArgument);
   EXPECT_THROW(ExposureSegment(p, NAN, 0), InvalidArgument);

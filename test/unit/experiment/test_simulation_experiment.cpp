@@ -101,7 +101,7 @@ TEST(SimulationExperiment, DeterministicForASeed) {
   EXPECT_NE(a.rows[0].profiles[0].mse, d.rows[0].profiles[0].mse);
 }
 
-// MATH.md "known traps", checked on the tiny test set (4 dead-leaves images, 64x64), Table II.
+// docs/MATH.md §13, checked on the tiny test set (4 dead-leaves images, 64x64), Table II.
 // What this implementation shows, asserted as it is:
 //  - RL with zero padding (scikit-image): linear > parabolic_rtd > erfinv over the full frame,
 //    erfinv improving as v_e grows, and RL's output worse than its blurred input.

@@ -10,7 +10,7 @@
 namespace erfinv_stage {
 namespace test {
 
-// MATH.md Table I with gamma = 3, v_e = 50 on a stage with the lab's limits.
+// docs/MATH.md §2 Table I with gamma = 3, v_e = 50 on a stage with the lab's limits.
 inline CapturePlan lab_plan() {
   CaptureRequest r;
   r.profile.name = "erfinv";

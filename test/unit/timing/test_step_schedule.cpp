@@ -14,7 +14,7 @@ using namespace erfinv_stage;
 
 namespace {
 
-// MATH.md: t(x) = t_c + A delta sqrt(pi/2) erf(y / (sqrt2 delta)), written out here on purpose.
+// docs/MATH.md §4.4: t(x) = t_c + A delta sqrt(pi/2) erf(y / (sqrt2 delta)), spelled out here.
 double closed_form_time(double t_c, double x_eps, double A, double delta, double x) {
   return t_c + A * delta * std::sqrt(M_PI / 2) * boost::math::erf((x - x_eps) / (std::sqrt(2.0) * delta));
 }
@@ -39,7 +39,7 @@ TEST(StepSchedule, ErfinvWindowMatchesClosedForm) {
     EXPECT_NEAR(s.t[k], closed_form_time(t_c, x_eps, p->amplitude(), p->delta(), x), 1e-12) << k;
     EXPECT_EQ(s.dir[k], 1);
   }
-  // Known values (MATH.md): gamma 3, v_e 50 -> delta 1.528256, A 0.137340; the last step is the
+  // docs/MATH.md §14: gamma 3, v_e 50 -> delta 1.528256, A 0.137340; the last step is the
   // window's exit, exactly tau/2 after the centre.
   EXPECT_NEAR(p->delta(), 1.528256, 1e-6);
   EXPECT_NEAR(s.t.back(), t_c + 0.25, 1e-12);
