@@ -89,32 +89,32 @@ file(GLOB NODELET_SRCS CONFIGURE_DEPENDS src/nodelets/*.cpp)
 add_library(erfinv_stage_nodelets ${NODELET_SRCS})
 target_link_libraries(erfinv_stage_nodelets erfinv_stage_ros)
 
-file(GLOB NODE_SRCS CONFIGURE_DEPENDS src/nodes/*.cpp)
-set(ERFINV_NODES "")
-foreach(src ${NODE_SRCS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} erfinv_stage_ros)
-  list(APPEND ERFINV_NODES ${name})
-endforeach()
+# One executable per source, linked to the libraries given, in devel/lib/erfinv_stage/ (where
+# rosrun finds it); the target names go into `list_var`.
+function(erfinv_executables list_var sources)
+  set(names "")
+  foreach(src ${sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} ${ARGN})
+    set_target_properties(${name} PROPERTIES
+      RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+    list(APPEND names ${name})
+  endforeach()
+  set(${list_var} ${names} PARENT_SCOPE)
+endfunction()
 
-# ---- tools and benchmarks: devel/lib/erfinv_stage/<name> ----
+file(GLOB NODE_SRCS CONFIGURE_DEPENDS src/nodes/*.cpp)
+erfinv_executables(ERFINV_NODES "${NODE_SRCS}" erfinv_stage_ros)
+
+# ---- tools and benchmarks ----
 # tools/*.cpp are ROS-free, but for the ROS clients listed here.
-set(ERFINV_ROS_TOOLS erfinv_capture)
+set(ROS_TOOL_SRCS ${PROJECT_SOURCE_DIR}/tools/erfinv_capture.cpp)
 file(GLOB TOOL_SRCS CONFIGURE_DEPENDS tools/*.cpp)
-set(ERFINV_TOOLS "")
-foreach(src ${TOOL_SRCS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  if(name IN_LIST ERFINV_ROS_TOOLS)
-    target_link_libraries(${name} erfinv_stage_ros Boost::program_options)
-  else()
-    target_link_libraries(${name} erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
-      Boost::program_options)
-  endif()
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
-  list(APPEND ERFINV_TOOLS ${name})
-endforeach()
+list(REMOVE_ITEM TOOL_SRCS ${ROS_TOOL_SRCS})
+erfinv_executables(ERFINV_ROS_TOOLS "${ROS_TOOL_SRCS}" erfinv_stage_ros Boost::program_options)
+erfinv_executables(ERFINV_TOOLS "${TOOL_SRCS}" erfinv_stage_experiment erfinv_stage_timing
+  erfinv_stage_motion Boost::program_options)
 
 # Python tools: copied beside the C++ tools in the devel space (erfinv_experiment runs
 # erfinv_figures.py from its own folder) and installed there.
@@ -126,13 +126,9 @@ endforeach()
 
 find_package(benchmark QUIET)
 file(GLOB BENCH_SRCS CONFIGURE_DEPENDS bench/*.cpp)
-set(ERFINV_BENCHES "")
-foreach(src ${BENCH_SRCS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  list(APPEND ERFINV_BENCHES ${name})
-  target_link_libraries(${name} erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
-    Boost::program_options)
+erfinv_executables(ERFINV_BENCHES "${BENCH_SRCS}" erfinv_stage_experiment erfinv_stage_timing
+  erfinv_stage_motion Boost::program_options)
+foreach(name ${ERFINV_BENCHES})
   # Benchmarks may time internal pieces (the RL engines, say).
   foreach(c ${ERFINV_COMPONENTS})
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/${c})
@@ -140,7 +136,6 @@ foreach(src ${BENCH_SRCS})
   if(benchmark_FOUND)
     target_link_libraries(${name} benchmark::benchmark)
   endif()
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
 # ---- install: libraries, nodes, tools, benchmarks, plugin XML, headers, launch/config/cfg/rviz ----
@@ -152,7 +147,7 @@ install(TARGETS ${ERFINV_ALL_LIBS} erfinv_stage_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS ${ERFINV_NODES} ${ERFINV_TOOLS} ${ERFINV_BENCHES}
+install(TARGETS ${ERFINV_NODES} ${ERFINV_TOOLS} ${ERFINV_ROS_TOOLS} ${ERFINV_BENCHES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS ${TOOL_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

@@ -42,6 +42,18 @@ std::string depth_name(int depth) {
   }
 }
 
+// cv::imread(IMREAD_UNCHANGED) that fails naming the file; `what` is "image" or "PSF TIFF".
+cv::Mat checked_imread(const std::string& path, const std::string& what) {
+  cv::Mat raw;
+  try {
+    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    fail(path, "cannot read " + what + ": " + e.what());
+  }
+  if (raw.empty()) fail(path, "cannot read " + what + " (missing file or unsupported format)");
+  return raw;
+}
+
 void checked_imwrite(const std::string& path, const cv::Mat& image) {
   bool ok = false;
   // OpenCV 4.6's default for multi-channel float TIFF is lossy (SGILOG); ask for LZW, which
@@ -71,13 +83,7 @@ bool is_tiff_path(const std::string& path) {
 }
 
 cv::Mat read_image(const std::string& path, ImageColour colour) {
-  cv::Mat raw;
-  try {
-    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    fail(path, std::string("cannot read image: ") + e.what());
-  }
-  if (raw.empty()) fail(path, "cannot read image (missing file or unsupported format)");
+  const cv::Mat raw = checked_imread(path, "image");
 
   double scale = 1.0;
   switch (raw.depth()) {
@@ -130,13 +136,7 @@ void write_image(const std::string& path, const cv::Mat& image, int png_bits) {
 cv::Mat read_kernel(const std::string& path) {
   cv::Mat kernel;
   if (is_tiff_path(path)) {
-    cv::Mat raw;
-    try {
-      raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception& e) {
-      fail(path, std::string("cannot read PSF TIFF: ") + e.what());
-    }
-    if (raw.empty()) fail(path, "cannot read PSF TIFF (missing file or unsupported format)");
+    const cv::Mat raw = checked_imread(path, "PSF TIFF");
     if (raw.channels() != 1)
       fail(path, "PSF TIFF has " + std::to_string(raw.channels()) + " channels, expected 1");
     if (raw.depth() != CV_32F && raw.depth() != CV_64F)

@@ -82,12 +82,10 @@ Psf psf_from_samples(const std::vector<double>& t, const std::vector<double>& x,
   return normalised(times, px_per_mm, angle_deg, source);
 }
 
-void validate_psf(const cv::Mat& kernel, double tolerance) {
-  require_positive("psf tolerance", tolerance);
+double psf_tap_sum(const cv::Mat& kernel) {
   if (kernel.empty()) throw InvalidArgument("psf kernel size", 0, "must be non-empty");
-  if (kernel.channels() != 1 || (kernel.depth() != CV_32F && kernel.depth() != CV_64F))
-    throw InvalidArgument("psf kernel type", kernel.type(),
-                          "must be single-channel CV_32F or CV_64F");
+  if (kernel.channels() != 1)
+    throw InvalidArgument("psf kernel type", kernel.type(), "must be single-channel");
   cv::Mat k;
   kernel.convertTo(k, CV_64F);
   double sum = 0;
@@ -100,6 +98,15 @@ void validate_psf(const cv::Mat& kernel, double tolerance) {
       if (v < 0) throw InvalidArgument(where, v, "must be >= 0");
       sum += v;
     }
+  return sum;
+}
+
+void validate_psf(const cv::Mat& kernel, double tolerance) {
+  require_positive("psf tolerance", tolerance);
+  if (!kernel.empty() && kernel.depth() != CV_32F && kernel.depth() != CV_64F)
+    throw InvalidArgument("psf kernel type", kernel.type(),
+                          "must be single-channel CV_32F or CV_64F");
+  const double sum = psf_tap_sum(kernel);
   if (std::fabs(sum - 1) > tolerance)
     throw InvalidArgument("psf kernel sum", sum, "must be 1 within " + number(tolerance), 1.0);
 }

@@ -66,20 +66,22 @@ std::vector<TrajectoryState> Trajectory::sample(double dt) const {
 
 namespace erfinv_stage {
 
-double TrajectorySegment::peak_speed() const {
+namespace {
+// Largest |state.*member| over 2001 evenly spaced times of the segment, both ends included.
+double sampled_peak(const TrajectorySegment& segment, double TrajectoryState::*member) {
   constexpr int kSamples = 2001;
+  const double t0 = segment.t_begin(), span = segment.t_end() - segment.t_begin();
   double peak = 0;
   for (int k = 0; k < kSamples; ++k)
-    peak = std::max(peak, std::fabs(state(t_begin() + (t_end() - t_begin()) * k / (kSamples - 1)).v));
+    peak = std::max(peak, std::fabs(segment.state(t0 + span * k / (kSamples - 1)).*member));
   return peak;
 }
+}  // namespace
+
+double TrajectorySegment::peak_speed() const { return sampled_peak(*this, &TrajectoryState::v); }
 
 double TrajectorySegment::peak_acceleration() const {
-  constexpr int kSamples = 2001;
-  double peak = 0;
-  for (int k = 0; k < kSamples; ++k)
-    peak = std::max(peak, std::fabs(state(t_begin() + (t_end() - t_begin()) * k / (kSamples - 1)).a));
-  return peak;
+  return sampled_peak(*this, &TrajectoryState::a);
 }
 
 double TrajectorySegment::acceleration_squared_integral() const {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/psf.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -14,29 +15,19 @@ std::string at(const char* what, int r, int c) {
 }  // namespace
 
 cv::Mat prepare_psf(const cv::Mat& psf, cv::Size image, std::vector<std::string>& warnings) {
-  if (psf.empty()) throw InvalidArgument("psf size", 0, "the PSF must not be empty");
-  if (psf.channels() != 1)
-    throw InvalidArgument("psf channels", psf.channels(), "the PSF must have 1 channel");
-  cv::Mat k;
-  psf.convertTo(k, CV_64F);
-  double sum = 0;
-  for (int r = 0; r < k.rows; ++r)
-    for (int c = 0; c < k.cols; ++c) {
-      const double v = k.at<double>(r, c);
-      require_non_negative(at("psf", r, c), v);
-      sum += v;
-    }
+  const double sum = psf_tap_sum(psf);
   require_positive("psf sum", sum);
-  if (k.cols > image.width)
-    throw InvalidArgument("psf width", k.cols,
+  if (psf.cols > image.width)
+    throw InvalidArgument("psf width", psf.cols,
                           "must be <= the image width " + std::to_string(image.width));
-  if (k.rows > image.height)
-    throw InvalidArgument("psf height", k.rows,
+  if (psf.rows > image.height)
+    throw InvalidArgument("psf height", psf.rows,
                           "must be <= the image height " + std::to_string(image.height));
   if (std::abs(sum - 1.0) > 1e-6) {
     warnings.push_back("PSF sum " + number(sum) + " is not 1: normalised");
   }
-  cv::Mat out;
+  cv::Mat k, out;
+  psf.convertTo(k, CV_64F);  // scaled in double, as the sum was taken
   k.convertTo(out, CV_32F, 1.0 / sum);
   return out;
 }

@@ -9,8 +9,8 @@
 namespace erfinv_stage {
 
 // Returns the PSF as a continuous CV_32FC1 that sums to 1. Throws InvalidArgument when it is
-// empty, multi-channel, not finite, negative, sums to <= 0, or is larger than `image` in either
-// direction. A sum other than 1 (beyond 1e-6 relative) is normalised and reported in `warnings`.
+// empty, multi-channel, not finite, negative (psf_tap_sum, core/psf.hpp), sums to <= 0, or is
+// larger than `image` in either direction. A sum other than 1 (beyond 1e-6 relative) is normalised and reported in `warnings`.
 cv::Mat prepare_psf(const cv::Mat& psf, cv::Size image, std::vector<std::string>& warnings);
 
 // Throws InvalidArgument unless `image` is non-empty CV_32F/CV_64F and finite wherever the

@@ -80,13 +80,7 @@ bool KltTranslationTracker::detect(const cv::Mat& gray, double base_dx, double b
 
 void KltTranslationTracker::reset(const cv::Mat& reference) {
   const cv::Mat gray = to_tracking_gray(reference);
-  const double texture = texture_strength(gray, cv::Rect(0, 0, gray.cols, gray.rows));
-  if (texture < options_.min_texture) {
-    std::ostringstream os;
-    os << "textureless scene: RMS gradient " << texture << " < min_texture "
-       << options_.min_texture << " (grey levels per px)";
-    throw std::runtime_error(os.str());
-  }
+  require_texture(gray, cv::Rect(0, 0, gray.cols, gray.rows), options_.min_texture);
   if (!detect(gray, 0, 0)) {
     std::ostringstream os;
     os << "textureless scene: fewer than klt_min_features = " << options_.klt_min_features
@@ -155,19 +149,7 @@ FrameTranslation KltTranslationTracker::track(const cv::Mat& frame) {
   FrameTranslation out;
   if (!klt_) throw std::logic_error("KltTranslationTracker::track before reset");
   cv::Mat gray;
-  try {
-    gray = to_tracking_gray(frame);
-  } catch (const std::exception& e) {
-    out.reason = e.what();
-    return out;
-  }
-  if (gray.size() != size_) {
-    std::ostringstream os;
-    os << "frame size " << gray.cols << "x" << gray.rows << " differs from the reference's "
-       << size_.width << "x" << size_.height;
-    out.reason = os.str();
-    return out;
-  }
+  if (!tracking_frame(frame, size_, gray, out.reason)) return out;
   if (!measure(gray, out)) {
     // Try straight from the reference (out-of-order frames, a jump); else go on from the last
     // good frame, the loss reported.

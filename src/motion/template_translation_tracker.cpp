@@ -74,13 +74,7 @@ std::unique_ptr<TemplateTranslationTracker::Keyframe> TemplateTranslationTracker
   }
   auto k = std::make_unique<Keyframe>();
   k->zone = cv::Rect((gray.cols - w) / 2, (gray.rows - h) / 2, w, h);
-  const double texture = texture_strength(gray, k->zone);
-  if (texture < options_.min_texture) {
-    std::ostringstream os;
-    os << "textureless scene: RMS gradient " << texture << " < min_texture "
-       << options_.min_texture << " (grey levels per px)";
-    throw std::runtime_error(os.str());
-  }
+  require_texture(gray, k->zone, options_.min_texture);
   k->frame = gray.clone();
   k->templ = gray(k->zone).clone();
   k->warp = std::make_unique<vpTemplateTrackerWarpTranslation>();
@@ -168,20 +162,7 @@ FrameTranslation TemplateTranslationTracker::track(const cv::Mat& frame) {
   FrameTranslation out;
   if (keyframes_.empty()) throw std::logic_error("TemplateTranslationTracker::track before reset");
   cv::Mat gray;
-  try {
-    gray = to_tracking_gray(frame);
-  } catch (const std::exception& e) {
-    out.reason = e.what();
-    return out;
-  }
-  const cv::Size size = keyframes_[0]->frame.size();
-  if (gray.size() != size) {
-    std::ostringstream os;
-    os << "frame size " << gray.cols << "x" << gray.rows << " differs from the reference's "
-       << size.width << "x" << size.height;
-    out.reason = os.str();
-    return out;
-  }
+  if (!tracking_frame(frame, keyframes_[0]->frame.size(), gray, out.reason)) return out;
   // Constant-velocity prediction against the current keyframe.
   double qx = 0, qy = 0, score = 0;
   std::string reason;

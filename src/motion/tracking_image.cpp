@@ -3,6 +3,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 
 #include "erfinv_stage/core/errors.hpp"
 
@@ -30,6 +32,33 @@ cv::Mat to_tracking_gray(const cv::Mat& image) {
   cv::Mat out;
   gray.convertTo(out, CV_8U, scale);  // saturating, rounded
   return out;
+}
+
+bool tracking_frame(const cv::Mat& frame, cv::Size size, cv::Mat& gray, std::string& reason) {
+  try {
+    gray = to_tracking_gray(frame);
+  } catch (const std::exception& e) {
+    reason = e.what();
+    return false;
+  }
+  if (gray.size() != size) {
+    std::ostringstream os;
+    os << "frame size " << gray.cols << "x" << gray.rows << " differs from the reference's "
+       << size.width << "x" << size.height;
+    reason = os.str();
+    return false;
+  }
+  return true;
+}
+
+void require_texture(const cv::Mat& gray, const cv::Rect& roi, double min_texture) {
+  const double texture = texture_strength(gray, roi);
+  if (texture < min_texture) {
+    std::ostringstream os;
+    os << "textureless scene: RMS gradient " << texture << " < min_texture " << min_texture
+       << " (grey levels per px)";
+    throw std::runtime_error(os.str());
+  }
 }
 
 double texture_strength(const cv::Mat& gray, const cv::Rect& roi) {

@@ -55,44 +55,38 @@ StageLimits from_msg(const StageLimitsMsg& msg) {
 
 // ---- CaptureSpec ----
 
-ProfileSpec to_profile_spec(const CaptureSpec& spec) {
-  ProfileSpec p;
-  p.name = spec.profile;
-  p.tau = spec.tau;
-  p.gamma = spec.gamma;
-  p.entry_speed = spec.entry_speed;
-  p.delta = spec.delta;
-  p.table_y = spec.rtd_table_y;
-  p.table_value = spec.rtd_table_value;
-  return p;
+namespace {
+// The fields a CaptureSpec and a CaptureRequest share, listed once for both directions:
+// f(message field, core field).
+template <class Spec, class Request, class F>
+void for_each_spec_field(Spec& spec, Request& request, F f) {
+  f(spec.profile, request.profile.name);
+  f(spec.tau, request.profile.tau);
+  f(spec.gamma, request.profile.gamma);
+  f(spec.entry_speed, request.profile.entry_speed);
+  f(spec.delta, request.profile.delta);
+  f(spec.rtd_table_y, request.profile.table_y);
+  f(spec.rtd_table_value, request.profile.table_value);
+  f(spec.x0, request.x0);
+  f(spec.xf, request.xf);
+  f(spec.x_eps, request.x_eps);
+  f(spec.t0, request.t0);
+  f(spec.paper_timing, request.paper_timing);
 }
+}  // namespace
+
+ProfileSpec to_profile_spec(const CaptureSpec& spec) { return to_request(spec, {}).profile; }
 
 CaptureRequest to_request(const CaptureSpec& spec, const StageLimits& limits) {
   CaptureRequest r;
-  r.profile = to_profile_spec(spec);
-  r.x0 = spec.x0;
-  r.xf = spec.xf;
-  r.x_eps = spec.x_eps;
-  r.t0 = spec.t0;
-  r.paper_timing = spec.paper_timing;
+  for_each_spec_field(spec, r, [](const auto& from, auto& to) { to = from; });
   r.limits = limits;
   return r;
 }
 
 CaptureSpec to_msg(const CaptureRequest& request) {
   CaptureSpec spec;
-  spec.profile = request.profile.name;
-  spec.x0 = request.x0;
-  spec.xf = request.xf;
-  spec.x_eps = request.x_eps;
-  spec.t0 = request.t0;
-  spec.tau = request.profile.tau;
-  spec.gamma = request.profile.gamma;
-  spec.entry_speed = request.profile.entry_speed;
-  spec.delta = request.profile.delta;
-  spec.paper_timing = request.paper_timing;
-  spec.rtd_table_y = request.profile.table_y;
-  spec.rtd_table_value = request.profile.table_value;
+  for_each_spec_field(spec, request, [](auto& to, const auto& from) { to = from; });
   return spec;
 }
 

@@ -177,8 +177,8 @@ int main() {
   std::printf("t_final %.6f delta %.6f psf %u\n", plan.t_final, plan.profile->delta(), psf.width);
 }
 EOF
-if ! { cmake -S "$pkg" -B "$pkg/build" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON &&
-       cmake --build "$pkg/build" -- -j2; } > "$out/install_space_downstream.log" 2>&1; then
+if ! { timeout 120 cmake -S "$pkg" -B "$pkg/build" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON &&
+       timeout 180 cmake --build "$pkg/build" -- -j2; } > "$out/install_space_downstream.log" 2>&1; then
   fail "the downstream package does not build against the install space:"
   tail -20 "$out/install_space_downstream.log"
 else

@@ -39,8 +39,14 @@ Psf psf_from_samples(const std::vector<double>& t, const std::vector<double>& x,
                      double t_end, double x_eps, double px_per_mm, double angle_deg = 0.0,
                      PsfSource source = PsfSource::Measured);
 
-// Throws InvalidArgument unless the kernel is non-empty, finite, non-negative and sums to 1
-// within `tolerance`.
+// Throws InvalidArgument unless the kernel is non-empty, single-channel float, finite,
+// non-negative and sums to 1 within `tolerance`.
 void validate_psf(const cv::Mat& kernel, double tolerance = 1e-4);
+
+// The sum of a kernel's taps, after the checks every PSF user needs: throws InvalidArgument
+// (parameter "psf kernel size", "psf kernel type" or "psf kernel(r, c)") unless the kernel is
+// non-empty, single-channel, and every tap is finite and >= 0. validate_psf() then requires the
+// sum to be 1; Richardson-Lucy normalises by it.
+double psf_tap_sum(const cv::Mat& kernel);
 
 }  // namespace erfinv_stage

@@ -381,12 +381,12 @@ TEST(RichardsonLucy, BadInputsAreRejectedByName) {
 
   cv::Mat nan_k = k.clone();
   nan_k.at<float>(0, 1) = NAN;
-  EXPECT_NE(run(g, nan_k, o).find("psf[0,1]"), std::string::npos);
+  EXPECT_NE(run(g, nan_k, o).find("psf kernel(0, 1)"), std::string::npos);
   cv::Mat neg_k = k.clone();
   neg_k.at<float>(0, 2) = -0.1f;
-  EXPECT_NE(run(g, neg_k, o).find("psf[0,2]"), std::string::npos);
+  EXPECT_NE(run(g, neg_k, o).find("psf kernel(0, 2)"), std::string::npos);
   EXPECT_NE(run(g, cv::Mat::zeros(1, 3, CV_32F), o).find("psf sum"), std::string::npos);
-  EXPECT_NE(run(g, cv::Mat(), o).find("psf size"), std::string::npos);
+  EXPECT_NE(run(g, cv::Mat(), o).find("psf kernel size"), std::string::npos);
   EXPECT_NE(run(g, row_kernel(13), o).find("psf width = 13"), std::string::npos);
   EXPECT_NE(run(g, row_kernel(11).t(), o).find("psf height = 11"), std::string::npos);
   EXPECT_NE(run(cv::Mat(), k, o).find("image size"), std::string::npos);
