@@ -1,26 +1,21 @@
 #include "erfinv_stage/deconvolution/rl_options.hpp"
 
+#include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 
-std::string to_string(RlBoundary boundary) {
-  switch (boundary) {
-    case RlBoundary::Zero: return "zero";
-    case RlBoundary::Symmetric: return "symmetric";
-    case RlBoundary::Periodic: return "periodic";
-    case RlBoundary::Taper: return "taper";
-  }
-  return "unknown";
-}
+namespace {
+constexpr EnumName<RlBoundary> kBoundaries[] = {{RlBoundary::Zero, "zero"},
+                                                {RlBoundary::Symmetric, "symmetric"},
+                                                {RlBoundary::Periodic, "periodic"},
+                                                {RlBoundary::Taper, "taper"}};
+}  // namespace
+
+std::string to_string(RlBoundary boundary) { return name_of(kBoundaries, boundary); }
 
 RlBoundary parse_rl_boundary(const std::string& name) {
-  if (name == "zero") return RlBoundary::Zero;
-  if (name == "symmetric") return RlBoundary::Symmetric;
-  if (name == "periodic") return RlBoundary::Periodic;
-  if (name == "taper") return RlBoundary::Taper;
-  throw std::invalid_argument("boundary '" + name +
-                              "' is invalid: must be zero, symmetric, periodic or taper");
+  return value_of(kBoundaries, "boundary", name);
 }
 
 void validate(const RlOptions& o) {

@@ -3,18 +3,20 @@
 #include <limits>
 #include <random>
 
+#include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 
-std::string to_string(NoiseMode mode) {
-  return mode == NoiseMode::Sampled ? "sampled" : "alpha";
-}
+namespace {
+constexpr EnumName<NoiseMode> kNoiseModes[] = {{NoiseMode::Sampled, "sampled"},
+                                               {NoiseMode::AlphaSampling, "alpha"}};
+}  // namespace
+
+std::string to_string(NoiseMode mode) { return name_of(kNoiseModes, mode); }
 
 NoiseMode noise_mode_from_string(const std::string& name) {
-  if (name == "sampled") return NoiseMode::Sampled;
-  if (name == "alpha") return NoiseMode::AlphaSampling;
-  throw InvalidArgument("noise mode '" + name + "'", NAN, "must be 'sampled' or 'alpha'");
+  return value_of(kNoiseModes, "noise_mode", name);
 }
 
 void NoiseModel::validate() const {

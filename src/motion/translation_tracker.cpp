@@ -1,20 +1,21 @@
 #include "erfinv_stage/motion/translation_tracker.hpp"
 
-#include <stdexcept>
+#include "erfinv_stage/core/enum_names.hpp"
 
 #include "klt_translation_tracker.hpp"
 #include "template_translation_tracker.hpp"
 
 namespace erfinv_stage {
 
-std::string to_string(TrackingMethod method) {
-  return method == TrackingMethod::Klt ? "klt" : "template";
-}
+namespace {
+constexpr EnumName<TrackingMethod> kMethods[] = {{TrackingMethod::Template, "template"},
+                                                 {TrackingMethod::Klt, "klt"}};
+}  // namespace
+
+std::string to_string(TrackingMethod method) { return name_of(kMethods, method); }
 
 TrackingMethod tracking_method_from_string(const std::string& name) {
-  if (name == "template") return TrackingMethod::Template;
-  if (name == "klt") return TrackingMethod::Klt;
-  throw std::invalid_argument("tracking method '" + name + "' is unknown: use template or klt");
+  return value_of(kMethods, "method", name);
 }
 
 std::unique_ptr<TranslationTracker> make_translation_tracker(const TrackerOptions& options) {

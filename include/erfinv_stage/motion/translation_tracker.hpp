@@ -18,7 +18,7 @@ namespace erfinv_stage {
 
 enum class TrackingMethod { Template, Klt };
 std::string to_string(TrackingMethod method);
-// "template" or "klt"; throws std::invalid_argument naming the accepted values.
+// "template" or "klt"; throws InvalidArgument naming the accepted values.
 TrackingMethod tracking_method_from_string(const std::string& name);
 
 enum class TemplateCost { Ssd, Zncc };
