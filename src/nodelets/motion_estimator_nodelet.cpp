@@ -150,7 +150,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     auto c = std::make_unique<Capture>();
     c->commanded = *msg;
     try {
-      c->plan = plan_capture(to_request(*msg));
+      c->plan = plan_from_msg(*msg);
     } catch (const std::exception& e) {
       c->plan_error = e.what();
       NODELET_ERROR_STREAM("motion estimator: cannot rebuild the plan of '" << msg->trajectory_id

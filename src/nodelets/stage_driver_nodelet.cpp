@@ -268,7 +268,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     }
     // The driver flies the exact analytic plan, rebuilt from the spec + limits the message was
     // planned from, and only if it is the plan the samples show.
-    p.plan = plan_capture(to_request(msg));
+    p.plan = plan_from_msg(msg);
     if (!p.plan.executable)
       throw InvalidArgument("trajectory spec paper_timing", 1,
                             "is not executable (it starts and ends at speed v_e)");

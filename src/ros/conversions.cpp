@@ -151,6 +151,8 @@ CaptureRequest to_request(const StageTrajectory& msg) {
   return to_request(msg.spec, from_msg(msg.limits));
 }
 
+CapturePlan plan_from_msg(const StageTrajectory& msg) { return plan_capture(to_request(msg)); }
+
 // ---- PSF ----
 
 uint8_t to_msg(PsfSource source) {

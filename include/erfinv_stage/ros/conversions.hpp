@@ -51,9 +51,13 @@ CaptureSpec to_msg(const CaptureRequest& request);
 // Throws InvalidArgument when sample_dt is not positive or would give more than kMaxSamples.
 constexpr std::size_t kMaxTrajectorySamples = 2000000;
 StageTrajectory to_msg(const CapturePlan& plan, double sample_dt, const std::string& trajectory_id);
-// The request a StageTrajectory was planned from: plan_capture(to_request(msg)) rebuilds the exact
-// analytic move (what the stage driver executes).
+// The request a StageTrajectory was planned from (its spec + limits).
 CaptureRequest to_request(const StageTrajectory& msg);
+// The exact analytic plan a StageTrajectory was sampled from, rebuilt from its spec + limits:
+// plan_capture(to_request(msg)). The one way every nodelet turns a trajectory message back into
+// the plan it flies / fits / renders. It does not compare the samples with the plan (the stage
+// driver checks them). Throws InvalidArgument when the spec or limits are bad.
+CapturePlan plan_from_msg(const StageTrajectory& msg);
 
 // ---- Psf <-> PSF ----
 // header and trajectory_id are left to the caller (the message's stamp and id).
