@@ -140,7 +140,7 @@ endforeach()
 
 # ---- install: libraries, nodes, tools, benchmarks, plugin XML, headers, launch/config/cfg/rviz ----
 # (generate_messages and generate_dynamic_reconfigure_options install the message headers and
-# Python modules.) test/checks/install_space.sh installs into build/install and runs a capture
+# Python modules.) test/checks/install_space.sh installs into build/.install and runs a capture
 # from there. catkin writes the prefix into setup.sh and the CMake config at configure time, so
 # scripts/setup sets it (ERFINV_INSTALL_PREFIX); `cmake --install --prefix` cannot move it.
 install(TARGETS ${ERFINV_ALL_LIBS} erfinv_stage_nodelets

@@ -67,7 +67,8 @@ erfinv_wait_for_action() {
       [ -n "$log" ] && tail -30 "$log" >&2
       return 1
     fi
-    rostopic list 2> /dev/null | grep -qx "$name/status" && return 0
+    # (grep reads all: with -q, an early exit could fail rostopic with SIGPIPE under pipefail)
+    rostopic list 2> /dev/null | grep -x "$name/status" > /dev/null && return 0
     sleep 0.5
   done
   echo "$name did not come up within $timeout s" >&2

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The install space works on its own. `cmake --install` into the build's prefix (BUILD_DIR/install,
+# The install space works on its own. `cmake --install` into the build's prefix (BUILD_DIR/.install,
 # scripts/setup's default), then, in a clean environment that sources only its setup.bash:
 #  1. every library, node, tool, benchmark, the plugin XML, launch, config (rviz included), cfg,
 #     the public and the generated message headers and the Python message modules are there
-#     (the lists come from the source tree), and every installed program finds its libraries
-#     in the prefix;
+#     (the lists come from the source tree), every library our programs need is the prefix's,
+#     and the tools start from there;
 #  2. nothing installed points into the source, build or devel tree: no absolute path under
 #     them but the prefix in any text file, no RPATH/RUNPATH into them in any program;
 #  3. a downstream catkin package in a temporary folder finds erfinv_stage, includes
@@ -16,13 +16,13 @@
 # Every process it starts is stopped on exit; each phase prints its time.
 #
 #   test/checks/install_space.sh BUILD_DIR
-# Exit 77 (ctest: skipped) when the build's prefix is not BUILD_DIR/install: the check replaces
+# Exit 77 (ctest: skipped) when the build's prefix is not BUILD_DIR/.install: the check replaces
 # the install there and writes nowhere else. Logs: BUILD_DIR/test_results/erfinv_stage/.
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
 build=$(cd "${1:?usage: install_space.sh BUILD_DIR}" && pwd)
-prefix="$build/install"
+prefix="$build/.install"
 out="$build/test_results/erfinv_stage"
 mkdir -p "$out"
 
@@ -97,24 +97,29 @@ py=$(/usr/bin/python3 -c 'import erfinv_stage.msg, erfinv_stage.srv, erfinv_stag
 from erfinv_stage.msg import CaptureAction, PSF
 print(erfinv_stage.msg.__file__)' 2>&1)
 case "$py" in "$prefix"/*) ;; *) fail "the Python messages come from '$py', not the prefix" ;; esac
-rosmsg show erfinv_stage/PSF > /dev/null 2>&1 || fail "rosmsg show erfinv_stage/PSF"
+for f in "$root"/msg/*.msg "$root"/srv/*.srv "$root"/action/*.action; do
+  expect_file "share/erfinv_stage/${f#"$root"/}"
+done
 [ "$(sed -n 's/.*path="\([^"]*\)".*/\1/p' "$prefix/share/erfinv_stage/nodelet_plugins.xml")" = \
   lib/liberfinv_stage_nodelets ] || fail "nodelet_plugins.xml does not name lib/liberfinv_stage_nodelets"
-# Every installed program and library finds its libraries, ours in the prefix.
+# Every library of ours that an installed program or library needs is in the prefix (no
+# RPATH: LD_LIBRARY_PATH from setup.bash finds it there; §2 checks the RPATHs), and the tools
+# start (the loader resolves all they need) from the install space.
 elves=()
 for f in "$prefix"/lib/*.so "$prefix"/lib/erfinv_stage/*; do
-  head -c 4 "$f" 2> /dev/null | grep -q "ELF" && elves+=("$f")
+  [ "$(head -c 4 "$f" 2> /dev/null | tr -d '\177')" = ELF ] && elves+=("$f")
 done
 for f in "${elves[@]}"; do
-  deps=$(ldd "$f" 2>&1)
-  grep -q "not found" <<< "$deps" && fail "$f: $(grep "not found" <<< "$deps" | head -3 | tr -s ' \t\n' ' ')"
-  grep -o "liberfinv_stage_[a-z]*\.so => [^ ]*" <<< "$deps" | grep -v "=> $prefix/lib/" |
-    while read -r l; do echo "FAIL: $f: $l (not the prefix)"; done | grep . && failures=$((failures + 1))
+  for lib in $(readelf -d "$f" 2> /dev/null | sed -n 's/.*Shared library: \[\(liberfinv_stage_[a-z]*\.so\)\]/\1/p'); do
+    [ -f "$prefix/lib/$lib" ] || fail "$f needs $lib, which is not installed"
+  done
 done
-help=$("$prefix/lib/erfinv_stage/erfinv_experiment" --help 2>&1)
-grep -qF "$prefix/lib/erfinv_stage/erfinv_figures.py" <<< "$help" ||
+for t in erfinv_plan erfinv_deblur erfinv_track erfinv_experiment erfinv_capture; do
+  "$prefix/lib/erfinv_stage/$t" --help > "$tmp/help.txt" 2>&1 || fail "$t --help: $(head -3 "$tmp/help.txt")"
+done
+grep -qF "$prefix/lib/erfinv_stage/erfinv_figures.py" < <("$prefix/lib/erfinv_stage/erfinv_experiment" --help) ||
   fail "erfinv_experiment's default figures script is not the installed one"
-echo "1. contents: ${#elves[@]} programs and libraries resolve in the prefix ($(since "$phase") s)"
+echo "1. contents: ${#elves[@]} programs and libraries, their libraries in the prefix ($(since "$phase") s)"
 
 # ---- 2. nothing points into the source, build or devel tree ----
 phase=$(now)
@@ -186,8 +191,9 @@ else
   [ "$got" = "t_final 2.780000 delta 1.528256 psf 49" ] || fail "downstream plan: '$got'"
   grep -oE -e "-I *$root[^ \"]*" -e "-isystem *$root[^ \"]*" "$pkg/build/compile_commands.json" |
     grep -v "$prefix" | grep . && fail "the downstream build includes from the source tree"
-  ldd "$pkg/build/devel/lib/erfinv_downstream/plan_table_one" |
-    grep -q "liberfinv_stage_core.so => $prefix/lib/" || fail "downstream: erfinv_stage_core not from the prefix"
+  deps=$(ldd "$pkg/build/devel/lib/erfinv_downstream/plan_table_one" 2>&1)
+  grep -q "liberfinv_stage_core.so => $prefix/lib/" <<< "$deps" ||
+    fail "downstream: erfinv_stage_core not from the prefix: $(grep erfinv <<< "$deps" | tr -s ' \t\n' ' ')"
   echo "3. downstream package: $got ($(since "$phase") s)"
 fi
 
@@ -212,7 +218,8 @@ if erfinv_wait_for_action /coordinator/capture 60 "$launch_log"; then
   loaded=$(grep -o "/[^ ]*liberfinv_stage_nodelets.so" "/proc/$manager/maps" 2> /dev/null | sort -u)
   [ "$loaded" = "$prefix/lib/liberfinv_stage_nodelets.so" ] ||
     fail "the nodelet manager loaded '$loaded', not the prefix's plugin library"
-  rosservice list 2> /dev/null | grep -q "^/deblur/set_parameters$" || fail "the deblur nodelet did not load"
+  services=$(rosservice list 2> /dev/null)
+  grep -qx "/deblur/set_parameters" <<< "$services" || fail "the deblur nodelet did not load"
 else
   fail "the stack did not come up from the install space"
 fi
