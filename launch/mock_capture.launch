@@ -3,8 +3,9 @@
          [profile:=erfinv] [entry_speed:=50] [gamma:=3]
          [fault_lag:=0.02] [fault_scale_error:=0.02] [fault_torque_accel_limit:=0] ...
          [sensor_width:=320 sensor_height:=240 scene_scale:=0.25] [refine:=false]
-     Then ask for a capture:  rosrun erfinv_stage erfinv_capture  (or the action
-     /coordinator/capture). Parameters: config/*.yaml, overridden below by the arguments. -->
+     Then ask for a capture:  rosrun erfinv_stage erfinv_capture  (install space; in the devel
+     space build/devel/lib/erfinv_stage/erfinv_capture), or use the action /coordinator/capture.
+     Parameters: config/*.yaml, overridden below by the arguments. -->
 <launch>
   <arg name="profile" default="erfinv" doc="the planner's default profile"/>
   <arg name="entry_speed" default="50.0" doc="v_e, mm/s"/>
