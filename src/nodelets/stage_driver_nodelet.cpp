@@ -1,7 +1,7 @@
 // erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4 or
 // libgpiod lines) with hard timing, fires the camera trigger on the same clock, and reports.
 //
-// Private (~) interface, see /work/notes/topics.md:
+// Private (~) interface, see the README's nodelet table:
 //   action  ~execute         erfinv_stage/ExecuteTrajectory. A goal is REJECTED (nothing moves)
 //                            when one is running, the drive is disabled, or the trajectory is bad:
 //                            non-monotonic t, NaN, samples beyond the soft travel, a plan that
@@ -268,7 +268,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     }
     // The driver flies the exact analytic plan, rebuilt from the spec + limits the message was
     // planned from, and only if it is the plan the samples show.
-    p.plan = plan_capture(to_request(msg));
+    p.plan = plan_from_msg(msg);
     if (!p.plan.executable)
       throw InvalidArgument("trajectory spec paper_timing", 1,
                             "is not executable (it starts and ends at speed v_e)");
