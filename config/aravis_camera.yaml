@@ -2,8 +2,9 @@
 # (GigE Vision, USB3 Vision) hardware-triggered by the stage driver. Every key is checked at
 # start-up; a value the camera refuses stops the nodelet with an error naming the camera's
 # feature, the value and what the camera allows (e.g. "camera feature PixelFormat = 'Mono12' is
-# invalid: the camera allows one of Mono8, Mono16"). Lists of cameras: arv-test-0.8, or start
-# the nodelet with a wrong camera_id: its error lists the cameras found.
+# invalid: the camera allows one of Mono8, Mono16"). Which cameras there are: arv-tool-0.8
+# (Debian package aravis-tools-cli), or start the nodelet with a wrong camera_id: its error lists
+# the cameras found.
 
 # ---- which camera ----
 # Aravis device id ("Vendor-Model-Serial", e.g. "XIMEA GmbH-MC023MG-SY-12345678"), its IP address
