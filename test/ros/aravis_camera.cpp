@@ -354,7 +354,7 @@ TEST_F(AravisCamera, CaptureWithTheFakeCameraEndsWithAReport) {
     return !seen.restored.empty();
   }, 5.0));
   ros::WallDuration(1.5).sleep();  // a diagnostics round after the capture
-  ROS_INFO("Fake camera: stamp offset %s s, residual RMS %s us (max %s us), camera stamp - trigger %s us, "
+  ROS_INFO("Fake camera: stamp offset %s s, residual RMS %s us (max %s us), camera stamp - exposure start %s us, "
            "triggers matched %s, missed %s",
            diag_value(kFakeDiag, "stamp_offset_s").c_str(),
            diag_value(kFakeDiag, "stamp_offset_residual_rms_us").c_str(),
