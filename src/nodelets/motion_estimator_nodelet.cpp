@@ -36,6 +36,7 @@
 
 #include "erfinv_stage/core/capture_planner.hpp"
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/finite_difference.hpp"
 #include "erfinv_stage/motion/motion_estimate.hpp"
 #include "erfinv_stage/motion/motion_sequence.hpp"
 #include "erfinv_stage/core/psf.hpp"
@@ -300,17 +301,8 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     m.limits = c.commanded.limits;
     m.t = est.t;
     m.x = est.x;
-    const size_t n = est.t.size();
-    m.v.assign(n, 0.0);
-    m.a.assign(n, 0.0);
-    for (size_t i = 0; i < n; ++i) {  // central differences (one-sided at the ends)
-      const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
-      if (b > a) m.v[i] = (est.x[b] - est.x[a]) / (est.t[b] - est.t[a]);
-    }
-    for (size_t i = 0; i < n; ++i) {
-      const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
-      if (b > a) m.a[i] = (m.v[b] - m.v[a]) / (est.t[b] - est.t[a]);
-    }
+    m.v = finite_difference(est.t, est.x);  // est.t is strictly increasing over the window
+    m.a = finite_difference(est.t, m.v);
     m.exposure_start = window.start;
     m.exposure_end = window.end;
     m.exposure_start_x = est.x.front();

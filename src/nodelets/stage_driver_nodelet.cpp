@@ -57,6 +57,7 @@
 
 #include "erfinv_stage/timing/clock.hpp"
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/finite_difference.hpp"
 #include "erfinv_stage/timing/gpiod_drive.hpp"
 #include "erfinv_stage/timing/mock_drive.hpp"
 #include "erfinv_stage/core/positioning_move.hpp"
@@ -514,10 +515,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
       out.x.push_back(x);
     }
     const std::size_t n = out.t.size();
-    out.v.assign(n, 0.0);
-    out.a.assign(n, 0.0);
-    for (std::size_t i = 1; i + 1 < n; ++i) out.v[i] = (out.x[i + 1] - out.x[i - 1]) / (out.t[i + 1] - out.t[i - 1]);
-    for (std::size_t i = 1; i + 1 < n; ++i) out.a[i] = (out.v[i + 1] - out.v[i - 1]) / (out.t[i + 1] - out.t[i - 1]);
+    out.v = finite_difference(out.t, out.x);
+    out.a = finite_difference(out.t, out.v);
     if (r.trigger_rise_ns >= 0) {
       out.exposure_start = plan_time(r.trigger_rise_ns);
       out.exposure_end = plan_time(r.trigger_fall_ns >= 0 ? r.trigger_fall_ns : r.trigger_rise_ns);
