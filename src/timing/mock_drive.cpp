@@ -17,9 +17,9 @@ std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s *
 MockDrive::MockDrive(MockDriveConfig config) : config_(std::move(config)) {
   config_.drive.validate();
   require_finite("home_position", config_.home_position);
+  truth_ = StepGrid{config_.home_position, config_.drive.steps_per_mm};
   set_faults(config_.faults);
   for (auto& t : last_edge_) t = kNever;
-  x_ = config_.home_position;
 }
 
 void MockDrive::set_faults(const MockFaults& f) {
@@ -29,6 +29,9 @@ void MockDrive::set_faults(const MockFaults& f) {
   require_non_negative("trigger_latency", f.trigger_latency);
   std::lock_guard<std::mutex> lock(mutex_);
   config_.faults = f;
+  // The true grid from where the carriage is now: a new scale error applies to later steps only.
+  truth_ = StepGrid{truth_.position(true_count_), config_.drive.steps_per_mm * (1.0 + f.scale_error)};
+  true_count_ = 0;
 }
 
 void MockDrive::prepare(const StepSchedule& schedule) {
@@ -38,7 +41,8 @@ void MockDrive::prepare(const StepSchedule& schedule) {
 
 void MockDrive::home() {
   std::lock_guard<std::mutex> lock(mutex_);
-  x_ = config_.home_position;
+  truth_.x_origin = config_.home_position;
+  true_count_ = 0;
   c_ = MockDriveCounters{};
   motion_.clear();
   exposures_.clear();
@@ -54,13 +58,11 @@ void MockDrive::clear_history() {
 }
 
 void MockDrive::take_step_locked(std::int64_t t_ns) {
-  const MockFaults& f = config_.faults;
   const int dir = (level_[static_cast<int>(DriveLine::kDir)] ? 1 : -1) * config_.drive.direction_polarity;
-  const double true_step = 1.0 / (config_.drive.steps_per_mm * (1.0 + f.scale_error));
-  x_ += dir * true_step;
+  true_count_ += dir;
   ++c_.steps_taken;
   pending_step_ = true;
-  motion_.push_back({t_ns + to_ns(f.lag), x_});
+  motion_.push_back({t_ns + to_ns(config_.faults.lag), truth_.position(true_count_)});
 }
 
 // A step the drive registered but whose pulse turned out unusable: take it back.
@@ -68,7 +70,7 @@ void MockDrive::lose_step_locked() {
   if (!pending_step_) return;
   pending_step_ = false;
   const int dir = (level_[static_cast<int>(DriveLine::kDir)] ? 1 : -1) * config_.drive.direction_polarity;
-  x_ -= dir / (config_.drive.steps_per_mm * (1.0 + config_.faults.scale_error));
+  true_count_ -= dir;
   --c_.steps_taken;
   ++c_.steps_lost;
   if (!motion_.empty()) motion_.pop_back();
@@ -84,7 +86,7 @@ void MockDrive::write(DriveLine line, bool active, std::int64_t t) {
   if (disconnected_)
     throw BackendError("mock drive disconnected after " + std::to_string(c_.edges) + " edges");
   ++c_.edges;
-  if (motion_.empty()) motion_.push_back({t + to_ns(f.lag), x_});
+  if (motion_.empty()) motion_.push_back({t + to_ns(f.lag), truth_.position(true_count_)});
   const int i = static_cast<int>(line);
   const bool changed = level_[i] != active;
   const std::int64_t since_edge = t - last_edge_[i];
@@ -200,7 +202,7 @@ std::vector<std::string> MockDrive::faults() const {
 
 double MockDrive::position() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return x_;
+  return truth_.position(true_count_);
 }
 bool MockDrive::enabled() const {
   std::lock_guard<std::mutex> lock(mutex_);

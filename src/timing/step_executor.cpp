@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "erfinv_stage/timing/plan_clock.hpp"
 #include "erfinv_stage/timing/schedule_validation.hpp"
 #include "stop_ramp.hpp"
 
@@ -58,6 +59,7 @@ ExecutorProgress StepExecutor::progress() const {
   p.running = running_.load();
   const auto total = edges_total_.load();
   p.fraction = total > 0 ? std::min(1.0, double(edges_done_.load()) / total) : 0.0;
+  p.t = plan_time_.load();
   p.position = position_.load();
   p.velocity = velocity_.load();
   p.lateness_us = last_late_ns_.load() * 1e-3;
@@ -94,6 +96,7 @@ void StepExecutor::start(StepSchedule schedule, std::int64_t start_ns) {
   // Progress of the new schedule from the first query on, not the last move's until play() runs.
   edges_total_.store(static_cast<std::int64_t>(schedule.edges().size()));
   edges_done_.store(0);
+  plan_time_.store(schedule.t_begin);
   thread_ = std::thread([this, s = std::move(schedule), start_ns]() {
     RealtimeStatus rt;
     if (!clock_.simulated()) rt = make_thread_realtime(config_.realtime);
@@ -120,8 +123,9 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
   const std::int64_t setup = ceil_ns(d.dir_setup), hold = ceil_ns(d.dir_hold);
   const std::int64_t abort_ns =
       config_.abort_lateness_us > 0 ? static_cast<std::int64_t>(config_.abort_lateness_us * 1e3) : 0;
-  const auto to_ns = [&](double t) { return start_ns + std::llround((t - s.t_begin) * 1e9); };
-  const double spm = d.steps_per_mm;
+  const PlanClock plan_clock{start_ns, s.t_begin};
+  const auto to_ns = [&](double t) { return plan_clock.clock_ns(t); };
+  const StepGrid grid = s.grid();
 
   ExecutionResult r;
   r.start_ns = start_ns;
@@ -130,10 +134,11 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
   std::size_t ramp_reserve = 64;
   if (config_.stop_deceleration > 0)
     ramp_reserve += static_cast<std::size_t>(std::min(
-        1e6, d.max_speed() * d.max_speed() / (2 * config_.stop_deceleration) * spm * 2));
+        1e6, d.max_speed() * d.max_speed() / (2 * config_.stop_deceleration) * d.steps_per_mm * 2));
   r.edges.reserve(edges.size() + ramp_reserve);
   edges_total_.store(static_cast<std::int64_t>(edges.size()));
   edges_done_.store(0);
+  plan_time_.store(s.t_begin);
   backend_.prepare(s);
 
   LineState st;
@@ -210,7 +215,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
     st.last_velocity = v;
     st.last_dir = dir;
     count_.store(count);
-    position_.store(s.x_origin + static_cast<double>(count) / spm);
+    position_.store(grid.position(count));
     velocity_.store(v);
     if (ramp) ++r.ramp_steps;
     else ++r.steps_played;
@@ -247,6 +252,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
     if (e.line == DriveLine::kStep && e.active)
       take_step(s.count[e.step], s.v[e.step], s.dir[e.step], false);
     edges_done_.store(static_cast<std::int64_t>(i + 1));
+    plan_time_.store(e.t);
     const std::int64_t late = r.edges.back().actual_ns - deadline;
     if (abort_ns > 0 && late > abort_ns) {
       r.aborted = true;
@@ -275,7 +281,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
       const double since = (now - st.step_on) * 1e-9;
       const double dir = st.last_dir > 0 ? 1.0 : -1.0;
       v0 = dir * std::min({std::fabs(v0), d.step_mm() / std::max(since, 1e-12), d.max_speed()});
-      const double t_now = s.t_begin + (now - start_ns) * 1e-9;
+      const double t_now = plan_clock.plan_time(now);
       const StepSchedule ramp =
           stop_ramp_schedule(d, s.x_origin, st.count, t_now, v0, config_.stop_deceleration);
       if (!ramp.empty()) {
@@ -291,6 +297,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
           const std::int64_t deadline = to_ns(e.t);
           wait_until(std::max(deadline, earliest(e.line, e.active)), false);
           ok = emit(e.line, e.active, deadline, true, -1);
+          if (ok) plan_time_.store(e.t);
           if (ok && e.active) take_step(ramp.count[e.step], ramp.v[e.step], ramp.dir[e.step], true);
         }
       }
@@ -305,7 +312,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
   r.completed = !ended_early;
   r.valid = r.completed && !r.aborted && !r.stopped && !r.backend_failed;
   r.final_count = st.count;
-  r.final_position = s.x_origin + static_cast<double>(st.count) / spm;
+  r.final_position = grid.position(st.count);
   std::vector<std::int64_t> late;
   late.reserve(r.edges.size());
   for (const EdgeRecord& e : r.edges) late.push_back(e.actual_ns - e.scheduled_ns);

@@ -14,12 +14,8 @@ namespace {
 
 constexpr double kCertificate = 10e-9;   // s: the guaranteed bound on every step time
 constexpr double kSolveTolerance = 1e-9;  // s: the fallback solve's bracket width
-constexpr double kGridSlack = 1e-9;       // mm: a grid point this close to a segment end is reached
+constexpr double kGridSlack = StepGrid::kRounding;  // mm: a grid point this close to a segment end is reached
 constexpr std::size_t kMaxSteps = 100000000;
-
-double grid(double x_origin, std::int64_t n, double steps_per_mm) {
-  return x_origin + static_cast<double>(n) / steps_per_mm;
-}
 
 // True when the planned position 10 ns either side of t brackets x (in the segment's direction),
 // i.e. the true crossing lies within 10 ns of t.
@@ -137,14 +133,13 @@ StepSchedule build_step_schedule(const Trajectory& move, const DriveConfig& driv
   s.t_end = move.t_end();
   s.x_origin = x_origin;
   s.count_begin = count_begin;
-  const double spm = drive.steps_per_mm;
-  const double h = drive.step_mm();
+  const StepGrid grid = s.grid();
 
   const double x_start = move.state(s.t_begin).x;
   require_finite("move start position", x_start);
-  if (std::fabs(x_start - s.position_begin()) > 0.5 * h + kGridSlack)
+  if (!grid.at(x_start, count_begin))
     throw InvalidArgument("move start position", x_start,
-                          "must be within half a step (" + number(0.5 * h) +
+                          "must be within half a step (" + number(grid.half_step()) +
                               " mm) of the carriage's step position " +
                               number(s.position_begin()) + " mm");
 
@@ -157,7 +152,7 @@ StepSchedule build_step_schedule(const Trajectory& move, const DriveConfig& driv
     require_finite("segment end position", x_end);
     for (;;) {
       const std::int64_t next = n + d;
-      const double x = grid(x_origin, next, spm);
+      const double x = grid.position(next);
       if (d > 0 ? x > x_end + kGridSlack : x < x_end - kGridSlack) break;
       if (s.t.size() >= kMaxSteps)
         throw InvalidArgument("step count", static_cast<double>(s.t.size()),

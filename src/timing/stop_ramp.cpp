@@ -15,7 +15,7 @@ StepSchedule stop_ramp_schedule(const DriveConfig& drive, double x_origin, std::
   require_finite("stop ramp speed", v0);
   require_positive("stop deceleration", deceleration);
   require_at_most("stop ramp |speed|", std::fabs(v0), drive.max_speed() * (1 + 1e-9));
-  const double x = x_origin + static_cast<double>(count) / drive.steps_per_mm;
+  const double x = drive.grid(x_origin).position(count);
   const double duration = std::fabs(v0) / deceleration;
   if (duration <= 0)
     return step_schedule_from_times(drive, x_origin, count, t_start, t_start, {}, {});

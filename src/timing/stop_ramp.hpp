@@ -8,7 +8,7 @@
 
 namespace erfinv_stage {
 
-// From speed v0 (mm/s, signed) at motor count `count` (position x_origin + count/steps_per_mm)
+// From speed v0 (mm/s, signed) at motor count `count` (on the grid drive.grid(x_origin))
 // at time t_start, decelerate at `deceleration` (mm/s^2, > 0) to rest. The steps are the exact
 // grid crossings of that ramp (a PolynomialSegment). |v0| beyond the drive's top speed is an
 // InvalidArgument: such a state cannot come from a validated schedule.

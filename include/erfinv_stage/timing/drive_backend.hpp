@@ -29,6 +29,8 @@ class DriveBackend {
  public:
   virtual ~DriveBackend() = default;
   virtual std::string name() const = 0;
+  // A new move starts: forget the recorded ground truth, faults and counters of the last one.
+  virtual void clear_history() {}
   // Called once before a schedule plays (reserve buffers; no allocation while playing).
   virtual void prepare(const StepSchedule& /*schedule*/) {}
   // Set `line` to its logical level `active`. `t_ns` is the executor clock's time of the edge.

@@ -2,6 +2,8 @@
 // schedule must respect. Times in s, distances in mm.
 #pragma once
 
+#include "erfinv_stage/timing/step_grid.hpp"
+
 namespace erfinv_stage {
 
 struct DriveConfig {
@@ -23,6 +25,8 @@ struct DriveConfig {
   static DriveConfig from_motor(double motor_steps_per_rev, double microsteps, double lead_mm);
 
   double step_mm() const { return 1.0 / steps_per_mm; }
+  // The motor counts of this drive, count 0 at x_origin.
+  StepGrid grid(double x_origin) const { return StepGrid{x_origin, steps_per_mm}; }
   // The shortest time between two STEP active edges: the rate limit, and room for one pulse
   // plus the shortest inactive time.
   double min_step_interval() const;

@@ -68,7 +68,7 @@ class MockDrive : public DriveBackend {
   // Back to the home position, counters and history cleared (faults stay configured).
   void home();
   // Clears history and counters but keeps the carriage where it is (start of a new move).
-  void clear_history();
+  void clear_history() override;
   void set_faults(const MockFaults& faults);
 
   double position() const;  // mm, ground truth now
@@ -91,7 +91,9 @@ class MockDrive : public DriveBackend {
   bool have_step_ = false, have_prev_step_ = false;
   double last_step_velocity_ = 0;  // mm/s, from the last interval (signed)
   bool pending_step_ = false;      // the last step's pulse is still active
-  double x_ = 0;                   // mm
+  // Where the carriage truly is: true_count_ steps on the true (mis-scaled) grid.
+  StepGrid truth_;
+  std::int64_t true_count_ = 0;
   bool disconnected_ = false;
   std::vector<MotionSample> motion_;
   std::vector<MockExposure> exposures_;

@@ -65,7 +65,8 @@ struct ExecutionResult {
 
 struct ExecutorProgress {
   bool running = false;
-  double fraction = 0;    // edges played / edges planned
+  double fraction = 0;    // edges played / edges planned (a stop ramp's edges not counted)
+  double t = 0;           // s, plan time of the last played edge (plan or stop ramp); t_begin before
   double position = 0;    // mm, commanded
   double velocity = 0;    // mm/s, planned velocity at the last step
   double lateness_us = 0;  // of the last edge
@@ -114,7 +115,7 @@ class StepExecutor {
   std::atomic<std::int64_t> count_{0};
   std::atomic<std::int64_t> edges_done_{0}, edges_total_{0};
   std::atomic<std::int64_t> last_late_ns_{0};
-  std::atomic<double> velocity_{0}, position_{0};
+  std::atomic<double> velocity_{0}, position_{0}, plan_time_{0};
 };
 
 }  // namespace erfinv_stage

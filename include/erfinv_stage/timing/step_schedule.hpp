@@ -70,10 +70,12 @@ struct StepSchedule {
 
   std::size_t size() const { return t.size(); }
   bool empty() const { return t.empty(); }
+  // The motor counts this schedule steps on (count 0 at x_origin).
+  StepGrid grid() const { return drive.grid(x_origin); }
   // Motor count and position after step k (k < size()).
   std::int64_t count_after(std::size_t k) const { return count[k]; }
-  double position_after(std::size_t k) const { return x_origin + static_cast<double>(count[k]) / drive.steps_per_mm; }
-  double position_begin() const { return x_origin + static_cast<double>(count_begin) / drive.steps_per_mm; }
+  double position_after(std::size_t k) const { return grid().position(count[k]); }
+  double position_begin() const { return grid().position(count_begin); }
   double position_end() const;
   // DIR's logical level for a direction of motion (with the drive's polarity).
   bool dir_level(int direction) const { return (direction * drive.direction_polarity) > 0; }
