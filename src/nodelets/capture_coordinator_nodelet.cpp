@@ -278,13 +278,13 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     psfs_.clear();
     ExecuteTrajectoryGoal stage_goal;
     stage_goal.trajectory = traj;
-    const double window_begin = (traj.exposure_start - traj.t.front()) / traj.t_final;
-    const double window_end = (traj.exposure_end - traj.t.front()) / traj.t_final;
     stage_->sendGoal(
         stage_goal, StageClient::SimpleDoneCallback(), StageClient::SimpleActiveCallback(),
-        // by value: a late feedback must not reach this frame after it has returned
-        [this, gh, window_begin, window_end](const ExecuteTrajectoryFeedbackConstPtr& fb) mutable {
-          const bool exposing = fb->progress >= window_begin && fb->progress <= window_end;
+        // by value: a late feedback must not reach this frame after it has returned.
+        // Exposing: the driver's plan time lies in the exposure window; progress: edges played.
+        [this, gh, start = traj.exposure_start, end = traj.exposure_end](
+            const ExecuteTrajectoryFeedbackConstPtr& fb) mutable {
+          const bool exposing = fb->t >= start && fb->t <= end;
           feedback(gh, exposing ? "exposing" : "moving", 0.05 + 0.55 * fb->progress);
         });
     const auto move_deadline = std::chrono::steady_clock::now() +

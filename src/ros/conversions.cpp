@@ -115,17 +115,7 @@ StageTrajectory to_msg(const CapturePlan& plan, double sample_dt, const std::str
   msg.spec = to_msg(plan.request);
   msg.limits = to_msg(plan.request.limits);
 
-  const std::vector<TrajectoryState> samples = plan.move.sample(sample_dt);
-  msg.t.reserve(samples.size());
-  msg.x.reserve(samples.size());
-  msg.v.reserve(samples.size());
-  msg.a.reserve(samples.size());
-  for (const TrajectoryState& s : samples) {
-    msg.t.push_back(s.t);
-    msg.x.push_back(s.x);
-    msg.v.push_back(s.v);
-    msg.a.push_back(s.a);
-  }
+  set_samples(msg, plan.move.sample(sample_dt));
 
   msg.exposure_start = plan.exposure_start;
   msg.exposure_end = plan.exposure_end;
@@ -152,6 +142,101 @@ CaptureRequest to_request(const StageTrajectory& msg) {
 }
 
 CapturePlan plan_from_msg(const StageTrajectory& msg) { return plan_capture(to_request(msg)); }
+
+std::vector<TrajectoryState> samples_from_msg(const StageTrajectory& msg) {
+  const std::size_t n = msg.t.size();
+  if (msg.x.size() != n)
+    throw InvalidArgument("trajectory x size", static_cast<double>(msg.x.size()),
+                          "must equal the size of t (" + std::to_string(n) + ")");
+  for (const auto* arr : {&msg.v, &msg.a})
+    if (!arr->empty() && arr->size() != n)
+      throw InvalidArgument("trajectory v/a size", static_cast<double>(arr->size()),
+                            "must be 0 or the size of t (" + std::to_string(n) + ")");
+  std::vector<TrajectoryState> out(n);
+  for (std::size_t i = 0; i < n; ++i)
+    out[i] = {msg.t[i], msg.x[i], msg.v.empty() ? 0.0 : msg.v[i], msg.a.empty() ? 0.0 : msg.a[i]};
+  return out;
+}
+
+void set_samples(StageTrajectory& msg, const std::vector<TrajectoryState>& samples) {
+  msg.t.resize(samples.size());
+  msg.x.resize(samples.size());
+  msg.v.resize(samples.size());
+  msg.a.resize(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    msg.t[i] = samples[i].t;
+    msg.x[i] = samples[i].x;
+    msg.v[i] = samples[i].v;
+    msg.a[i] = samples[i].a;
+  }
+}
+
+StageTrajectory to_msg(const ExecutedCapture& executed, const StageTrajectory& commanded) {
+  StageTrajectory ex;
+  ex.trajectory_id = commanded.trajectory_id;
+  ex.kind = StageTrajectory::KIND_EXECUTED;
+  ex.spec = commanded.spec;
+  ex.limits = commanded.limits;
+  set_samples(ex, executed.samples);
+  if (executed.exposed) {
+    ex.exposure_start = executed.exposure_start;
+    ex.exposure_end = executed.exposure_end;
+    ex.exposure_start_x = executed.exposure_start_x;
+    ex.exposure_end_x = executed.exposure_end_x;
+  }
+  ex.t_center = executed.t_center;
+  ex.t_final = executed.t_final;
+  ex.delta = commanded.delta;
+  ex.amplitude = commanded.amplitude;
+  return ex;
+}
+
+ExposureEvent to_exposure_event(const ExecutedCapture& executed, const ros::Time& t_zero,
+                                const std::string& frame, const std::string& trajectory_id) {
+  ExposureEvent ev;
+  ev.header.stamp = ev.start = t_zero + ros::Duration(executed.exposure_start);
+  ev.header.frame_id = frame;
+  ev.trajectory_id = trajectory_id;
+  ev.end = t_zero + ros::Duration(executed.exposure_end);
+  ev.mid = ev.start + ros::Duration((ev.end - ev.start).toSec() / 2);
+  ev.x_start = executed.exposure_start_x;
+  ev.x_end = executed.exposure_end_x;
+  return ev;
+}
+
+// ---- the stage driver's job reports ----
+
+TimingStats to_msg(const LatenessStats& stats, bool realtime) {
+  TimingStats t;
+  t.edges = static_cast<uint32_t>(stats.edges);
+  t.p50_us = stats.p50_us;
+  t.p99_us = stats.p99_us;
+  t.max_us = stats.max_us;
+  t.threshold_us = stats.threshold_us;
+  t.over_threshold = static_cast<uint32_t>(stats.over_threshold);
+  t.realtime = realtime;
+  return t;
+}
+
+ExecuteTrajectoryResult to_msg(const JobReport& report) {
+  ExecuteTrajectoryResult res;
+  res.success = report.success;
+  res.message = report.summary;
+  res.final_position = report.final_position;
+  res.timing = to_msg(report.execution.stats, report.execution.realtime.realtime());
+  res.faults = report.faults;
+  res.drive_rule_violations = static_cast<uint32_t>(report.drive_rule_violations);
+  return res;
+}
+
+ExecuteTrajectoryFeedback to_msg(const ExecutorProgress& progress) {
+  ExecuteTrajectoryFeedback fb;
+  fb.progress = progress.fraction;
+  fb.t = progress.t;
+  fb.position = progress.position;
+  fb.lateness_us = progress.lateness_us;
+  return fb;
+}
 
 // ---- PSF ----
 

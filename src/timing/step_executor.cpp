@@ -83,9 +83,14 @@ ExecutionResult StepExecutor::run(const StepSchedule& schedule, std::int64_t sta
 }
 
 void StepExecutor::start(StepSchedule schedule, std::int64_t start_ns) {
+  start(std::make_shared<const StepSchedule>(std::move(schedule)), start_ns);
+}
+
+void StepExecutor::start(std::shared_ptr<const StepSchedule> schedule, std::int64_t start_ns) {
+  if (!schedule) throw std::logic_error("StepExecutor: no schedule");
   if (running_.exchange(true)) throw std::logic_error("StepExecutor: a schedule is already playing");
   try {
-    validate_step_schedule(schedule);
+    validate_step_schedule(*schedule);
   } catch (...) {
     running_.store(false);
     throw;
@@ -94,14 +99,17 @@ void StepExecutor::start(StepSchedule schedule, std::int64_t start_ns) {
   stop_requested_.store(false);
   thread_error_ = nullptr;
   // Progress of the new schedule from the first query on, not the last move's until play() runs.
-  edges_total_.store(static_cast<std::int64_t>(schedule.edges().size()));
+  edges_total_.store(static_cast<std::int64_t>(schedule->edges().size()));
   edges_done_.store(0);
-  plan_time_.store(schedule.t_begin);
+  plan_time_.store(schedule->t_begin);
+  count_.store(schedule->count_begin);
+  position_.store(schedule->position_begin());
+  velocity_.store(0);
   thread_ = std::thread([this, s = std::move(schedule), start_ns]() {
     RealtimeStatus rt;
     if (!clock_.simulated()) rt = make_thread_realtime(config_.realtime);
     try {
-      thread_result_ = play(s, start_ns);
+      thread_result_ = play(*s, start_ns);
       thread_result_.realtime = rt;
     } catch (...) {
       thread_error_ = std::current_exception();

@@ -22,6 +22,10 @@
 #include "erfinv_stage/core/exposure_profile.hpp"
 #include "erfinv_stage/core/profile_factory.hpp"
 #include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/core/trajectory.hpp"
+#include "erfinv_stage/timing/executed_motion.hpp"
+#include "erfinv_stage/timing/lateness_stats.hpp"
+#include "erfinv_stage/timing/stage_driver.hpp"
 
 namespace erfinv_stage {
 
@@ -58,6 +62,29 @@ CaptureRequest to_request(const StageTrajectory& msg);
 // the plan it flies / fits / renders. It does not compare the samples with the plan (the stage
 // driver checks them). Throws InvalidArgument when the spec or limits are bad.
 CapturePlan plan_from_msg(const StageTrajectory& msg);
+
+// The samples t, x, v, a of a StageTrajectory (empty v / a read as 0). Throws InvalidArgument
+// when x is not the size of t, or v / a are neither empty nor that size; the values are not
+// checked here (check_trajectory_samples in timing/capture_job.hpp does).
+std::vector<TrajectoryState> samples_from_msg(const StageTrajectory& msg);
+// Sets msg's t, x, v, a to the samples.
+void set_samples(StageTrajectory& msg, const std::vector<TrajectoryState>& samples);
+
+// The stage driver's KIND_EXECUTED trajectory of a commanded one: id, spec, limits, delta and
+// amplitude from `commanded`, the rest from `executed`. header is left to the caller.
+StageTrajectory to_msg(const ExecutedCapture& executed, const StageTrajectory& commanded);
+
+// The trigger edges of an executed capture (executed.exposed) as an ExposureEvent: plan times
+// on t_zero (the ROS time of plan time 0), the commanded positions at the edges.
+ExposureEvent to_exposure_event(const ExecutedCapture& executed, const ros::Time& t_zero,
+                                const std::string& frame, const std::string& trajectory_id);
+
+// ---- the stage driver's job reports ----
+TimingStats to_msg(const LatenessStats& stats, bool realtime);
+// success, message (the summary), final_position, timing, faults, drive_rule_violations;
+// executed and exposure are left to the caller.
+ExecuteTrajectoryResult to_msg(const JobReport& report);
+ExecuteTrajectoryFeedback to_msg(const ExecutorProgress& progress);
 
 // ---- Psf <-> PSF ----
 // header and trajectory_id are left to the caller (the message's stamp and id).

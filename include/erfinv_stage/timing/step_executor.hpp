@@ -16,6 +16,7 @@
 #include <atomic>
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -87,6 +88,8 @@ class StepExecutor {
   // Plays on a dedicated thread with the real-time settings. Validates first (throws on the
   // caller's thread). Throws std::logic_error when a schedule is still playing.
   void start(StepSchedule schedule, std::int64_t start_ns);
+  // The same for a shared schedule (no copy); it must not change while it plays.
+  void start(std::shared_ptr<const StepSchedule> schedule, std::int64_t start_ns);
   bool busy() const { return running_.load(); }
   // Joins the thread started by start() and returns its result.
   ExecutionResult wait();

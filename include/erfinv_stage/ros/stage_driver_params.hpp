@@ -1,0 +1,46 @@
+// The stage driver's parameters (config/stage.yaml + config/mock_stage.yaml or
+// config/str4_stage.yaml, all in the driver's private namespace), read into the core types.
+// Every parameter has a default and is checked (InvalidArgument names the resolved key, the
+// value and the bound), see params.hpp.
+#pragma once
+
+#include <ros/node_handle.h>
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/timing/gpiod_drive.hpp"
+#include "erfinv_stage/timing/mock_drive.hpp"
+#include "erfinv_stage/timing/stage_driver.hpp"
+#include "erfinv_stage/timing/stage_job.hpp"
+#include "erfinv_stage/timing/step_executor.hpp"
+
+namespace erfinv_stage {
+
+struct StageDriverParams {
+  StageConfig stage;               // limits, axis direction, frames
+  std::string backend = "mock";    // mock | gpiod
+  StageSetup setup;                // what jobs are checked against (limits = stage.limits)
+  ExecutorConfig executor;
+  StageDriverConfig driver;        // lead time
+  MockDriveConfig mock;            // backend mock
+  GpiodDriveConfig gpiod;          // backend gpiod
+  double spin_us = 0;              // busy-wait before each deadline
+  double home_position = 0;        // mm: count 0 of the step grid
+  bool enable_on_start = true;
+  double joint_state_rate = 50;    // Hz
+  std::string joint_name = "carriage";
+  double executed_sample_dt = 0.001;     // s
+  std::array<double, 3> camera_xyz{{0, 0, 0.05}};  // m, carriage -> camera
+  std::array<double, 3> camera_rpy{{0, 0, 0}};     // rad
+};
+
+StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh);
+
+// The backend the parameters name (MockDrive or GpiodDrive; throws BackendError when the GPIO
+// lines cannot be opened).
+std::unique_ptr<DriveBackend> make_drive_backend(const StageDriverParams& params);
+
+}  // namespace erfinv_stage

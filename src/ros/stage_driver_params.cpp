@@ -1,0 +1,103 @@
+#include "erfinv_stage/ros/stage_driver_params.hpp"
+
+#include <cmath>
+
+namespace erfinv_stage {
+
+using namespace params;
+
+StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
+  StageDriverParams p;
+  p.stage = load_stage_config(pnh);
+  const StageLimits& L = p.stage.limits;
+  p.backend = get_one_of(pnh, "backend", "mock", {"mock", "gpiod"});
+
+  DriveConfig& d = p.setup.drive;
+  d.steps_per_mm = get_positive(pnh, "steps_per_mm", 160.0);
+  d.direction_polarity = p.stage.axis_direction;
+  d.min_pulse_width = get_positive(pnh, "min_pulse_width_us", 2.5) * 1e-6;
+  d.step_pulse_width = get_positive(pnh, "step_pulse_width_us", 5.0) * 1e-6;
+  d.dir_setup = get_non_negative(pnh, "dir_setup_us", 5.0) * 1e-6;
+  d.dir_hold = get_non_negative(pnh, "dir_hold_us", 5.0) * 1e-6;
+  d.max_step_rate = get_positive(pnh, "max_step_rate", 20000.0);
+  try {
+    d.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(pnh.resolveName("drive"), "", e.what());
+  }
+
+  ExecutorConfig& x = p.executor;
+  x.realtime.enabled = get_bool(pnh, "realtime", true);
+  x.realtime.priority = get_int_in_range(pnh, "realtime_priority", 80, 1, 99);
+  x.realtime.lock_memory = get_bool(pnh, "lock_memory", true);
+  p.spin_us = get_in_range(pnh, "spin_us", 0.0, 0.0, 10000.0);
+  x.lateness_threshold_us = get_positive(pnh, "lateness_threshold_us", 100.0);
+  x.abort_lateness_us = get_non_negative(pnh, "abort_lateness_us", 5000.0);
+  x.stop_deceleration = get_non_negative(pnh, "stop_deceleration", 0.0);
+  if (x.stop_deceleration == 0) x.stop_deceleration = L.a_max;
+  if (!(x.stop_deceleration > 0))
+    throw InvalidArgument(pnh.resolveName("stop_deceleration"), "0",
+                          "must be > 0 when the stage has no a_max (a stop needs a ramp)");
+  p.driver.lead_time = get_in_range(pnh, "lead_time", 0.05, 0.001, 5.0);
+
+  StageSetup& s = p.setup;
+  s.limits = L;
+  s.positioning_speed = get_positive(pnh, "positioning_speed", 50.0);
+  s.positioning_accel = get_positive(pnh, "positioning_accel", 500.0);
+  if (L.v_max > 0 && s.positioning_speed > L.v_max)
+    throw InvalidArgument(pnh.resolveName("positioning_speed"), number(s.positioning_speed),
+                          "must be <= the stage's v_max " + number(L.v_max) + " mm/s");
+  if (L.a_max > 0 && s.positioning_accel > L.a_max)
+    throw InvalidArgument(pnh.resolveName("positioning_accel"), number(s.positioning_accel),
+                          "must be <= the stage's a_max " + number(L.a_max) + " mm/s^2");
+  s.trigger.enabled = get_bool(pnh, "trigger_enabled", true);
+  s.trigger.mode = get_one_of(pnh, "trigger_mode", "width", {"width", "edge"}) == "width"
+                       ? TriggerConfig::Mode::kWidth
+                       : TriggerConfig::Mode::kEdge;
+  s.trigger.pulse_width = get_positive(pnh, "trigger_pulse_width", 0.001);
+
+  p.home_position = get_double(pnh, "home_position", 0.0);
+  if (std::isfinite(L.travel_min) && (p.home_position < L.travel_min || p.home_position > L.travel_max))
+    throw InvalidArgument(pnh.resolveName("home_position"), number(p.home_position),
+                          "must be within the travel [" + number(L.travel_min) + ", " +
+                              number(L.travel_max) + "] mm");
+  p.enable_on_start = get_bool(pnh, "enable_on_start", true);
+  p.joint_state_rate = get_in_range(pnh, "joint_state_rate", 50.0, 1.0, 1000.0);
+  p.joint_name = get_string(pnh, "joint_name", "carriage");
+  p.executed_sample_dt = get_in_range(pnh, "executed_sample_dt", 0.001, 1e-5, 0.1);
+  p.setup.sample_tolerance = get_in_range(pnh, "sample_tolerance", 1e-6, 1e-12, 1.0);
+  p.camera_xyz = {get_double(pnh, "camera_x", 0.0), get_double(pnh, "camera_y", 0.0),
+                  get_double(pnh, "camera_z", 0.05)};
+  p.camera_rpy = {get_double(pnh, "camera_roll", 0.0), get_double(pnh, "camera_pitch", 0.0),
+                  get_double(pnh, "camera_yaw", 0.0)};
+
+  if (p.backend == "mock") {
+    MockFaults& f = p.mock.faults;
+    f.torque_accel_limit = get_non_negative(pnh, "mock/torque_accel_limit", 0.0);
+    f.lag = get_in_range(pnh, "mock/lag", 0.0, 0.0, 1.0);
+    f.scale_error = get_in_range(pnh, "mock/scale_error", 0.0, -0.5, 0.5);
+    f.trigger_latency = get_in_range(pnh, "mock/trigger_latency", 0.0, 0.0, 1.0);
+    f.stall_after_steps = get_int_in_range(pnh, "mock/stall_after_steps", -1, -1, 1 << 30);
+    f.disconnect_after_edges = get_int_in_range(pnh, "mock/disconnect_after_edges", -1, -1, 1 << 30);
+    p.mock.drive = d;
+    p.mock.home_position = p.home_position;
+  } else {
+    p.gpiod.chip = get_string(pnh, "gpiod/chip", "gpiochip0");
+    p.gpiod.consumer = get_string(pnh, "gpiod/consumer", "erfinv_stage");
+    const char* names[kDriveLineCount] = {"step", "dir", "enable", "trigger"};
+    const int defaults[kDriveLineCount] = {17, 27, 22, 23};
+    for (int i = 0; i < kDriveLineCount; ++i) {
+      const std::string key = std::string("gpiod/") + names[i];
+      p.gpiod.lines[i].offset = get_int_in_range(pnh, key + "_offset", defaults[i], -1, 1023);
+      p.gpiod.lines[i].active_low = get_bool(pnh, key + "_active_low", false);
+    }
+  }
+  return p;
+}
+
+std::unique_ptr<DriveBackend> make_drive_backend(const StageDriverParams& params) {
+  if (params.backend == "mock") return std::make_unique<MockDrive>(params.mock);
+  return std::make_unique<GpiodDrive>(params.gpiod);
+}
+
+}  // namespace erfinv_stage

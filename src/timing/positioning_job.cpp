@@ -1,0 +1,32 @@
+#include "erfinv_stage/timing/positioning_job.hpp"
+
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/positioning_move.hpp"
+
+namespace erfinv_stage {
+
+PositioningJob::PositioningJob(double target, Trajectory move, StepSchedule schedule)
+    : StageJob("move_to " + number(target) + " mm", std::move(move), std::move(schedule)),
+      target_(target) {}
+
+std::optional<PositioningJob> PositioningJob::make(double target, double speed,
+                                                   const StageSetup& setup,
+                                                   const CarriagePosition& carriage) {
+  require_drive_grid(setup, carriage);
+  require_finite("move_to position", target);
+  require_finite("move_to speed", speed);
+  if (speed < 0) throw InvalidArgument("move_to speed", speed, "must be >= 0 (0: positioning_speed)");
+  const double v = speed > 0 ? speed : setup.positioning_speed;
+  const StageLimits& L = setup.limits;
+  if (L.v_max > 0) require_at_most("move_to speed (stage v_max)", v, L.v_max);
+  require_in_range("move_to position (soft travel limit)", target, L.travel_min, L.travel_max);
+  const double here = carriage.position();
+  Trajectory move = plan_positioning_move(here, target, v, setup.positioning_accel, 0.0,
+                                          L.travel_min, L.travel_max);
+  if (carriage.at(target)) return std::nullopt;
+  StepSchedule schedule =
+      build_step_schedule(move, setup.drive, carriage.home_position(), carriage.count());
+  return PositioningJob(target, std::move(move), std::move(schedule));
+}
+
+}  // namespace erfinv_stage

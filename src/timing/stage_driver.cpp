@@ -1,0 +1,206 @@
+#include "erfinv_stage/timing/stage_driver.hpp"
+
+#include <chrono>
+#include <sstream>
+
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/timing/executed_motion.hpp"
+
+namespace erfinv_stage {
+
+StageDriver::StageDriver(DriveBackend& backend, Clock& clock, ExecutorConfig executor, StepGrid home,
+                         StageDriverConfig config, Log warn)
+    : backend_(backend), clock_(clock), executor_(backend, clock, executor), carriage_(home),
+      config_(config), warn_(std::move(warn)) {
+  require_in_range("lead_time", config_.lead_time, 0.0, 60.0);
+  require_positive("progress_period", config_.progress_period);
+  worker_ = std::thread([this] { work(); });
+}
+
+StageDriver::~StageDriver() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    quit_ = true;
+    if (busy_) request_stop_locked("driver shutting down");
+  }
+  wake_cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+void StageDriver::warn(const std::string& what) const {
+  if (warn_) warn_(what);
+}
+
+StageDriver::Submission StageDriver::submit(const JobFactory& make, Callbacks callbacks) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (busy_) return {0, Refusal::kBusy};
+  if (!enabled_) return {0, Refusal::kDisabled};
+  std::shared_ptr<const StageJob> job = make(carriage_);  // at rest: nothing plays
+  if (!job) return {};
+  const Ticket ticket = next_ticket_++;
+  if (callbacks.accepted) callbacks.accepted(ticket);  // if it throws, nothing is queued
+  busy_ = true;
+  active_ticket_ = ticket;
+  active_id_ = job->id();
+  stop_pending_ = canceled_ = started_ = false;
+  stop_reason_.clear();
+  queued_ = Active{active_ticket_, std::move(job), std::move(callbacks)};
+  wake_cv_.notify_all();
+  return {active_ticket_, Refusal::kNone};
+}
+
+void StageDriver::request_stop_locked(const std::string& reason) {
+  if (!stop_pending_) stop_reason_ = reason;
+  stop_pending_ = true;
+  if (started_) executor_.request_stop(stop_reason_);
+}
+
+bool StageDriver::stop(const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!busy_) return false;
+  request_stop_locked(reason);
+  return true;
+}
+
+bool StageDriver::cancel(Ticket ticket, const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!busy_ || ticket != active_ticket_) return false;
+  canceled_ = true;
+  request_stop_locked(reason);
+  return true;
+}
+
+bool StageDriver::wait_idle(double timeout_s) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return idle_cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [this] { return !busy_; });
+}
+
+bool StageDriver::set_enabled(bool on) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (busy_) return on;  // enabled already (a job runs only when enabled); never disable mid-move
+  backend_.write(DriveLine::kEnable, on, clock_.now_ns());
+  enabled_ = on;
+  return true;
+}
+
+bool StageDriver::enabled() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return enabled_;
+}
+
+bool StageDriver::busy() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return busy_;
+}
+
+std::string StageDriver::active_id() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return busy_ ? active_id_ : std::string();
+}
+
+double StageDriver::position() const {
+  return playing_.load() ? executor_.progress().position : carriage_.position();
+}
+
+std::optional<JobReport> StageDriver::last_report() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_report_;
+}
+
+void StageDriver::work() {
+  for (;;) {
+    Active active;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_cv_.wait(lock, [this] { return queued_.has_value() || quit_; });
+      if (quit_) return;
+      active = std::move(*queued_);
+      queued_.reset();
+    }
+    run(active);
+  }
+}
+
+void StageDriver::run(const Active& active) {
+  const StageJob& job = *active.job;
+  const Callbacks& cb = active.callbacks;
+  backend_.clear_history();
+  JobReport rep;
+  rep.id = job.id();
+  rep.clock = PlanClock{clock_.now_ns() + static_cast<std::int64_t>(config_.lead_time * 1e9),
+                        job.schedule()->t_begin};
+  ExecutionResult& r = rep.execution;
+  r.final_count = carriage_.count();
+  try {
+    if (cb.started) cb.started(rep.clock);
+    executor_.start(job.schedule(), rep.clock.start_ns);
+    playing_.store(true);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      started_ = true;
+      if (stop_pending_) executor_.request_stop(stop_reason_);
+    }
+    const auto period = std::chrono::duration<double>(config_.progress_period);
+    while (executor_.busy()) {
+      if (cb.progress) {
+        try {
+          cb.progress(executor_.progress());
+        } catch (const std::exception& e) {
+          warn("job '" + rep.id + "': progress report failed: " + e.what());
+        }
+      }
+      std::this_thread::sleep_for(period);
+    }
+    r = executor_.wait();
+  } catch (const std::exception& e) {
+    rep.error = e.what();
+    if (executor_.busy() || playing_.load()) {
+      // The executor plays on: bring it to rest before reporting.
+      executor_.request_stop("driver error: " + rep.error);
+      try {
+        r = executor_.wait();
+      } catch (const std::exception&) {
+        r = ExecutionResult{};
+        r.final_count = executor_.progress().count;  // the last step it played
+      }
+    }
+  }
+  carriage_.set_count(r.final_count);
+  playing_.store(false);
+
+  rep.final_position = carriage_.position();
+  rep.faults = backend_.faults();
+  if (!r.reason.empty()) rep.faults.insert(rep.faults.begin(), r.reason);
+  if (!rep.error.empty()) rep.faults.insert(rep.faults.begin(), rep.error);
+  rep.drive_rule_violations = backend_.rule_violations();
+  rep.success = r.valid && rep.drive_rule_violations == 0 && rep.error.empty();
+  rep.motion = executed_motion(*job.schedule(), r, backend_);
+  std::ostringstream msg;
+  msg << (rep.success ? "executed " : "failed ") << rep.id << ": " << r.steps_played << " steps (+"
+      << r.ramp_steps << " stop-ramp), final " << rep.final_position << " mm, lateness p50 "
+      << r.stats.p50_us << " p99 " << r.stats.p99_us << " max " << r.stats.max_us << " us";
+  if (!rep.faults.empty()) msg << "; " << rep.faults.front();
+  rep.summary = msg.str();
+
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rep.canceled = canceled_;
+    JobReport slim = rep;
+    slim.execution.edges.clear();
+    slim.motion.clear();
+    last_report_ = std::move(slim);
+    busy_ = false;
+    started_ = false;
+    active_id_.clear();
+  }
+  idle_cv_.notify_all();
+  if (cb.done) {
+    try {
+      cb.done(rep);
+    } catch (const std::exception& e) {
+      warn("job '" + rep.id + "': reporting its end failed: " + e.what());
+    }
+  }
+}
+
+}  // namespace erfinv_stage
