@@ -133,12 +133,17 @@ void StageDriver::run(const Active& active) {
   r.final_count = carriage_.count();
   try {
     if (cb.started) cb.started(rep.clock);
-    executor_.start(job.schedule(), rep.clock.start_ns);
-    playing_.store(true);
     {
+      // Start, or not: a stop that came first keeps every line still.
       std::lock_guard<std::mutex> lock(mutex_);
-      started_ = true;
-      if (stop_pending_) executor_.request_stop(stop_reason_);
+      if (stop_pending_) {
+        r.stopped = true;
+        r.reason = "stop requested: " + stop_reason_;
+      } else {
+        executor_.start(job.schedule(), rep.clock.start_ns);
+        playing_.store(true);
+        started_ = true;
+      }
     }
     const auto period = std::chrono::duration<double>(config_.progress_period);
     while (executor_.busy()) {
@@ -151,7 +156,7 @@ void StageDriver::run(const Active& active) {
       }
       std::this_thread::sleep_for(period);
     }
-    r = executor_.wait();
+    if (playing_.load()) r = executor_.wait();
   } catch (const std::exception& e) {
     rep.error = e.what();
     if (executor_.busy() || playing_.load()) {

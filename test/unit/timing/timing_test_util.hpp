@@ -1,8 +1,12 @@
 // Small builders shared by the timing tests.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <initializer_list>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "erfinv_stage/core/capture_planner.hpp"
@@ -10,6 +14,7 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/polynomial_segment.hpp"
 #include "erfinv_stage/core/trajectory.hpp"
+#include "erfinv_stage/timing/stage_job.hpp"
 
 namespace erfinv_stage {
 namespace test {
@@ -67,6 +72,34 @@ inline CaptureRequest short_capture(double v_e = 50.0) {
   r.limits.v_max = 250;
   r.limits.a_max = 20000;
   return r;
+}
+
+// What the driver checks jobs against in these tests: short_capture's stage (0 .. 120 mm,
+// v_max 250, a_max 20000) and fast_drive().
+inline StageSetup stage_setup() {
+  StageSetup s;
+  s.limits = short_capture().limits;
+  s.drive = fast_drive();
+  s.positioning_speed = 50;
+  s.positioning_accel = 500;
+  return s;
+}
+
+// f() throws InvalidArgument whose message holds every needle (the value, the bound...).
+template <typename F>
+::testing::AssertionResult throws_naming(F f, std::initializer_list<std::string> needles) {
+  try {
+    f();
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    for (const std::string& n : needles)
+      if (what.find(n) == std::string::npos)
+        return ::testing::AssertionFailure() << "'" << what << "' does not name '" << n << "'";
+    return ::testing::AssertionSuccess() << what;
+  } catch (const std::exception& e) {
+    return ::testing::AssertionFailure() << "threw another error: " << e.what();
+  }
+  return ::testing::AssertionFailure() << "did not throw";
 }
 
 }  // namespace test

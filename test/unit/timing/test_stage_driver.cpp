@@ -1,0 +1,257 @@
+// StageDriver on the mock drive and a simulated clock: one job at a time, refusals, the
+// carriage's count, and a stop or cancel that reaches any job (queued, playing, positioning).
+#include <gtest/gtest.h>
+
+#include <condition_variable>
+#include <future>
+#include <mutex>
+
+#include "erfinv_stage/timing/capture_job.hpp"
+#include "erfinv_stage/timing/clock.hpp"
+#include "erfinv_stage/timing/driver_status.hpp"
+#include "erfinv_stage/timing/mock_drive.hpp"
+#include "erfinv_stage/timing/positioning_job.hpp"
+#include "erfinv_stage/timing/stage_driver.hpp"
+#include "timing_test_util.hpp"
+
+using namespace erfinv_stage;
+
+namespace {
+
+// Holds the worker in a job's `started` callback until opened (the job is queued, not playing).
+class Gate {
+ public:
+  void wait() {
+    std::unique_lock<std::mutex> l(m_);
+    reached_ = true;
+    cv_.notify_all();
+    cv_.wait(l, [this] { return open_; });
+  }
+  void wait_reached() {
+    std::unique_lock<std::mutex> l(m_);
+    cv_.wait(l, [this] { return reached_; });
+  }
+  void open() {
+    std::lock_guard<std::mutex> l(m_);
+    open_ = true;
+    cv_.notify_all();
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool reached_ = false, open_ = false;
+};
+
+struct Rig {
+  explicit Rig(SimulatedClock::Lateness lateness = nullptr)
+      : setup(test::stage_setup()), mock([&] {
+          MockDriveConfig c;
+          c.drive = setup.drive;
+          return c;
+        }()),
+        clock(0, std::move(lateness)),
+        driver(mock, clock, [] {
+          ExecutorConfig e;
+          e.stop_deceleration = 20000;
+          return e;
+        }(), setup.drive.grid(0.0), StageDriverConfig{0.01, 0.001}) {
+    driver.set_enabled(true);
+  }
+  StageDriver::JobFactory positioning(double target) {
+    return [this, target](const CarriagePosition& c) -> std::shared_ptr<const StageJob> {
+      auto job = PositioningJob::make(target, 0.0, setup, c);
+      return job ? std::make_shared<const PositioningJob>(std::move(*job)) : nullptr;
+    };
+  }
+  StageDriver::JobFactory capture() {
+    return [this](const CarriagePosition& c) {
+      const CapturePlan plan = plan_capture(test::short_capture());
+      return std::make_shared<const CaptureJob>(
+          CaptureJob::make("cap", plan.move.sample(0.002), plan, setup, c));
+    };
+  }
+  // Submits and waits for the report. Between jobs the simulated clock moves on 1 ms, as real
+  // time does (it moves only when the executor sleeps: the next job's DIR edge would otherwise
+  // come within dir_hold of the last job's last step).
+  JobReport run(const StageDriver::JobFactory& make, StageDriver::Callbacks cb = {}) {
+    clock.advance(1000000);
+    auto done = std::make_shared<std::promise<JobReport>>();
+    std::future<JobReport> f = done->get_future();
+    cb.done = [done](const JobReport& r) { done->set_value(r); };
+    const StageDriver::Submission sub = driver.submit(make, cb);
+    EXPECT_NE(sub.ticket, 0u);
+    return f.get();
+  }
+  StageSetup setup;
+  MockDrive mock;
+  SimulatedClock clock;
+  StageDriver driver;
+};
+
+}  // namespace
+
+TEST(StageDriver, CaptureThenPositioningKeepTheCarriageCount) {
+  Rig rig;
+  std::vector<std::string> order;
+  StageDriver::Callbacks cb;
+  cb.accepted = [&](StageDriver::Ticket) { order.push_back("accepted"); };
+  cb.started = [&](const PlanClock& c) {
+    order.push_back("started");
+    EXPECT_EQ(c.start_ns, 11000000);  // now (1 ms) + lead 10 ms
+  };
+  const JobReport cap = rig.run(rig.capture(), cb);
+  EXPECT_EQ((std::vector<std::string>{"accepted", "started"}), order);
+  EXPECT_TRUE(cap.success) << cap.summary;
+  EXPECT_EQ(cap.id, "cap");
+  EXPECT_TRUE(cap.faults.empty());
+  EXPECT_DOUBLE_EQ(cap.final_position, 20.0);
+  EXPECT_EQ(rig.driver.carriage().count(), 16000);
+  EXPECT_NEAR(rig.mock.position(), 20.0, 1e-9);
+  EXPECT_GE(cap.execution.trigger_rise_ns, 0);
+  EXPECT_FALSE(cap.motion.empty());
+  EXPECT_NE(cap.summary.find("executed cap: 16000 steps (+0 stop-ramp), final 20 mm"), std::string::npos)
+      << cap.summary;
+  EXPECT_FALSE(rig.driver.busy());
+  ASSERT_TRUE(rig.driver.last_report());
+  EXPECT_TRUE(rig.driver.last_report()->execution.edges.empty());  // slim copy
+
+  const JobReport back = rig.run(rig.positioning(5.0));
+  EXPECT_TRUE(back.success) << back.summary;
+  EXPECT_DOUBLE_EQ(back.final_position, 5.0);
+  EXPECT_DOUBLE_EQ(rig.driver.position(), 5.0);
+  EXPECT_EQ(back.execution.trigger_rise_ns, -1);  // no trigger on a positioning move
+  // Nothing to do: no ticket, not busy.
+  const StageDriver::Submission none = rig.driver.submit(rig.positioning(5.0), {});
+  EXPECT_EQ(none.ticket, 0u);
+  EXPECT_EQ(none.refused, StageDriver::Refusal::kNone);
+  EXPECT_FALSE(rig.driver.busy());
+}
+
+TEST(StageDriver, RefusesWhileBusyOrDisabledAndBadJobsLeaveItIdle) {
+  Rig rig;
+  Gate gate;
+  StageDriver::Callbacks cb;
+  cb.started = [&](const PlanClock&) { gate.wait(); };
+  auto done = std::make_shared<std::promise<JobReport>>();
+  cb.done = [done](const JobReport& r) { done->set_value(r); };
+  ASSERT_NE(rig.driver.submit(rig.positioning(10.0), cb).ticket, 0u);
+  gate.wait_reached();
+  EXPECT_TRUE(rig.driver.busy());
+  EXPECT_EQ(rig.driver.active_id(), "move_to 10 mm");
+  EXPECT_EQ(rig.driver.submit(rig.capture(), {}).refused, StageDriver::Refusal::kBusy);
+  EXPECT_FALSE(rig.driver.set_enabled(false));  // never disabled mid-move
+  EXPECT_TRUE(rig.driver.enabled());
+  gate.open();
+  EXPECT_TRUE(done->get_future().get().success);
+
+  EXPECT_THROW(rig.driver.submit(rig.positioning(500.0), {}), InvalidArgument);
+  EXPECT_FALSE(rig.driver.busy());
+  EXPECT_TRUE(rig.driver.set_enabled(false));
+  EXPECT_EQ(rig.driver.submit(rig.positioning(1.0), {}).refused, StageDriver::Refusal::kDisabled);
+  EXPECT_FALSE(rig.mock.enabled());
+}
+
+// A stop that comes while the job is still queued is held and applied when the executor
+// starts: the positioning move ends at once, at rest, and reports why.
+TEST(StageDriver, StopReachesAQueuedPositioningMove) {
+  Rig rig;
+  Gate gate;
+  StageDriver::Callbacks cb;
+  cb.started = [&](const PlanClock&) { gate.wait(); };
+  auto done = std::make_shared<std::promise<JobReport>>();
+  cb.done = [done](const JobReport& r) { done->set_value(r); };
+  ASSERT_NE(rig.driver.submit(rig.positioning(30.0), cb).ticket, 0u);
+  gate.wait_reached();
+  EXPECT_TRUE(rig.driver.stop("test stop"));
+  gate.open();
+  const JobReport r = done->get_future().get();
+  EXPECT_FALSE(r.success);
+  EXPECT_FALSE(r.canceled);  // a stop, not this job's cancel
+  EXPECT_EQ(r.execution.steps_played, 0u);
+  ASSERT_FALSE(r.faults.empty());
+  EXPECT_NE(r.faults.front().find("stop requested: test stop"), std::string::npos) << r.faults.front();
+  EXPECT_DOUBLE_EQ(r.final_position, 0.0);
+  EXPECT_FALSE(rig.driver.stop("idle"));  // nothing runs
+}
+
+// A stop while the move plays (requested from the clock's 2000th wake-up, mid-move): a stop
+// ramp within the deceleration, then rest short of the target.
+TEST(StageDriver, StopMidMoveEndsWithAStopRamp) {
+  StageDriver* driver = nullptr;
+  Rig rig([&](std::uint64_t wakeup, std::int64_t) -> std::int64_t {
+    if (wakeup == 2000 && driver) driver->stop("mid-move");
+    return 0;
+  });
+  driver = &rig.driver;
+  const JobReport r = rig.run(rig.positioning(30.0));
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(r.execution.stopped);
+  EXPECT_GT(r.execution.ramp_steps, 0u);
+  EXPECT_GT(r.final_position, 0.0);
+  EXPECT_LT(r.final_position, 30.0);
+  EXPECT_EQ(rig.driver.carriage().count(), r.execution.final_count);
+  EXPECT_NEAR(rig.mock.position(), r.final_position, 1e-9);
+}
+
+TEST(StageDriver, CancelStopsOnlyItsOwnJob) {
+  Rig rig;
+  Gate gate;
+  StageDriver::Callbacks cb;
+  cb.started = [&](const PlanClock&) { gate.wait(); };
+  auto done = std::make_shared<std::promise<JobReport>>();
+  cb.done = [done](const JobReport& r) { done->set_value(r); };
+  const StageDriver::Ticket t = rig.driver.submit(rig.capture(), cb).ticket;
+  gate.wait_reached();
+  EXPECT_FALSE(rig.driver.cancel(t + 1, "someone else's"));
+  EXPECT_TRUE(rig.driver.cancel(t, "goal canceled"));
+  gate.open();
+  const JobReport r = done->get_future().get();
+  EXPECT_TRUE(r.canceled);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.summary.find("failed cap"), std::string::npos) << r.summary;
+  EXPECT_FALSE(rig.driver.cancel(t, "too late"));
+}
+
+TEST(StageDriver, AFailingCallbackNeitherMovesNorWedgesTheDriver) {
+  Rig rig;
+  StageDriver::Callbacks cb;
+  cb.started = [](const PlanClock&) { throw std::runtime_error("no clock mapping"); };
+  const JobReport r = rig.run(rig.positioning(10.0), cb);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.error, "no clock mapping");
+  EXPECT_EQ(r.faults.front(), "no clock mapping");
+  EXPECT_DOUBLE_EQ(r.final_position, 0.0);
+  EXPECT_EQ(rig.mock.counters().steps_taken, 0u);
+  EXPECT_TRUE(rig.run(rig.positioning(10.0)).success);  // the next job runs
+}
+
+TEST(DriverStatus, LevelsFromReadyToDisconnected) {
+  Rig rig;
+  const auto value = [](const DriverStatus& s, const std::string& key) {
+    for (const auto& [k, v] : s.values)
+      if (k == key) return v;
+    return std::string("?");
+  };
+  DriverStatus s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
+  EXPECT_EQ(s.level, DriverStatus::Level::kOk);
+  EXPECT_EQ(s.summary, "ready");
+  EXPECT_EQ(value(s, "steps_per_mm"), "800");
+  ASSERT_TRUE(rig.run(rig.positioning(2.0)).success);
+  // The simulated clock never runs real-time: a warning, once a move has run.
+  s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
+  EXPECT_EQ(value(s, "position_mm"), "2");
+  EXPECT_EQ(value(s, "last_move_valid"), "true");
+  // A carriage that moved behind the driver's back is "position lost".
+  rig.mock.home();
+  s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
+  EXPECT_EQ(s.level, DriverStatus::Level::kWarn);
+  EXPECT_NE(s.summary.find("position lost: mock carriage at 0 mm, commanded 2 mm"), std::string::npos) << s.summary;
+  MockFaults f;
+  f.disconnect_after_edges = 0;
+  rig.mock.set_faults(f);
+  EXPECT_FALSE(rig.run(rig.positioning(3.0)).success);
+  s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
+  EXPECT_EQ(s.level, DriverStatus::Level::kError);
+  EXPECT_EQ(s.summary, "drive disconnected");
+}
