@@ -1,9 +1,7 @@
 // erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4 or
 // libgpiod lines) with hard timing, fires the camera trigger on the same clock, and reports.
-// A translation layer: the checks, jobs, stop and bookkeeping are timing/stage_driver.hpp,
-// capture_job.hpp, positioning_job.hpp and executed_motion.hpp.
-//
-// Private (~) interface:
+// It translates: jobs, checks, stop and bookkeeping are timing/ (stage_driver.hpp, capture_job,
+// positioning_job, executed_motion, driver_status). Private (~) interface:
 //   action  ~execute         erfinv_stage/ExecuteTrajectory: a CaptureJob. A goal is REJECTED
 //                            (nothing moves) when one is running, the drive is disabled, or the
 //                            trajectory is bad (CaptureJob::make lists the checks). actionlib's
@@ -36,7 +34,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <std_srvs/Trigger.h>
-#include <tf2/LinearMath/Quaternion.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
@@ -115,7 +113,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
                         << p_.setup.limits.travel_max << "] mm");
   }
 
-  std::string refusal(StageDriver::Refusal why) const {
+  std::string refusal(StageDriver::Refusal why) const {  // kBusy or kDisabled
     if (why == StageDriver::Refusal::kBusy)
       return "busy: executing '" + driver_->active_id() + "'; cancel it or wait";
     return "the drive is disabled; call ~enable first";
@@ -135,9 +133,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
     StageDriver::Submission sub;
     try {
       sub = driver_->submit([&](const CarriagePosition& carriage) {
-        c->job = std::make_shared<const CaptureJob>(CaptureJob::make(
-            msg.trajectory_id, samples_from_msg(msg), plan_from_msg(msg), p_.setup, carriage));
-        return c->job;
+        return c->job = CaptureJob::make(msg.trajectory_id, samples_from_msg(msg), plan_from_msg(msg),
+                                         p_.setup, carriage);
       }, cb);
     } catch (const std::exception& e) {
       return reject(gh, std::string("bad trajectory: ") + e.what());
@@ -205,11 +202,10 @@ class StageDriverNodelet : public nodelet::Nodelet {
     double duration = 0;
     StageDriver::Submission sub;
     try {
-      sub = driver_->submit([&](const CarriagePosition& carriage) -> std::shared_ptr<const StageJob> {
-        std::optional<PositioningJob> job = PositioningJob::make(req.position, req.speed, p_.setup, carriage);
-        if (!job) return nullptr;
-        duration = job->duration();
-        return std::make_shared<const PositioningJob>(std::move(*job));
+      sub = driver_->submit([&](const CarriagePosition& carriage) {
+        auto job = PositioningJob::make(req.position, req.speed, p_.setup, carriage);
+        duration = job ? job->duration() : 0.0;
+        return job;
       }, {nullptr, nullptr, nullptr, [done](const JobReport& r) { done->set_value(r); }});
     } catch (const std::exception& e) {
       res.message = std::string("bad move: ") + e.what();
@@ -292,15 +288,9 @@ class StageDriverNodelet : public nodelet::Nodelet {
     tf.header.stamp = ros::Time::now();
     tf.header.frame_id = p_.stage.frames.carriage;
     tf.child_frame_id = p_.stage.frames.camera;
-    tf.transform.translation.x = p_.camera_xyz[0];
-    tf.transform.translation.y = p_.camera_xyz[1];
-    tf.transform.translation.z = p_.camera_xyz[2];
     tf2::Quaternion q;
     q.setRPY(p_.camera_rpy[0], p_.camera_rpy[1], p_.camera_rpy[2]);
-    tf.transform.rotation.x = q.x();
-    tf.transform.rotation.y = q.y();
-    tf.transform.rotation.z = q.z();
-    tf.transform.rotation.w = q.w();
+    tf.transform = tf2::toMsg(tf2::Transform(q, tf2::Vector3(p_.camera_xyz[0], p_.camera_xyz[1], p_.camera_xyz[2])));
     static_tf_.sendTransform(tf);
   }
 

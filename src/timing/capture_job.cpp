@@ -36,9 +36,10 @@ void check_trajectory_samples(const std::vector<TrajectoryState>& samples, const
 CaptureJob::CaptureJob(std::string id, CapturePlan plan, StepSchedule schedule)
     : StageJob(std::move(id), plan.move, std::move(schedule)), plan_(std::move(plan)) {}
 
-CaptureJob CaptureJob::make(std::string id, const std::vector<TrajectoryState>& samples,
-                            CapturePlan plan, const StageSetup& setup,
-                            const CarriagePosition& carriage) {
+std::shared_ptr<const CaptureJob> CaptureJob::make(std::string id,
+                                                   const std::vector<TrajectoryState>& samples,
+                                                   CapturePlan plan, const StageSetup& setup,
+                                                   const CarriagePosition& carriage) {
   const StageLimits& L = setup.limits;
   require_drive_grid(setup, carriage);
   check_trajectory_samples(samples, L);
@@ -74,7 +75,8 @@ CaptureJob CaptureJob::make(std::string id, const std::vector<TrajectoryState>& 
   StepSchedule schedule = build_step_schedule(
       move, setup.drive, carriage.home_position(), carriage.count(),
       ExposureWindow{plan.exposure_start, plan.exposure_end, plan.request.x_eps}, setup.trigger);
-  return CaptureJob(std::move(id), std::move(plan), std::move(schedule));
+  return std::shared_ptr<const CaptureJob>(
+      new CaptureJob(std::move(id), std::move(plan), std::move(schedule)));
 }
 
 }  // namespace erfinv_stage

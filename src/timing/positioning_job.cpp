@@ -9,9 +9,9 @@ PositioningJob::PositioningJob(double target, Trajectory move, StepSchedule sche
     : StageJob("move_to " + number(target) + " mm", std::move(move), std::move(schedule)),
       target_(target) {}
 
-std::optional<PositioningJob> PositioningJob::make(double target, double speed,
-                                                   const StageSetup& setup,
-                                                   const CarriagePosition& carriage) {
+std::shared_ptr<const PositioningJob> PositioningJob::make(double target, double speed,
+                                                           const StageSetup& setup,
+                                                           const CarriagePosition& carriage) {
   require_drive_grid(setup, carriage);
   require_finite("move_to position", target);
   require_finite("move_to speed", speed);
@@ -23,10 +23,11 @@ std::optional<PositioningJob> PositioningJob::make(double target, double speed,
   const double here = carriage.position();
   Trajectory move = plan_positioning_move(here, target, v, setup.positioning_accel, 0.0,
                                           L.travel_min, L.travel_max);
-  if (carriage.at(target)) return std::nullopt;
+  if (carriage.at(target)) return nullptr;
   StepSchedule schedule =
       build_step_schedule(move, setup.drive, carriage.home_position(), carriage.count());
-  return PositioningJob(target, std::move(move), std::move(schedule));
+  return std::shared_ptr<const PositioningJob>(
+      new PositioningJob(target, std::move(move), std::move(schedule)));
 }
 
 }  // namespace erfinv_stage

@@ -4,6 +4,7 @@
 // (samples_from_msg) and the plan (plan_from_msg); everything else is here.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -29,9 +30,10 @@ class CaptureJob : public StageJob {
   //  5. the plan starts at the carriage (within half a step);
   //  6. its step schedule from the carriage's count, with the trigger, keeps the drive's rules
   //     (validate_step_schedule).
-  static CaptureJob make(std::string id, const std::vector<TrajectoryState>& samples,
-                         CapturePlan plan, const StageSetup& setup,
-                         const CarriagePosition& carriage);
+  static std::shared_ptr<const CaptureJob> make(std::string id,
+                                                const std::vector<TrajectoryState>& samples,
+                                                CapturePlan plan, const StageSetup& setup,
+                                                const CarriagePosition& carriage);
 
   const CapturePlan& plan() const { return plan_; }
   ExposureWindow exposure_window() const {

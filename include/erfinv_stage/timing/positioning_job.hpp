@@ -2,7 +2,7 @@
 // (plan_positioning_move, trapezoidal), with no trigger. Brings the carriage to a capture's x0.
 #pragma once
 
-#include <optional>
+#include <memory>
 
 #include "erfinv_stage/timing/carriage_position.hpp"
 #include "erfinv_stage/timing/stage_job.hpp"
@@ -12,11 +12,12 @@ namespace erfinv_stage {
 class PositioningJob : public StageJob {
  public:
   // Cruise at `speed` (0: setup.positioning_speed), accelerate at setup.positioning_accel.
-  // None when the carriage is at `target` already (within half a step). Throws InvalidArgument
+  // Null when the carriage is at `target` already (within half a step). Throws InvalidArgument
   // (nothing moves) for a non-finite target or speed, a negative speed, a speed above the
   // stage's v_max, a target off the soft travel, or a schedule too fast for the drive.
-  static std::optional<PositioningJob> make(double target, double speed, const StageSetup& setup,
-                                            const CarriagePosition& carriage);
+  static std::shared_ptr<const PositioningJob> make(double target, double speed,
+                                                    const StageSetup& setup,
+                                                    const CarriagePosition& carriage);
 
   double target() const { return target_; }  // mm
 

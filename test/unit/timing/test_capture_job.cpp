@@ -17,16 +17,16 @@ struct Capture {
   std::vector<TrajectoryState> samples = plan.move.sample(0.002);
   StageSetup setup = test::stage_setup();
   StepGrid home = test::fast_drive().grid(0.0);  // the carriage at home, count 0
-  CaptureJob make() const { return CaptureJob::make("cap", samples, plan, setup, CarriagePosition(home)); }
+  std::shared_ptr<const CaptureJob> make() const { return CaptureJob::make("cap", samples, plan, setup, CarriagePosition(home)); }
 };
 
 }  // namespace
 
 TEST(CaptureJob, GoodCaptureBecomesTheScheduleFromTheCarriage) {
   Capture c;
-  const CaptureJob job = c.make();
-  EXPECT_EQ(job.id(), "cap");
-  const StepSchedule& s = *job.schedule();
+  const std::shared_ptr<const CaptureJob> job = c.make();
+  EXPECT_EQ(job->id(), "cap");
+  const StepSchedule& s = *job->schedule();
   EXPECT_EQ(s.count_begin, 0);
   EXPECT_DOUBLE_EQ(s.x_origin, 0.0);
   EXPECT_EQ(s.size(), static_cast<std::size_t>(std::llround(20.0 * c.setup.drive.steps_per_mm)));
@@ -34,17 +34,17 @@ TEST(CaptureJob, GoodCaptureBecomesTheScheduleFromTheCarriage) {
   ASSERT_TRUE(s.has_trigger);
   EXPECT_DOUBLE_EQ(s.trigger_rise, c.plan.exposure_start);
   EXPECT_DOUBLE_EQ(s.trigger_fall, c.plan.exposure_end);
-  EXPECT_DOUBLE_EQ(job.exposure_window().x_eps, 10.0);
-  EXPECT_DOUBLE_EQ(job.duration(), c.plan.move.t_end() - c.plan.move.t_begin());
+  EXPECT_DOUBLE_EQ(job->exposure_window().x_eps, 10.0);
+  EXPECT_DOUBLE_EQ(job->duration(), c.plan.move.t_end() - c.plan.move.t_begin());
 }
 
 TEST(CaptureJob, CarriageAwayFromHomeCountsOnFromItsCount) {
   Capture c;
   const CarriagePosition carriage(c.setup.drive.grid(-3.0), 2400);  // -3 + 2400 / 800 = 0 mm
-  const CaptureJob job = CaptureJob::make("cap", c.samples, c.plan, c.setup, carriage);
-  EXPECT_EQ(job.schedule()->count_begin, 2400);
-  EXPECT_DOUBLE_EQ(job.schedule()->x_origin, -3.0);
-  EXPECT_EQ(job.schedule()->count.back(), 2400 + 16000);
+  const auto job = CaptureJob::make("cap", c.samples, c.plan, c.setup, carriage);
+  EXPECT_EQ(job->schedule()->count_begin, 2400);
+  EXPECT_DOUBLE_EQ(job->schedule()->x_origin, -3.0);
+  EXPECT_EQ(job->schedule()->count.back(), 2400 + 16000);
 }
 
 TEST(CaptureJob, BadSamplesAreNamed) {

@@ -11,7 +11,7 @@ using test::throws_naming;
 TEST(PositioningJob, MovesFromTheCarriageToTheTargetWithoutTrigger) {
   const StageSetup setup = test::stage_setup();
   const CarriagePosition carriage(setup.drive.grid(2.0), 800);  // at 3 mm
-  const std::optional<PositioningJob> job = PositioningJob::make(10.0, 0.0, setup, carriage);
+  const auto job = PositioningJob::make(10.0, 0.0, setup, carriage);
   ASSERT_TRUE(job);
   EXPECT_EQ(job->id(), "move_to 10 mm");
   EXPECT_DOUBLE_EQ(job->target(), 10.0);
@@ -24,7 +24,7 @@ TEST(PositioningJob, MovesFromTheCarriageToTheTargetWithoutTrigger) {
   EXPECT_NEAR(job->move().peak_speed(), 50.0, 1e-9);
   EXPECT_NEAR(job->move().state(job->move().t_end()).v, 0.0, 1e-12);
   // And back down, at a given speed.
-  const std::optional<PositioningJob> back = PositioningJob::make(0.5, 20.0, setup, carriage);
+  const auto back = PositioningJob::make(0.5, 20.0, setup, carriage);
   ASSERT_TRUE(back);
   EXPECT_NEAR(back->move().peak_speed(), 20.0, 1e-9);
   EXPECT_EQ(back->schedule()->dir.front(), -1);

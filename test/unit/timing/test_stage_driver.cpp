@@ -59,16 +59,12 @@ struct Rig {
     driver.set_enabled(true);
   }
   StageDriver::JobFactory positioning(double target) {
-    return [this, target](const CarriagePosition& c) -> std::shared_ptr<const StageJob> {
-      auto job = PositioningJob::make(target, 0.0, setup, c);
-      return job ? std::make_shared<const PositioningJob>(std::move(*job)) : nullptr;
-    };
+    return [this, target](const CarriagePosition& c) { return PositioningJob::make(target, 0.0, setup, c); };
   }
   StageDriver::JobFactory capture() {
     return [this](const CarriagePosition& c) {
       const CapturePlan plan = plan_capture(test::short_capture());
-      return std::make_shared<const CaptureJob>(
-          CaptureJob::make("cap", plan.move.sample(0.002), plan, setup, c));
+      return CaptureJob::make("cap", plan.move.sample(0.002), plan, setup, c);
     };
   }
   // Submits and waits for the report. Between jobs the simulated clock moves on 1 ms, as real
