@@ -134,7 +134,13 @@ TEST_F(StageDriverTest, PlanExecutesAndStatesMatchThePlan) {
   ASSERT_NEAR(x0, 0.0, 1e-9);  // home_position
   const CapturePlan plan = plan_capture(request(0.0, 20.0));
   rec.clear();
-  a_->sendGoal(goal_for(plan, "rostest-1"));
+  std::mutex fb_mutex;
+  std::vector<ExecuteTrajectoryFeedback> feedback;
+  a_->sendGoal(goal_for(plan, "rostest-1"), Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
+               [&](const ExecuteTrajectoryFeedbackConstPtr& fb) {
+                 std::lock_guard<std::mutex> l(fb_mutex);
+                 feedback.push_back(*fb);
+               });
   ASSERT_TRUE(a_->waitForResult(ros::Duration(20)));
   ASSERT_EQ(a_->getState(), State::SUCCEEDED) << a_->getState().getText();
   const auto res = a_->getResult();
@@ -143,6 +149,30 @@ TEST_F(StageDriverTest, PlanExecutesAndStatesMatchThePlan) {
   EXPECT_EQ(res->drive_rule_violations, 0u);
   EXPECT_GT(res->timing.edges, 2 * 20 * 160u);
   ros::Duration(0.3).sleep();
+
+  // Feedback: t is the plan time of the last played edge, so the position is the plan's there
+  // (within what a 10 ms preemption between the two reads moves), and t inside the exposure
+  // window means the carriage is inside x_eps -+ gamma; progress is the edge fraction.
+  {
+    std::lock_guard<std::mutex> l(fb_mutex);
+    ASSERT_GT(feedback.size(), 5u);
+    std::size_t exposing = 0;
+    for (std::size_t i = 0; i < feedback.size(); ++i) {
+      const ExecuteTrajectoryFeedback& fb = feedback[i];
+      EXPECT_GE(fb.t, plan.move.t_begin());
+      EXPECT_LE(fb.t, plan.move.t_end() + 1e-6);
+      if (i > 0) EXPECT_GE(fb.t, feedback[i - 1].t);
+      EXPECT_NEAR(fb.position, plan.move.state(fb.t).x, 0.5) << "t = " << fb.t;
+      EXPECT_GE(fb.progress, 0.0);
+      EXPECT_LE(fb.progress, 1.0);
+      if (fb.t >= plan.exposure_start && fb.t <= plan.exposure_end) {
+        ++exposing;
+        EXPECT_GE(fb.position, 10.0 - 3.0 - 0.5);
+        EXPECT_LE(fb.position, 10.0 + 3.0 + 0.5);
+      }
+    }
+    EXPECT_GT(exposing, 0u);
+  }
 
   std::lock_guard<std::mutex> l(rec.m);
   ASSERT_EQ(rec.commanded.size(), 1u);
