@@ -24,7 +24,7 @@ struct DriveConfig {
 
   static DriveConfig from_motor(double motor_steps_per_rev, double microsteps, double lead_mm);
 
-  double step_mm() const { return 1.0 / steps_per_mm; }
+  double step_mm() const { return grid(0.0).step_mm(); }
   // The motor counts of this drive, count 0 at x_origin.
   StepGrid grid(double x_origin) const { return StepGrid{x_origin, steps_per_mm}; }
   // The shortest time between two STEP active edges: the rate limit, and room for one pulse

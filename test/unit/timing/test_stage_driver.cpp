@@ -79,6 +79,24 @@ struct Rig {
     EXPECT_NE(sub.ticket, 0u);
     return f.get();
   }
+  // Submits with the worker held in the job's `started` callback (queued, not playing) until
+  // the gate opens; waits until it is held there.
+  struct Held {
+    StageDriver::Ticket ticket = 0;
+    std::future<JobReport> report;
+  };
+  Held submit_held(const StageDriver::JobFactory& make, Gate& gate) {
+    auto done = std::make_shared<std::promise<JobReport>>();
+    Held h;
+    h.report = done->get_future();
+    StageDriver::Callbacks cb;
+    cb.started = [&gate](const PlanClock&) { gate.wait(); };
+    cb.done = [done](const JobReport& r) { done->set_value(r); };
+    h.ticket = driver.submit(make, cb).ticket;
+    EXPECT_NE(h.ticket, 0u);
+    if (h.ticket) gate.wait_reached();
+    return h;
+  }
   StageSetup setup;
   MockDrive mock;
   SimulatedClock clock;
@@ -127,19 +145,14 @@ TEST(StageDriver, CaptureThenPositioningKeepTheCarriageCount) {
 TEST(StageDriver, RefusesWhileBusyOrDisabledAndBadJobsLeaveItIdle) {
   Rig rig;
   Gate gate;
-  StageDriver::Callbacks cb;
-  cb.started = [&](const PlanClock&) { gate.wait(); };
-  auto done = std::make_shared<std::promise<JobReport>>();
-  cb.done = [done](const JobReport& r) { done->set_value(r); };
-  ASSERT_NE(rig.driver.submit(rig.positioning(10.0), cb).ticket, 0u);
-  gate.wait_reached();
+  Rig::Held held = rig.submit_held(rig.positioning(10.0), gate);
   EXPECT_TRUE(rig.driver.busy());
   EXPECT_EQ(rig.driver.active_id(), "move_to 10 mm");
   EXPECT_EQ(rig.driver.submit(rig.capture(), {}).refused, StageDriver::Refusal::kBusy);
   EXPECT_FALSE(rig.driver.set_enabled(false));  // never disabled mid-move
   EXPECT_TRUE(rig.driver.enabled());
   gate.open();
-  EXPECT_TRUE(done->get_future().get().success);
+  EXPECT_TRUE(held.report.get().success);
 
   EXPECT_THROW(rig.driver.submit(rig.positioning(500.0), {}), InvalidArgument);
   EXPECT_FALSE(rig.driver.busy());
@@ -153,15 +166,10 @@ TEST(StageDriver, RefusesWhileBusyOrDisabledAndBadJobsLeaveItIdle) {
 TEST(StageDriver, StopReachesAQueuedPositioningMove) {
   Rig rig;
   Gate gate;
-  StageDriver::Callbacks cb;
-  cb.started = [&](const PlanClock&) { gate.wait(); };
-  auto done = std::make_shared<std::promise<JobReport>>();
-  cb.done = [done](const JobReport& r) { done->set_value(r); };
-  ASSERT_NE(rig.driver.submit(rig.positioning(30.0), cb).ticket, 0u);
-  gate.wait_reached();
+  Rig::Held held = rig.submit_held(rig.positioning(30.0), gate);
   EXPECT_TRUE(rig.driver.stop("test stop"));
   gate.open();
-  const JobReport r = done->get_future().get();
+  const JobReport r = held.report.get();
   EXPECT_FALSE(r.success);
   EXPECT_FALSE(r.canceled);  // a stop, not this job's cancel
   EXPECT_EQ(r.execution.steps_played, 0u);
@@ -193,16 +201,12 @@ TEST(StageDriver, StopMidMoveEndsWithAStopRamp) {
 TEST(StageDriver, CancelStopsOnlyItsOwnJob) {
   Rig rig;
   Gate gate;
-  StageDriver::Callbacks cb;
-  cb.started = [&](const PlanClock&) { gate.wait(); };
-  auto done = std::make_shared<std::promise<JobReport>>();
-  cb.done = [done](const JobReport& r) { done->set_value(r); };
-  const StageDriver::Ticket t = rig.driver.submit(rig.capture(), cb).ticket;
-  gate.wait_reached();
+  Rig::Held held = rig.submit_held(rig.capture(), gate);
+  const StageDriver::Ticket t = held.ticket;
   EXPECT_FALSE(rig.driver.cancel(t + 1, "someone else's"));
   EXPECT_TRUE(rig.driver.cancel(t, "goal canceled"));
   gate.open();
-  const JobReport r = done->get_future().get();
+  const JobReport r = held.report.get();
   EXPECT_TRUE(r.canceled);
   EXPECT_FALSE(r.success);
   EXPECT_NE(r.summary.find("failed cap"), std::string::npos) << r.summary;
