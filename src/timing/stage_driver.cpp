@@ -190,10 +190,12 @@ void StageDriver::run(const Active& active) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     rep.canceled = canceled_;
-    JobReport slim = rep;
-    slim.execution.edges.clear();
-    slim.motion.clear();
-    last_report_ = std::move(slim);
+    // The copy kept for status queries leaves out the bulk (every edge, every motion sample).
+    std::vector<EdgeRecord> edges = std::move(r.edges);
+    std::vector<MotionSample> motion = std::move(rep.motion);
+    last_report_ = rep;
+    r.edges = std::move(edges);
+    rep.motion = std::move(motion);
     busy_ = false;
     started_ = false;
     active_id_.clear();

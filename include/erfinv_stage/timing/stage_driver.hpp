@@ -3,16 +3,18 @@
 // line, the last job's report). The StageDriverNodelet translates messages to jobs and reports
 // to messages; everything that decides is here.
 //
-// Stop: stop() ends whatever job runs, capture or positioning, queued or playing, with the
-// executor's stop ramp (ExecutorConfig::stop_deceleration); cancel(ticket) does the same for
-// one job only and marks its report canceled. A stop that comes before the job reaches the
-// executor is held and applied the moment the executor starts, so no job escapes a stop. Both
-// are safe from any thread and return at once; wait_idle() waits for the rest.
+// Stop: stop() ends whatever job runs, capture or positioning, queued or playing: a playing
+// job with the executor's stop ramp (ExecutorConfig::stop_deceleration), a queued one before
+// any line moves (the start is decided under the same lock as the stop). cancel(ticket) does
+// the same for one job only and marks its report canceled. Both are safe from any thread and
+// return at once; wait_idle() waits for the rest.
 //
-// Threads: submit / stop / cancel / set_enabled take one mutex; the worker never holds it while
-// it calls a callback, so a callback may take the caller's locks (actionlib's) freely.
+// Threads: submit / stop / cancel / set_enabled take one mutex. submit() calls the job factory
+// and `accepted` under it, on the caller's thread; the worker never holds it while it calls
+// started / progress / done, so those may take the caller's locks (actionlib's) freely.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
