@@ -161,7 +161,9 @@ TEST_F(StageDriverTest, PlanExecutesAndStatesMatchThePlan) {
       const ExecuteTrajectoryFeedback& fb = feedback[i];
       EXPECT_GE(fb.t, plan.move.t_begin());
       EXPECT_LE(fb.t, plan.move.t_end() + 1e-6);
-      if (i > 0) EXPECT_GE(fb.t, feedback[i - 1].t);
+      if (i > 0) {
+        EXPECT_GE(fb.t, feedback[i - 1].t);
+      }
       EXPECT_NEAR(fb.position, plan.move.state(fb.t).x, 0.5) << "t = " << fb.t;
       EXPECT_GE(fb.progress, 0.0);
       EXPECT_LE(fb.progress, 1.0);
