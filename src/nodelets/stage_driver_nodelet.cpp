@@ -1,7 +1,7 @@
 // erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4 or
 // libgpiod lines) with hard timing, fires the camera trigger on the same clock, and reports.
 // It translates: jobs, checks, stop and bookkeeping are timing/ (stage_driver.hpp, capture_job,
-// positioning_job, executed_motion, driver_status). Private (~) interface:
+// positioning_job, executed_motion, driver_status). Private (~) interface (README, nodelet table):
 //   action  ~execute         erfinv_stage/ExecuteTrajectory: a CaptureJob. A goal is REJECTED
 //                            (nothing moves) when one is running, the drive is disabled, or the
 //                            trajectory is bad (CaptureJob::make lists the checks). actionlib's
