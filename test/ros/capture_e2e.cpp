@@ -152,21 +152,26 @@ TEST_F(CaptureE2E, RefinedPsfBeatsExpectedUnderAStageFault) {
 
 TEST_F(CaptureE2E, CancelMidCaptureLeavesTheStageAtRest) {
   std::string phase;
+  ros::Time moving_since;  // when the coordinator first said "moving" (positioning is over)
   std::mutex m;
   client_->sendGoal(goal_for("erfinv"), Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
                     [&](const CaptureFeedbackConstPtr& fb) {
                       std::lock_guard<std::mutex> l(m);
                       phase = fb->phase;
+                      if (moving_since.isZero() && (phase == "moving" || phase == "exposing"))
+                        moving_since = ros::Time::now();
                     });
   const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(30);
   for (;;) {
     {
       std::lock_guard<std::mutex> l(m);
-      // a fifth into the move, as joint_states see it (the action's first feedback of a move
-      // may still carry the previous move's progress)
-      if (phase == "moving" || phase == "exposing") {
+      // a fifth into the move, as joint_states see it: only a joint state stamped after
+      // "moving" counts (a late one from the positioning move back to x0 passes 54 mm too)
+      if (!moving_since.isZero()) {
         std::lock_guard<std::mutex> lj(joints_mutex);
-        if (!joints.empty() && joints.back().position.at(0) * 1e3 >= 54.0) break;
+        if (!joints.empty() && joints.back().header.stamp > moving_since &&
+            joints.back().position.at(0) * 1e3 >= 54.0)
+          break;
       }
     }
     ASSERT_LT(ros::WallTime::now(), until) << "never saw the move get going";
