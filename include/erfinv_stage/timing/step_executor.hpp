@@ -16,6 +16,7 @@
 #include <atomic>
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -65,7 +66,8 @@ struct ExecutionResult {
 
 struct ExecutorProgress {
   bool running = false;
-  double fraction = 0;    // edges played / edges planned
+  double fraction = 0;    // edges played / edges planned (a stop ramp's edges not counted)
+  double t = 0;           // s, plan time of the last played edge (plan or stop ramp); t_begin before
   double position = 0;    // mm, commanded
   double velocity = 0;    // mm/s, planned velocity at the last step
   double lateness_us = 0;  // of the last edge
@@ -86,6 +88,8 @@ class StepExecutor {
   // Plays on a dedicated thread with the real-time settings. Validates first (throws on the
   // caller's thread). Throws std::logic_error when a schedule is still playing.
   void start(StepSchedule schedule, std::int64_t start_ns);
+  // The same for a shared schedule (no copy); it must not change while it plays.
+  void start(std::shared_ptr<const StepSchedule> schedule, std::int64_t start_ns);
   bool busy() const { return running_.load(); }
   // Joins the thread started by start() and returns its result.
   ExecutionResult wait();
@@ -114,7 +118,7 @@ class StepExecutor {
   std::atomic<std::int64_t> count_{0};
   std::atomic<std::int64_t> edges_done_{0}, edges_total_{0};
   std::atomic<std::int64_t> last_late_ns_{0};
-  std::atomic<double> velocity_{0}, position_{0};
+  std::atomic<double> velocity_{0}, position_{0}, plan_time_{0};
 };
 
 }  // namespace erfinv_stage
