@@ -23,7 +23,10 @@ offset_x: 0                    # px, region of interest
 offset_y: 0
 frame_id: camera               # header.frame_id (the stage driver's camera frame)
 camera_name: erfinv_camera     # camera_info_manager's name (checked against the calibration file)
-camera_info_url: ""            # e.g. file:///path/camera.yaml; "": uncalibrated (size only)
+# camera_info_manager URL of the calibration (camera_calibration's YAML), e.g.
+# file:///home/lab/.ros/camera_info/erfinv_camera.yaml; it must be for the width x height streamed
+# (a mismatch is warned at connection). "": uncalibrated (camera_info carries the size only).
+camera_info_url: ""
 buffer_count: 8                # buffers in the stream's pool, [2, 256]
 
 # ---- exposure: must match the stage driver's trigger_mode (config/str4_stage.yaml) ----

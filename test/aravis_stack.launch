@@ -6,6 +6,7 @@
   <arg name="camera_id"/>
   <arg name="width"/>
   <arg name="height"/>
+  <arg name="camera_info_url" default=""/>
 
   <node pkg="nodelet" type="nodelet" name="planner" args="load erfinv_stage/PlannerNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/stage.yaml" command="load"/>
@@ -29,6 +30,7 @@
     <param name="camera_id" value="$(arg camera_id)"/>
     <param name="width" value="$(arg width)"/>
     <param name="height" value="$(arg height)"/>
+    <param name="camera_info_url" value="$(arg camera_info_url)"/>
     <param name="exposure_mode" value=""/>   <!-- the fakes have no ExposureMode -->
     <param name="exposure_time_us" value="1000.0"/>
     <param name="gain" value="0.0"/>

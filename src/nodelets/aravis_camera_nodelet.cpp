@@ -203,7 +203,15 @@ class AravisCameraNodelet : public nodelet::Nodelet {
                           << ", " << s.camera.protocol << ") " << s.reason << ": " << s.settings.pixel_format
                           << " " << s.settings.width << " x " << s.settings.height << ", trigger "
                           << s.settings.trigger_mode << " " << s.settings.trigger_source);
-    else
+    if (s.state == CameraState::kStreaming && info_ && info_->isCalibrated()) {
+      const sensor_msgs::CameraInfo ci = info_->getCameraInfo();
+      if (ci.width != static_cast<std::uint32_t>(s.settings.width) ||
+          ci.height != static_cast<std::uint32_t>(s.settings.height))
+        NODELET_WARN_STREAM("the calibration (camera_info_url) is for " << ci.width << " x " << ci.height
+                            << ", the camera streams " << s.settings.width << " x " << s.settings.height
+                            << ": camera_info does not fit the images");
+    }
+    if (s.state != CameraState::kStreaming)
       NODELET_ERROR_STREAM("camera " << to_string(s.state) << ": " << s.reason);
   }
 

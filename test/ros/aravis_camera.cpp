@@ -33,6 +33,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -259,6 +260,35 @@ TEST_F(AravisCamera, GigeSoftwareTriggersYieldExactlyNFrames) {
   ASSERT_EQ(seen.infos[info].size(), static_cast<std::size_t>(kN));
   EXPECT_EQ(seen.infos[info].back().header.stamp, imgs.back().header.stamp);
   EXPECT_EQ(seen.infos[info].back().width, 128u);
+}
+
+// camera_info_manager: the Fake's camera_info is the calibration at ~camera_info_url, stamped
+// like its image; the GigE camera has none (uncalibrated: the size only, K all zero).
+TEST_F(AravisCamera, CameraInfoFromTheCalibrationUrl) {
+  ASSERT_TRUE(wait_for([] {
+    std::lock_guard<std::mutex> lock(seen.m);
+    return !seen.infos["/camera/camera_info"].empty() && !seen.infos["/gige/camera/camera_info"].empty();
+  }, 5.0));
+  std::lock_guard<std::mutex> lock(seen.m);
+  const sensor_msgs::CameraInfo& info = seen.infos["/camera/camera_info"].back();
+  EXPECT_EQ(info.width, 320u);
+  EXPECT_EQ(info.height, 240u);
+  EXPECT_EQ(info.K[0], 400.0);
+  EXPECT_EQ(info.K[2], 160.5);
+  EXPECT_EQ(info.K[4], 401.0);
+  EXPECT_EQ(info.distortion_model, "plumb_bob");
+  ASSERT_EQ(info.D.size(), 5u);
+  EXPECT_EQ(info.D[0], -0.1);
+  EXPECT_EQ(info.header.frame_id, "camera");
+  // (The newest info's image may still be on its way: any earlier pair will do.)
+  std::set<ros::Time> image_stamps;
+  for (const auto& img : seen.images["/camera/image_raw"]) image_stamps.insert(img.header.stamp);
+  std::size_t paired = 0;
+  for (const auto& i : seen.infos["/camera/camera_info"]) paired += image_stamps.count(i.header.stamp);
+  EXPECT_GE(paired + 1, seen.infos["/camera/camera_info"].size()) << "camera_info not stamped like its image";
+  const sensor_msgs::CameraInfo& gige = seen.infos["/gige/camera/camera_info"].back();
+  EXPECT_EQ(gige.width, 128u);
+  EXPECT_EQ(gige.K[0], 0.0);
 }
 
 TEST_F(AravisCamera, OneTriggerAfterALongIdleYieldsItsFrame) {

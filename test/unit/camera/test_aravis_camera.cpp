@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -174,6 +175,36 @@ TEST_F(FakeInterface, StreamsFramesOfTheConfiguredSize) {
   EXPECT_EQ(n.completed, frames.size());
   EXPECT_EQ(n.incomplete, 0u);
   EXPECT_EQ(n.frame_id_gaps, 0u);
+}
+
+// A consumer slower than the camera empties the pool: the frames the camera had no buffer for
+// are counted (Aravis's underruns), not silently lost. The Fake makes a frame every 40 ms; each
+// callback here holds its buffer 150 ms, so with 2 buffers the camera finds none free again and
+// again.
+TEST_F(FakeInterface, CountsFramesLostToAnEmptyPool) {
+  AravisCamera cam("Fake_1");
+  CameraConfig c = fake_config();
+  c.width = 64;
+  c.height = 48;
+  cam.configure(c);
+  std::atomic<int> frames{0};
+  cam.start(2, [&](const FrameView&) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    ++frames;
+  });
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < deadline && (frames < 4 || cam.counters().underruns < 2))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const StreamCounters during = cam.counters();
+  cam.stop();
+  const StreamCounters after = cam.counters();  // kept after the stream is gone
+  std::printf("slow consumer, 2 buffers: %llu frames delivered, %llu lost to underruns\n",
+              static_cast<unsigned long long>(after.completed),
+              static_cast<unsigned long long>(after.underruns));
+  EXPECT_GE(frames.load(), 4);
+  EXPECT_GE(during.underruns, 2u);
+  EXPECT_GE(after.underruns, during.underruns);
+  EXPECT_EQ(after.incomplete, 0u);
 }
 
 TEST_F(FakeInterface, ControlLostAtTheDeviceLayer) {
