@@ -1,11 +1,11 @@
-#include "erfinv_stage/scene.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
 
 #include <opencv2/imgproc.hpp>
 
 #include <random>
 
-#include "erfinv_stage/errors.hpp"
-#include "erfinv_stage/image_io.hpp"
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/image_io.hpp"
 
 namespace erfinv_stage {
 
