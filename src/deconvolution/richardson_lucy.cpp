@@ -103,6 +103,11 @@ RlResult richardson_lucy(const cv::Mat& observed, const cv::Mat& psf, const RlOp
     result.converged = result.converged && r.converged;
     result.acceleration_fallbacks += r.acceleration_fallbacks;
     result.engine = r.engine;
+    if (r.cancelled) {
+      result.cancelled = true;
+      result.converged = false;
+      return result;  // no image: a partial estimate must not pass for a restoration
+    }
     restored.push_back(r.estimate);
   }
   if (restored.size() == 1)

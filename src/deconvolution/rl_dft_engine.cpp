@@ -85,6 +85,10 @@ RlChannelResult iterate(Model& model, RlBoundary boundary, const RlChannelProble
     rl_update(from.ptr<float>(), back.ptr<float>(), sp, n, o.non_negative, to.ptr<float>());
   };
   for (int it = 0; it < o.iterations;) {
+    if (o.cancelled && o.cancelled()) {
+      res.cancelled = true;
+      break;
+    }
     const cv::Mat* from = &x;
     if (o.accelerate) {
       acc.predict(x.ptr<float>(), y.ptr<float>(), o.non_negative);

@@ -22,6 +22,7 @@ struct RlChannelResult {
   cv::Mat estimate;
   int iterations = 0;
   bool converged = false;
+  bool cancelled = false;
   int acceleration_fallbacks = 0;
   std::string engine;
 };

@@ -46,9 +46,9 @@ class RowSolver {
     if (s.use_fft) fft_ = std::make_unique<RowFftCorrelator>(n, s.a);
   }
 
-  // Returns the iterations run; `converged` and `fallbacks` are updated.
+  // Returns the iterations run; `converged`, `cancelled` and `fallbacks` are updated.
   int solve(const float* g, const float* w, const float* init, float* out, bool& converged,
-            int& fallbacks) {
+            bool& cancelled, int& fallbacks) {
     const int n = s_.n;
     if (w)
       rl_weighted_data(g, w, n, p_, wdata_.data());
@@ -72,6 +72,10 @@ class RowSolver {
     int it = 0;
     converged = false;
     for (; it < o_.iterations;) {
+      if (o_.cancelled && o_.cancelled()) {
+        cancelled = true;
+        break;
+      }
       const float* from = x_.data();
       if (o_.accelerate) {
         acc_.predict(x_.data(), y_.data(), o_.non_negative);
@@ -179,7 +183,7 @@ RlChannelResult rl_row_engine(const RlChannelProblem& pb, const RlOptions& o) {
   res.estimate.create(pb.observed.size(), CV_32FC1);
   res.engine = s.use_fft ? "rows-fft" : "rows-direct";
   std::atomic<int> max_it{0}, fallbacks{0};
-  std::atomic<bool> all_converged{true};
+  std::atomic<bool> all_converged{true}, cancelled{false};
   const int rows = pb.observed.rows;
   const int stripes = std::max(1, std::min(rows, 8 * std::max(1, cv::getNumThreads())));
   cv::parallel_for_(
@@ -188,13 +192,14 @@ RlChannelResult rl_row_engine(const RlChannelProblem& pb, const RlOptions& o) {
         RowSolver solver(s, o);
         int local_max = 0, local_fb = 0;
         bool local_conv = true;
-        for (int r = range.start; r < range.end; ++r) {
-          bool conv = false;
+        for (int r = range.start; r < range.end && !cancelled; ++r) {
+          bool conv = false, stop = false;
           const int it = solver.solve(pb.observed.ptr<float>(r),
                                       pb.weights.empty() ? nullptr : pb.weights.ptr<float>(r),
                                       pb.init.empty() ? nullptr : pb.init.ptr<float>(r),
-                                      res.estimate.ptr<float>(r), conv,
+                                      res.estimate.ptr<float>(r), conv, stop,
                                       local_fb);
+          if (stop) cancelled = true;
           local_max = std::max(local_max, it);
           local_conv = local_conv && conv;
         }
@@ -207,7 +212,8 @@ RlChannelResult rl_row_engine(const RlChannelProblem& pb, const RlOptions& o) {
       stripes);
   res.iterations = max_it;
   res.acceleration_fallbacks = fallbacks;
-  res.converged = all_converged && o.stop_relative_change > 0;
+  res.cancelled = cancelled;
+  res.converged = all_converged && o.stop_relative_change > 0 && !res.cancelled;
   return res;
 }
 

@@ -2,33 +2,31 @@
 
 #include <opencv2/core.hpp>
 
-#include <chrono>
 #include <filesystem>
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/image_io.hpp"
 #include "erfinv_stage/experiment/image_quality.hpp"
-#include "erfinv_stage/deconvolution/richardson_lucy.hpp"
 
 namespace erfinv_stage {
 namespace {
 
-Restoration restore(const cv::Mat& blurred, const cv::Mat& latent, const cv::Mat& psf,
-                    const std::string& source, const RlOptions& options) {
-  Restoration r;
+// Restored, clipped and scored; false when options.cancelled stopped it.
+bool score(const cv::Mat& blurred, const cv::Mat& latent, const cv::Mat& psf,
+           const std::string& source, const RestoreOptions& options, Restoration& r) {
   r.psf_source = source;
-  const auto start = std::chrono::steady_clock::now();
-  RlResult rl = richardson_lucy(blurred, psf, options);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  RestoreResult rl = restore(blurred, psf, options);
+  if (rl.cancelled) return false;
+  r.seconds = rl.seconds;
   // As scikit-image's default clip: the restored image lives on the sensor's [0, 1].
   cv::min(cv::max(rl.image, 0.0), 1.0, r.image);
   r.iterations = rl.iterations;
-  r.warnings = rl.warnings;
+  r.warnings = std::move(rl.warnings);
   if (!latent.empty()) {
     r.mse = mean_squared_error(r.image, latent);
     r.psnr = psnr_from_mse(r.mse);
   }
-  return r;
+  return true;
 }
 
 }  // namespace
@@ -36,7 +34,7 @@ Restoration restore(const cv::Mat& blurred, const cv::Mat& latent, const cv::Mat
 CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent,
                                    const cv::Mat& psf_expected, const std::string& expected_source,
                                    const cv::Mat& psf_refined, const std::string& refined_source,
-                                   const RlOptions& options) {
+                                   const RestoreOptions& options) {
   if (blurred.empty()) throw InvalidArgument("exposure pixels", 0, "the exposure image is empty");
   if (blurred.type() != CV_32FC1)
     throw InvalidArgument("exposure type", blurred.type(), "must be CV_32FC1 (" +
@@ -50,9 +48,16 @@ CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent
     e.mse_blurred = mean_squared_error(blurred, latent);
     e.psnr_blurred = psnr_from_mse(e.mse_blurred);
   }
-  e.restorations.push_back(restore(blurred, latent, psf_expected, expected_source, options));
-  if (!psf_refined.empty())
-    e.restorations.push_back(restore(blurred, latent, psf_refined, refined_source, options));
+  auto add = [&](const cv::Mat& psf, const std::string& source) {
+    Restoration r;
+    if (!score(blurred, latent, psf, source, options, r)) {
+      e.cancelled = true;
+      return false;
+    }
+    e.restorations.push_back(std::move(r));
+    return true;
+  };
+  if (add(psf_expected, expected_source) && !psf_refined.empty()) add(psf_refined, refined_source);
   return e;
 }
 

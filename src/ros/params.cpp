@@ -194,4 +194,18 @@ StageConfig load_stage_config(const ros::NodeHandle& nh) {
   return c;
 }
 
+RestoreOptions load_restore_options(const ros::NodeHandle& nh) {
+  RestoreOptions o;
+  o.iterations = params::get_int_in_range(nh, "iterations", o.iterations, 1, kMaxRestoreIterations);
+  o.boundary = parse_rl_boundary(params::get_one_of(nh, "boundary", to_string(o.boundary),
+                                                    {"zero", "symmetric", "periodic", "taper"}));
+  o.damping = params::get_in_range(nh, "damping", o.damping, 0.0, kMaxRestoreDamping);
+  o.accelerate = params::get_bool(nh, "accelerate", o.accelerate);
+  o.init = params::get_one_of(nh, "init", "constant", {"constant", "observed"}) == "observed"
+               ? RlInit::Observed
+               : RlInit::Constant;
+  o.threads = params::get_int_in_range(nh, "threads", o.threads, 0, kMaxRestoreThreads);
+  return o;
+}
+
 }  // namespace erfinv_stage

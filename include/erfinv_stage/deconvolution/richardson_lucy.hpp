@@ -22,6 +22,7 @@ struct RlResult {
   cv::Mat image;             // CV_32F, the observed image's channel count
   int iterations = 0;        // iterations run (max over the independent problems)
   bool converged = false;    // every problem met stop_relative_change before `iterations`
+  bool cancelled = false;    // options.cancelled stopped the run; `image` is then empty
   int acceleration_fallbacks = 0;  // extrapolated steps replaced by plain steps
   std::string engine;        // "rows-direct", "rows-fft" or "dft"
   std::vector<std::string> warnings;  // e.g. the PSF was normalised; the core does not print

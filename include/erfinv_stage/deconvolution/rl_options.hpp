@@ -1,6 +1,7 @@
 // Options of the Richardson-Lucy deconvolution (richardson_lucy.hpp) and their validation.
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace erfinv_stage {
@@ -54,6 +55,10 @@ struct RlOptions {
   // 2-D engine: a rank-1 (separable, e.g. Gaussian) PSF runs as a row pass and a column pass of
   // direct vectorised correlation instead of DFTs (about 4x less work for 65x65).
   bool separable = true;
+  // Polled between iterations (by every thread of the row engine: must be thread-safe, e.g. an
+  // atomic load); when it returns true the run stops and RlResult::cancelled says so. Empty:
+  // never cancelled.
+  std::function<bool()> cancelled;
 };
 
 // Throws InvalidArgument naming the option and the bound.

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "erfinv_stage/deconvolution/rl_options.hpp"
+#include "erfinv_stage/deconvolution/restore.hpp"
 
 namespace erfinv_stage {
 
@@ -26,14 +26,16 @@ struct CaptureEvaluation {
   double mse_blurred = NAN;  // the exposure itself against the latent view
   double psnr_blurred = NAN;
   std::vector<Restoration> restorations;  // expected first, then refined when given
+  bool cancelled = false;  // options.cancelled stopped a restoration: it and later ones are missing
 };
 
-// `blurred`: CV_32FC1 in [0, 1]. `latent`: empty, or the same size. `psf_refined` may be empty.
-// Throws InvalidArgument on empty or mismatched images or a bad PSF (richardson_lucy's checks).
+// Restores `blurred` with each PSF through restore() (deconvolution/restore.hpp) and scores the
+// results. `blurred`: CV_32FC1 in [0, 1]. `latent`: empty, or the same size. `psf_refined` may
+// be empty. Throws InvalidArgument on empty or mismatched images, bad options or a bad PSF.
 CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent,
                                    const cv::Mat& psf_expected, const std::string& expected_source,
                                    const cv::Mat& psf_refined, const std::string& refined_source,
-                                   const RlOptions& options);
+                                   const RestoreOptions& options);
 
 // Writes latent.png (if any), blurred.png and restored_<source>.png (16-bit) into `dir`
 // (created if missing) and returns the paths. Throws std::runtime_error on I/O failure.

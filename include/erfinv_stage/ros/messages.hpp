@@ -8,6 +8,7 @@
 #include <erfinv_stage/CaptureSpec.h>
 #include <erfinv_stage/ExecuteTrajectoryAction.h>
 #include <erfinv_stage/ExposureEvent.h>
+#include <erfinv_stage/MoveTo.h>
 #include <erfinv_stage/PSF.h>
 #include <erfinv_stage/PlanCapture.h>
 #include <erfinv_stage/StageLimitsMsg.h>

@@ -15,6 +15,7 @@
 
 #include "erfinv_stage/core/capture_planner.hpp"
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/deconvolution/restore.hpp"
 
 namespace erfinv_stage {
 
@@ -62,5 +63,10 @@ struct StageConfig {
 StageConfig default_stage_config();
 StageLimits load_stage_limits(const ros::NodeHandle& nh);
 StageConfig load_stage_config(const ros::NodeHandle& nh);
+
+// The Richardson-Lucy settings of a restoring node (deblur, coordinator), read from nh with
+// RestoreOptions' defaults and bounds (deconvolution/restore.hpp): iterations, boundary
+// (zero | symmetric | periodic | taper), damping, accelerate, init (constant | observed), threads.
+RestoreOptions load_restore_options(const ros::NodeHandle& nh);
 
 }  // namespace erfinv_stage

@@ -1,0 +1,98 @@
+// One commanded move watched through the camera's short-exposure stream, as the motion
+// estimator nodelet runs it: which frames belong to the move, when the estimate is due, and the
+// estimate with the PSF to deblur with. ROS-free; the caller gives the times on two clocks:
+//   plan time  s on the commanded plan's time base (t = 0 at the commanded message's stamp): the
+//              frames' stamps, the exposure, "now" (ROS time, possibly simulated);
+//   wall time  s on any monotonic clock: how long the stream has been quiet.
+// The estimate is due once the move has ended (plan time) and the stream has been quiet for
+// settle_time after a frame past the exposure end (or after the camera's exposure echo), or has
+// been quiet for max_wait whatever came.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/core/exposure_window.hpp"
+#include "erfinv_stage/motion/image_to_stage.hpp"
+#include "erfinv_stage/motion/motion_estimate.hpp"
+#include "erfinv_stage/motion/motion_sequence.hpp"
+#include "erfinv_stage/motion/translation_tracker.hpp"
+
+namespace erfinv_stage {
+
+struct MoveObservationOptions {
+  TrackerOptions tracker;
+  MotionEstimateOptions estimate;
+  ImageToStage geometry;
+  double frame_time_offset = 0;  // s added to each frame's stamp (e.g. half its exposure)
+  double settle_time = 0.3;      // s without frames before the estimate
+  double max_wait = 10.0;        // s without frames after the move's end: estimate with what is there
+  // Throws InvalidArgument naming the option and the bound (the tracker options included).
+  void validate() const;
+};
+
+// The commanded move as the estimator knows it: the plan rebuilt from its message, or why it
+// could not be, with the move's end from the message's samples.
+struct CommandedMove {
+  std::optional<CapturePlan> plan;
+  std::string plan_error;  // why there is no plan
+  double t_final = 0;      // s, plan time of the move's end (the plan's own when there is one)
+  double x_eps = 0;        // mm, the exposure centre: the PSF centre
+};
+
+// What one observation gives.
+struct MoveResult {
+  bool has_exposure = false;     // false: no exposure came for the move, nothing was estimated
+  ExposureWindow window;         // plan time
+  MotionEstimate estimate;       // InvalidInput when there is no plan
+  std::optional<PsfChoice> psf;  // measured or the expected one as fallback; none without a plan
+};
+
+class MoveObservation {
+ public:
+  // Throws InvalidArgument for bad options.
+  MoveObservation(CommandedMove move, const MoveObservationOptions& options, double wall_now);
+
+  const CommandedMove& move() const { return move_; }
+  const std::vector<TrackedFrame>& frames() const { return sequence_.frames(); }
+  int frames_off_move() const { return frames_off_move_; }
+  bool has_exposure() const { return exposure_.has_value(); }
+
+  // A frame stamped `t` (plan time, before frame_time_offset). An empty image (one that could not
+  // be read) is recorded as a lost frame. Returns false, recording nothing, for a frame outside
+  // the move (beyond max_latency before its start or after its end).
+  bool add_frame(double t, const cv::Mat& image, double wall_now);
+  // The exposure's trigger times (plan time).
+  void set_exposure(double start, double end);
+  // The camera's exposure echo: it has sent every frame of the capture.
+  void camera_done(double wall_now);
+
+  struct Due {
+    bool now = false;
+    std::string problem;  // what to report with the estimate ("" when all came)
+  };
+  Due due(double plan_now, double wall_now);
+
+  // The estimate (`problem`, if any, becomes an Ok estimate's reason) and the PSF choice.
+  MoveResult finish(const std::string& problem) const;
+
+ private:
+  CommandedMove move_;
+  MoveObservationOptions options_;
+  MotionSequence sequence_;
+  struct Exposure {
+    double start, end;
+  };
+  std::optional<Exposure> exposure_;
+  double last_frame_;                // wall time of the last frame (or of the start)
+  std::optional<double> ended_;      // wall time the move's end was first seen
+  bool passed_exposure_ = false;     // a frame after the exposure end came
+  bool camera_done_ = false;
+  int frames_off_move_ = 0;
+};
+
+}  // namespace erfinv_stage

@@ -1,0 +1,77 @@
+#include "erfinv_stage/motion/move_observation.hpp"
+
+#include <algorithm>
+
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/psf.hpp"
+
+namespace erfinv_stage {
+
+void MoveObservationOptions::validate() const {
+  MotionSequence check(tracker);  // throws InvalidArgument for bad tracker options
+  geometry.validate();
+  require_in_range("frame_time_offset", frame_time_offset, -1.0, 1.0);
+  require_in_range("settle_time", settle_time, 0.01, 60.0);
+  require_in_range("max_wait", max_wait, 0.1, 600.0);
+}
+
+MoveObservation::MoveObservation(CommandedMove move, const MoveObservationOptions& options,
+                                 double wall_now)
+    : move_(std::move(move)),
+      options_(options),
+      sequence_(options.tracker),
+      last_frame_(wall_now) {
+  options_.validate();
+  if (move_.plan) move_.t_final = move_.plan->t_final;
+}
+
+bool MoveObservation::add_frame(double t_stamp, const cv::Mat& image, double wall_now) {
+  const double t = t_stamp + options_.frame_time_offset;
+  const double latency = options_.estimate.fit.max_latency;
+  if (t < -latency || t > move_.t_final + latency) {
+    ++frames_off_move_;
+    return false;
+  }
+  sequence_.add_frame(t, image);  // an unreadable (empty) image is tracked as lost
+  last_frame_ = wall_now;
+  if (exposure_ && t_stamp > exposure_->end) passed_exposure_ = true;
+  return true;
+}
+
+void MoveObservation::set_exposure(double start, double end) { exposure_ = Exposure{start, end}; }
+
+void MoveObservation::camera_done(double wall_now) {
+  camera_done_ = true;
+  last_frame_ = wall_now;
+}
+
+MoveObservation::Due MoveObservation::due(double plan_now, double wall_now) {
+  if (plan_now < move_.t_final) return {};
+  if (!ended_) ended_ = wall_now;
+  // Quiet: no frame for a while, counted from the move's end at the earliest.
+  const double quiet = wall_now - std::max(last_frame_, *ended_);
+  if (exposure_ && quiet >= options_.settle_time && (passed_exposure_ || camera_done_))
+    return {true, ""};
+  if (quiet > options_.max_wait) return {true, exposure_ ? "" : "no exposure event for the move"};
+  return {};
+}
+
+MoveResult MoveObservation::finish(const std::string& problem) const {
+  MoveResult r;
+  if (!exposure_) return r;
+  r.has_exposure = true;
+  r.window = ExposureWindow{exposure_->start, exposure_->end, move_.x_eps};
+  if (!move_.plan) {
+    r.estimate.status = MotionStatus::InvalidInput;
+    r.estimate.reason = "the commanded plan could not be rebuilt: " + move_.plan_error;
+    return r;
+  }
+  r.estimate = sequence_.estimate(move_.plan->move, r.window, options_.geometry, options_.estimate);
+  if (!problem.empty() && r.estimate.ok()) r.estimate.reason = problem;
+  const Psf expected = psf_from_profile(*move_.plan->profile, options_.geometry.px_per_mm,
+                                        options_.geometry.angle_deg, PsfSource::Expected);
+  r.psf = choose_psf(r.estimate, expected);
+  return r;
+}
+
+}  // namespace erfinv_stage

@@ -1,0 +1,49 @@
+#include "erfinv_stage/ros/capture_action.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+
+namespace erfinv_stage {
+
+RestoreOptions restore_options(const CaptureGoal& goal, const RestoreOptions& defaults) {
+  RestoreOptions o = defaults;
+  if (goal.iterations > 0)
+    o.iterations = static_cast<int>(std::min<uint32_t>(goal.iterations, INT_MAX));
+  if (!goal.boundary.empty()) o.boundary = parse_rl_boundary(goal.boundary);
+  if (goal.damping != 0) o.damping = goal.damping;
+  o.accelerate = o.accelerate || goal.accelerate;
+  validate(o);
+  return o;
+}
+
+CaptureReport empty_report() {
+  CaptureReport r;
+  r.success = false;
+  r.mse_blurred = r.mse_restored_expected = r.mse_restored_refined = NAN;
+  r.psnr_blurred = r.psnr_restored_expected = r.psnr_restored_refined = NAN;
+  return r;
+}
+
+void record_plan(const StageTrajectory& plan, CaptureReport& report) {
+  report.trajectory_id = plan.trajectory_id;
+  report.profile = plan.spec.profile;
+  report.delta = plan.delta;
+  report.t_final = plan.t_final;
+  report.control_effort = plan.control_effort;
+}
+
+void record_evaluation(const CaptureEvaluation& e, CaptureReport& report) {
+  report.mse_blurred = e.mse_blurred;
+  report.psnr_blurred = e.psnr_blurred;
+  if (!e.restorations.empty()) {
+    report.mse_restored_expected = e.restorations.front().mse;
+    report.psnr_restored_expected = e.restorations.front().psnr;
+  }
+  if (e.restorations.size() > 1) {
+    report.mse_restored_refined = e.restorations.back().mse;
+    report.psnr_restored_refined = e.restorations.back().psnr;
+  }
+}
+
+}  // namespace erfinv_stage

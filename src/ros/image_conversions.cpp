@@ -1,0 +1,98 @@
+#include "erfinv_stage/ros/image_conversions.hpp"
+
+#include <cv_bridge/cv_bridge.h>
+#include <opencv2/imgproc.hpp>
+#include <sensor_msgs/image_encodings.h>
+
+#include "erfinv_stage/core/errors.hpp"
+
+namespace erfinv_stage {
+namespace {
+
+namespace enc = sensor_msgs::image_encodings;
+
+// DN per unit intensity of a depth; throws for the depths the core does not take.
+double full_scale(int depth, const std::string& encoding) {
+  switch (depth) {
+    case CV_8U: return 255.0;
+    case CV_16U: return 65535.0;
+    case CV_32F:
+    case CV_64F: return 1.0;
+    default:
+      throw InvalidArgument("image encoding", "'" + encoding + "'",
+                            "must be 8/16-bit unsigned or float (OpenCV depth " +
+                                std::to_string(depth) + ")");
+  }
+}
+
+// The OpenCV type of an encoding; throws InvalidArgument for one cv_bridge does not know.
+int cv_type_of(const std::string& encoding) {
+  try {
+    return cv_bridge::getCvType(encoding);
+  } catch (const std::exception& e) {
+    throw InvalidArgument("image encoding", "'" + encoding + "'",
+                          std::string("must be a sensor_msgs encoding (") + e.what() + ")");
+  }
+}
+
+bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+}  // namespace
+
+cv::Mat image_to_float(const sensor_msgs::Image& msg) {
+  if (msg.width == 0 || msg.height == 0)
+    throw InvalidArgument("image pixels", 0.0, "the image is empty (encoding '" + msg.encoding + "')");
+  const int type = cv_type_of(msg.encoding);
+  const std::size_t row = static_cast<std::size_t>(msg.width) * CV_ELEM_SIZE(type);
+  if (msg.step < row)
+    throw InvalidArgument("image step", msg.step,
+                          "must be >= width x pixel size = " + std::to_string(row) + " bytes");
+  if (msg.data.size() < static_cast<std::size_t>(msg.step) * msg.height)
+    throw InvalidArgument("image data size", static_cast<double>(msg.data.size()),
+                          "must be >= step x height = " +
+                              std::to_string(static_cast<std::size_t>(msg.step) * msg.height) +
+                              " bytes");
+  // Shared, not copied: convertTo below makes the only copy before `msg` can go away.
+  const cv_bridge::CvImageConstPtr cv = cv_bridge::toCvShare(msg, nullptr);
+  const double scale = full_scale(cv->image.depth(), msg.encoding);
+  cv::Mat out;
+  cv->image.convertTo(out, CV_32F, 1.0 / scale);
+  return out;
+}
+
+cv::Mat image_to_float_mono(const sensor_msgs::Image& msg) {
+  cv::Mat image = image_to_float(msg);
+  const bool rgb = starts_with(msg.encoding, "rgb");
+  switch (image.channels()) {
+    case 1: return image;
+    case 3: cv::cvtColor(image, image, rgb ? cv::COLOR_RGB2GRAY : cv::COLOR_BGR2GRAY); return image;
+    case 4: cv::cvtColor(image, image, rgb ? cv::COLOR_RGBA2GRAY : cv::COLOR_BGRA2GRAY); return image;
+    default:
+      throw InvalidArgument("image channels", image.channels(),
+                            "must be 1, 3 or 4 to give a grey image (encoding '" + msg.encoding + "')");
+  }
+}
+
+sensor_msgs::ImagePtr float_to_image(const cv::Mat& image, const std_msgs::Header& header,
+                                     const std::string& encoding) {
+  const int type = cv_type_of(encoding);
+  if (CV_MAT_CN(type) != image.channels())
+    throw InvalidArgument("image channels", image.channels(),
+                          "must be " + std::to_string(CV_MAT_CN(type)) + " for encoding '" +
+                              encoding + "'");
+  const double scale = full_scale(CV_MAT_DEPTH(type), encoding);
+  cv::Mat out;
+  if (image.depth() == CV_MAT_DEPTH(type) && scale == 1.0)
+    out = image;
+  else
+    image.convertTo(out, CV_MAT_DEPTH(type), scale);  // saturates to the integer range
+  return cv_bridge::CvImage(header, encoding, out).toImageMsg();
+}
+
+std::string float_encoding(int channels) {
+  if (channels == 1) return enc::TYPE_32FC1;
+  if (channels == 3) return enc::TYPE_32FC3;
+  return "32FC" + std::to_string(channels);
+}
+
+}  // namespace erfinv_stage
