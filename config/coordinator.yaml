@@ -12,10 +12,14 @@ psf_timeout: 10.0          # the refined PSF (motion_estimator/psf) within this 
 # An image belongs to the capture when its stamp is the exposure start within this, s.
 stamp_tolerance: 0.005
 
-# Richardson-Lucy defaults when the goal leaves them 0 / empty.
-iterations: 30             # 1 .. 100000
+# Richardson-Lucy defaults when the goal leaves them 0 / empty / false (the same keys, defaults
+# and bounds as config/deblur.yaml: deconvolution/restore.hpp).
+iterations: 30             # 1 .. 2000
 boundary: symmetric        # zero | symmetric | periodic | taper (MATH.md: symmetric is honest)
-threads: 0                 # 0: OpenCV's default
+damping: 0.0               # deconvlucy's DAMPAR in image units, 0 .. 1 (0: off)
+accelerate: false          # Biggs-Andrews vector acceleration
+init: constant             # constant (0.5, as scikit-image) | observed
+threads: 0                 # 0 .. 256; 0: OpenCV's default
 
 # Positioning: the stage driver runs a plan only from where the carriage is, so a capture whose
 # x0 is not where joint_states puts the carriage first moves there with stage_driver/move_to.

@@ -8,7 +8,7 @@ boundary: symmetric       # zero (scikit-image) | symmetric | periodic | taper
 damping: 0.0              # deconvlucy's DAMPAR in image units, 0 .. 1 (0: off)
 accelerate: false         # Biggs-Andrews vector acceleration
 init: constant            # constant (0.5, as scikit-image) | observed
-threads: 0                # 0: OpenCV's default
+threads: 0                # 0 .. 256; 0: OpenCV's default
 queue_policy: queue       # when busy: queue the new image, or drop it (with a warning)
 queue_size: 2             # images waiting at most (queue policy), 1 .. 100
 sync_queue_size: 10       # message_filters queue for matching image and PSF

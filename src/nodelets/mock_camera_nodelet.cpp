@@ -21,15 +21,15 @@
 //                        says that the capture's images are all out.
 // Stream subscribers must queue a whole capture's frames (they come in a burst after the move):
 // ~stream_rate * span frames, e.g. 120 for the default window.
-// Image formation (core, exposure_renderer.hpp): B = K (x) L with K the PSF of the executed
+// Image formation (imaging/capture_renderer.hpp, exposure_renderer.hpp): B = K (x) L with K the PSF of the executed
 // motion at px_per_mm = focal_length_px / working_distance_mm and ~motion_angle_deg (default
 // 180: a camera moving +x sees the scene move to -columns; the deblur must use the same angle).
 // A capture whose exposure would leave the scene is refused with an error saying by how much (a
 // stream span that leaves it: no stream, the exposure is still published). Parameters:
-// config/mock_camera.yaml, checked at start-up (a bad value stops the nodelet naming it).
+// config/mock_camera.yaml (the README's nodelet table), checked at start-up (a bad value stops
+// the nodelet naming it).
 #include "erfinv_stage/ros/conversions.hpp"
 
-#include <cv_bridge/cv_bridge.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <image_transport/image_transport.h>
 #include <nodelet/nodelet.h>
@@ -39,54 +39,26 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include <chrono>
-#include <condition_variable>
-#include <deque>
-#include <functional>
-#include <map>
 #include <mutex>
-#include <thread>
 
-#include "erfinv_stage/imaging/camera_model.hpp"
 #include "erfinv_stage/core/errors.hpp"
-#include "erfinv_stage/imaging/exposure_renderer.hpp"
-#include "erfinv_stage/imaging/noise_model.hpp"
-#include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/imaging/capture_renderer.hpp"
 #include "erfinv_stage/imaging/scene.hpp"
+#include "erfinv_stage/ros/image_conversions.hpp"
+#include "erfinv_stage/ros/pair_by_key.hpp"
+#include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/ros/work_queue.hpp"
 
 namespace erfinv_stage {
 
 class MockCameraNodelet : public nodelet::Nodelet {
  public:
-  ~MockCameraNodelet() override {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stopping_ = true;
-    }
-    wake_.notify_all();
-    if (worker_.joinable()) worker_.join();
-  }
+  ~MockCameraNodelet() override { jobs_.stop(); }
 
  private:
   struct Job {
     ExposureEvent exposure;
     StageTrajectory executed;
-  };
-
-  struct Settings {
-    CameraModel camera;
-    std::string encoding = "mono16";
-    std::string frame_id = "camera";
-    bool center_scene_on_exposure = true;
-    double scene_center_x = 60.0;
-    NoiseModel noise, stream_noise;
-    std::uint64_t seed = 1;
-    std::string render_mode = "fast";
-    double reference_max_step_px = 0.02;
-    bool stream_enabled = true;
-    double stream_rate = 200.0;
-    double stream_exposure = 0.001;
-    std::string stream_span = "window";
-    double stream_margin = 0.05;
   };
 
   void onInit() override {
@@ -110,12 +82,12 @@ class MockCameraNodelet : public nodelet::Nodelet {
     updater_->add("mock camera", this, &MockCameraNodelet::diagnose);
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
 
-    worker_ = std::thread([this] { work(); });
+    jobs_.start({}, [this](Job& job) { render_and_publish(job); });
     exposure_sub_ = nh.subscribe("stage_driver/exposure", 16, &MockCameraNodelet::on_exposure, this);
     executed_sub_ = nh.subscribe("stage_driver/executed", 4, &MockCameraNodelet::on_executed, this);
     const cv::Rect roi = settings_.camera.effective_roi();
     NODELET_INFO_STREAM("mock camera ready: " << roi.width << "x" << roi.height << " "
-                        << settings_.encoding << " (" << settings_.camera.bit_depth << " bit), "
+                        << encoding_ << " (" << settings_.camera.bit_depth << " bit), "
                         << settings_.camera.px_per_mm() << " px/mm, motion "
                         << settings_.camera.motion_angle_deg << " deg, scene " << scene_.cols << "x"
                         << scene_.rows << ", stream " << (settings_.stream_enabled ? settings_.stream_rate : 0.0)
@@ -123,7 +95,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
   }
 
   void load_parameters(const ros::NodeHandle& pnh) {
-    Settings s;
+    CaptureRenderSettings s;
     CameraModel& cam = s.camera;
     cam.focal_length_px = params::get_positive(pnh, "focal_length_px", cam.focal_length_px);
     cam.working_distance_mm = params::get_positive(pnh, "working_distance_mm", cam.working_distance_mm);
@@ -141,20 +113,15 @@ class MockCameraNodelet : public nodelet::Nodelet {
     }
     cam.motion_angle_deg = params::get_in_range(pnh, "motion_angle_deg", cam.motion_angle_deg, -360, 360);
     cam.bit_depth = params::get_int_in_range(pnh, "bit_depth", cam.bit_depth, 8, 16);
-    try {
-      cam.validate();
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(pnh.resolveName(e.parameter()), number(e.value()), e.bound());
-    }
-    s.encoding = params::get_one_of(pnh, "encoding", s.encoding,
-                                    {sensor_msgs::image_encodings::MONO8,
-                                     sensor_msgs::image_encodings::MONO16,
-                                     sensor_msgs::image_encodings::TYPE_32FC1});
-    if (s.encoding == sensor_msgs::image_encodings::MONO8 && cam.bit_depth != 8)
+    encoding_ = params::get_one_of(pnh, "encoding", encoding_,
+                                   {sensor_msgs::image_encodings::MONO8,
+                                    sensor_msgs::image_encodings::MONO16,
+                                    sensor_msgs::image_encodings::TYPE_32FC1});
+    if (encoding_ == sensor_msgs::image_encodings::MONO8 && cam.bit_depth != 8)
       throw InvalidArgument(pnh.resolveName("encoding"), "'mono8'",
                              "needs bit_depth 8 (bit_depth is " + std::to_string(cam.bit_depth) +
                                  "; use mono16 or 32FC1)");
-    s.frame_id = params::get_string(pnh, "frame_id", s.frame_id);
+    frame_id_ = params::get_string(pnh, "frame_id", frame_id_);
 
     // The scene: a file (default: visp-images-data's Solvay) or a generated one.
     const std::string generator =
@@ -182,211 +149,112 @@ class MockCameraNodelet : public nodelet::Nodelet {
       const bool fixed = params::get_bool(pnh, prefix + "noise_alpha_fixed", false);
       const double alpha = params::get_double(pnh, prefix + "noise_alpha", 1.0);
       m.alpha = fixed ? alpha : NAN;
-      m.validate();
     };
     noise("", s.noise, 10000.0, 0.002);
     noise("stream_", s.stream_noise, 2000.0, 0.004);
 
-    s.render_mode = params::get_one_of(pnh, "render_mode", s.render_mode, {"fast", "reference"});
+    s.render_mode = render_mode_from_string(
+        params::get_one_of(pnh, "render_mode", to_string(s.render_mode), {"fast", "reference"}));
     s.reference_max_step_px = params::get_in_range(pnh, "reference_max_step_px", 0.02, 1e-4, 1.0);
     s.stream_enabled = params::get_bool(pnh, "stream_enabled", true);
     s.stream_rate = params::get_in_range(pnh, "stream_rate", s.stream_rate, 0.1, 10000.0);
     s.stream_exposure = params::get_in_range(pnh, "stream_exposure", s.stream_exposure, 0.0, 1.0);
-    if (s.stream_exposure > 1.0 / s.stream_rate)
-      throw InvalidArgument(pnh.resolveName("stream_exposure"), number(s.stream_exposure),
-                             "must be <= 1 / stream_rate = " + number(1.0 / s.stream_rate) + " s");
-    s.stream_span = params::get_one_of(pnh, "stream_span", s.stream_span, {"window", "move"});
+    s.stream_span = stream_span_from_string(
+        params::get_one_of(pnh, "stream_span", to_string(s.stream_span), {"window", "move"}));
     s.stream_margin = params::get_in_range(pnh, "stream_margin", s.stream_margin, 0.0, 100.0);
-    settings_ = s;
-    // The camera info is fixed: full-sensor intrinsics, the ROI in roi (REP 104).
-    const cv::Rect roi = cam.effective_roi();
-    info_.width = cam.sensor_width;
-    info_.height = cam.sensor_height;
-    info_.distortion_model = "plumb_bob";
-    info_.D.assign(5, 0.0);
-    const double f = cam.focal_length_px, cx = (cam.sensor_width - 1) / 2.0,
-                 cy = (cam.sensor_height - 1) / 2.0;
-    info_.K = {f, 0, cx, 0, f, cy, 0, 0, 1};
-    info_.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    info_.P = {f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0};
-    if (!cam.roi.empty()) {
-      info_.roi.x_offset = roi.x;
-      info_.roi.y_offset = roi.y;
-      info_.roi.width = roi.width;
-      info_.roi.height = roi.height;
+    try {  // what the ranges above cannot say (camera geometry, stream_exposure <= 1 / rate)
+      s.validate();
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(pnh.resolveName(e.parameter()), number(e.value()), e.bound());
     }
+    settings_ = s;
+    info_ = to_camera_info(cam);  // fixed: full-sensor intrinsics, the ROI in roi (REP 104)
   }
 
   // ---- pairing of exposure events and executed motions by trajectory id ----
   void on_exposure(const ExposureEvent::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto it = executed_.find(msg->trajectory_id);
-    if (it != executed_.end()) {
-      enqueue({*msg, it->second});
-      executed_.erase(it);
-    } else {
-      remember(exposures_, msg->trajectory_id, *msg);
-    }
+    if (auto job = pending_.add_first(msg->trajectory_id, *msg)) jobs_.push({job->first, job->second});
   }
 
   void on_executed(const StageTrajectory::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto it = exposures_.find(msg->trajectory_id);
-    if (it != exposures_.end()) {
-      enqueue({it->second, *msg});
-      exposures_.erase(it);
-    } else {
-      remember(executed_, msg->trajectory_id, *msg);
-    }
-  }
-
-  // Keeps the last few unmatched messages (a move without a trigger, or the reverse, must not
-  // grow memory).
-  template <class M>
-  void remember(std::map<std::string, M>& pending, const std::string& id, const M& msg) {
-    constexpr std::size_t kMaxPending = 8;
-    pending[id] = msg;
-    while (pending.size() > kMaxPending) pending.erase(pending.begin());
-  }
-
-  void enqueue(Job job) {  // mutex_ held
-    jobs_.push_back(std::move(job));
-    wake_.notify_one();
-  }
-
-  void work() {
-    for (;;) {
-      Job job;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
-        if (stopping_) return;
-        job = std::move(jobs_.front());
-        jobs_.pop_front();
-      }
-      try {
-        render(job);
-      } catch (const std::exception& e) {
-        NODELET_ERROR_STREAM("mock camera: capture '" << job.exposure.trajectory_id
-                             << "' not rendered: " << e.what());
-        std::lock_guard<std::mutex> lock(status_mutex_);
-        ++failures_;
-        last_error_ = e.what();
-      }
-    }
-  }
-
-  sensor_msgs::ImagePtr to_image(const cv::Mat& image01, const std_msgs::Header& header,
-                                 const std::string& encoding) const {
-    cv::Mat out;
-    if (encoding == sensor_msgs::image_encodings::MONO8)
-      image01.convertTo(out, CV_8U, 255.0);
-    else if (encoding == sensor_msgs::image_encodings::MONO16)
-      image01.convertTo(out, CV_16U, 65535.0);  // 12-bit levels spread over the 16-bit range
-    else
-      out = image01;
-    return cv_bridge::CvImage(header, encoding, out).toImageMsg();
+    if (auto job = pending_.add_second(msg->trajectory_id, *msg)) jobs_.push({job->first, job->second});
   }
 
   void publish_camera(image_transport::CameraPublisher& pub, const cv::Mat& image,
                       const std_msgs::Header& header) {
     sensor_msgs::CameraInfoPtr info = boost::make_shared<sensor_msgs::CameraInfo>(info_);
     info->header = header;
-    pub.publish(to_image(image, header, settings_.encoding), info);
+    pub.publish(float_to_image(image, header, encoding_), info);
   }
 
-  void render(const Job& job) {
+  void failed(const std::string& what) {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    ++failures_;
+    last_error_ = what;
+  }
+
+  void render_and_publish(const Job& job) {
     const auto t_start = std::chrono::steady_clock::now();
-    const Settings& s = settings_;
     const ExposureEvent& ev = job.exposure;
     const StageTrajectory& tr = job.executed;
-    const SampledMotion motion(tr.t, tr.x);
-    const double t_begin = (ev.start - tr.header.stamp).toSec();
-    const double t_end = (ev.end - tr.header.stamp).toSec();
-    if (!(t_end > t_begin))
-      throw InvalidArgument("exposure end - start", t_end - t_begin, "must be > 0 s");
-    if (t_begin < motion.t_begin() - 1e-9 || t_end > motion.t_end() + 1e-9)
-      throw InvalidArgument("exposure start (s after t = 0 of the executed samples)", t_begin,
-                            "the exposure [" + number(t_begin) + ", " + number(t_end) +
-                                "] s must lie within the executed samples [" +
-                                number(motion.t_begin()) + ", " + number(motion.t_end()) + "] s");
-    const auto [x_lo, x_hi] = motion.range(t_begin, t_end);
-    const double x_ref = (tr.spec.x_eps >= x_lo && tr.spec.x_eps <= x_hi)
-                             ? tr.spec.x_eps
-                             : motion.position(0.5 * (t_begin + t_end));
-    const ExposureRenderer renderer(scene_, s.camera,
-                                    s.center_scene_on_exposure ? x_ref : s.scene_center_x);
-    renderer.check_in_scene(x_lo, x_hi);  // nothing is published for an exposure off the scene
-
-    const std::uint64_t capture_seed =
-        derive_seed(s.seed, std::hash<std::string>()(ev.trajectory_id));
-    std_msgs::Header header;
-    header.frame_id = s.frame_id;
-
-    // The short-exposure stream first.
     std::size_t frames = 0;
-    if (s.stream_enabled) {
-      double a = motion.t_begin(), b = motion.t_end();
-      if (s.stream_span == "window") {
-        a = std::max(a, t_begin - s.stream_margin);
-        b = std::min(b, t_end + s.stream_margin);
-      }
-      const double half = s.stream_exposure / 2;
-      const auto [s_lo, s_hi] = motion.range(a - half, b + half);
+    try {
+      // Nothing is published for an exposure that leaves the samples or the scene.
+      const CaptureRenderer capture(scene_, settings_, SampledMotion(tr.t, tr.x),
+                                    (ev.start - tr.header.stamp).toSec(),
+                                    (ev.end - tr.header.stamp).toSec(), tr.spec.x_eps,
+                                    ev.trajectory_id);
+      std_msgs::Header header;
+      header.frame_id = frame_id_;
+      // The short-exposure stream first.
       try {
-        renderer.check_in_scene(s_lo, s_hi);
-        const double period = 1.0 / s.stream_rate;
-        const auto n = static_cast<std::size_t>(std::floor((b - a) / period + 1e-9)) + 1;
-        for (std::size_t k = 0; k < n && ros::ok(); ++k) {
-          const double t = a + k * period;
-          cv::Mat frame = renderer.render_short(motion, t, s.stream_exposure);
-          frame = quantize(apply_noise(frame, s.stream_noise, derive_seed(capture_seed, k + 1)),
-                           s.camera.bit_depth);
-          header.stamp = tr.header.stamp + ros::Duration(t);
-          publish_camera(stream_pub_, frame, header);
-          ++frames;
+        const std::vector<double> times = capture.stream_times();
+        for (std::size_t k = 0; k < times.size() && ros::ok(); ++k, ++frames) {
+          header.stamp = tr.header.stamp + ros::Duration(times[k]);
+          publish_camera(stream_pub_, capture.stream_frame(k, times[k]), header);
         }
       } catch (const InvalidArgument& e) {
         NODELET_ERROR_STREAM("mock camera: no frame stream for '" << ev.trajectory_id
-                             << "' (stream_span " << s.stream_span << "): " << e.what());
-        std::lock_guard<std::mutex> lock(status_mutex_);
-        ++failures_;
-        last_error_ = std::string("stream: ") + e.what();
+                             << "' (stream_span " << to_string(settings_.stream_span) << "): "
+                             << e.what());
+        failed(std::string("stream: ") + e.what());
       }
+      // The long exposure, the latent view, and the exposure echo last.
+      header.stamp = ev.start;
+      publish_camera(camera_pub_, capture.exposure(), header);
+      latent_pub_.publish(
+          float_to_image(capture.latent(), header, sensor_msgs::image_encodings::TYPE_32FC1));
+      ExposureEvent echo = ev;
+      echo.header = header;
+      exposure_pub_.publish(echo);
+      const auto [x_lo, x_hi] = capture.exposure_range();
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' exposure "
+                          << capture.t_end() - capture.t_begin() << " s over x [" << x_lo << ", "
+                          << x_hi << "] mm, " << frames << " stream frames, rendered in "
+                          << seconds << " s");
+      std::lock_guard<std::mutex> lock(status_mutex_);
+      ++captures_;
+      stream_frames_ += frames;
+      last_render_s_ = seconds;
+      last_id_ = ev.trajectory_id;
+    } catch (const std::exception& e) {
+      NODELET_ERROR_STREAM("mock camera: capture '" << ev.trajectory_id
+                           << "' not rendered: " << e.what());
+      failed(e.what());
     }
-
-    // The long exposure, the latent view, and the exposure echo last.
-    cv::Mat blurred = s.render_mode == "fast"
-                          ? renderer.render_fast(motion, t_begin, t_end, x_ref)
-                          : renderer.render_reference(motion, t_begin, t_end, s.reference_max_step_px);
-    blurred = quantize(apply_noise(blurred, s.noise, derive_seed(capture_seed, 0)), s.camera.bit_depth);
-    header.stamp = ev.start;
-    publish_camera(camera_pub_, blurred, header);
-    latent_pub_.publish(cv_bridge::CvImage(header, sensor_msgs::image_encodings::TYPE_32FC1,
-                                           renderer.view(x_ref)).toImageMsg());
-    ExposureEvent echo = ev;
-    echo.header = header;
-    exposure_pub_.publish(echo);
-
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' exposure " << (t_end - t_begin)
-                        << " s over x [" << x_lo << ", " << x_hi << "] mm, " << frames
-                        << " stream frames, rendered in " << seconds << " s");
-    std::lock_guard<std::mutex> lock(status_mutex_);
-    ++captures_;
-    stream_frames_ += frames;
-    last_render_s_ = seconds;
-    last_id_ = ev.trajectory_id;
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::size_t pending_exposures = 0, pending_executed = 0, queued = 0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      pending_exposures = exposures_.size();
-      pending_executed = executed_.size();
-      queued = jobs_.size();
+      pending_exposures = pending_.waiting_first();
+      pending_executed = pending_.waiting_second();
+      queued = jobs_.stats().waiting;
     }
     std::lock_guard<std::mutex> lock(status_mutex_);
     if (last_error_.empty())
@@ -403,7 +271,9 @@ class MockCameraNodelet : public nodelet::Nodelet {
     stat.add("executed motions waiting for an exposure", pending_executed);
   }
 
-  Settings settings_;
+  CaptureRenderSettings settings_;
+  std::string encoding_ = sensor_msgs::image_encodings::MONO16;
+  std::string frame_id_ = "camera";
   cv::Mat scene_;
   sensor_msgs::CameraInfo info_;
 
@@ -415,18 +285,14 @@ class MockCameraNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_;
 
-  std::mutex mutex_;  // pending messages and the job queue
-  std::condition_variable wake_;
-  std::map<std::string, ExposureEvent> exposures_;
-  std::map<std::string, StageTrajectory> executed_;
-  std::deque<Job> jobs_;
-  bool stopping_ = false;
-  std::thread worker_;
+  std::mutex mutex_;  // pending_
+  PairByKey<ExposureEvent, StageTrajectory> pending_;  // the last 8 unmatched of each
 
   std::mutex status_mutex_;
   std::size_t captures_ = 0, failures_ = 0, stream_frames_ = 0;
   double last_render_s_ = 0;
   std::string last_id_, last_error_;
+  WorkQueue<Job> jobs_;  // last: its worker uses the members above
 };
 
 }  // namespace erfinv_stage

@@ -14,9 +14,9 @@
 //   /diagnostics    residual RMS, latency, scale, position jumps, frames tracked / lost
 // Per exposure: frames with stamps on the commanded move are tracked as they arrive; the
 // estimate runs once the move has ended and the stream has gone quiet for ~settle_time after
-// passing the exposure end (or the camera's exposure echo came), or has been quiet for ~max_wait.
-// Parameters: config/motion_estimator.yaml (checked at start-up; a bad value stops the nodelet
-// naming the key, value and bound).
+// passing the exposure end (or the camera's exposure echo came), or has been quiet for ~max_wait
+// (motion/move_observation.hpp). Parameters: config/motion_estimator.yaml, the README's nodelet
+// table (checked at start-up; a bad value stops the nodelet naming the key, value and bound).
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <cv_bridge/cv_bridge.h>
@@ -27,47 +27,25 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 
-#include <cmath>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
 
-#include "erfinv_stage/core/capture_planner.hpp"
 #include "erfinv_stage/core/errors.hpp"
-#include "erfinv_stage/motion/motion_estimate.hpp"
-#include "erfinv_stage/motion/motion_sequence.hpp"
-#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/motion/move_observation.hpp"
 #include "erfinv_stage/ros/params.hpp"
 
 namespace erfinv_stage {
 
 class MotionEstimatorNodelet : public nodelet::Nodelet {
  private:
-  struct Settings {
-    TrackerOptions tracker;
-    MotionEstimateOptions estimate;
-    ImageToStage geometry;
-    double frame_time_offset = 0;  // s added to each frame stamp (e.g. half the exposure)
-    double settle_time = 0.3;      // s without frames before the estimate
-    double max_wait = 10.0;        // s after the move's end: estimate with what is there
-    std::string frame_id = "stage_base";
-  };
-
-  // One commanded move being observed.
+  // The move being observed, with its commanded message.
   struct Capture {
     StageTrajectory commanded;
-    std::optional<CapturePlan> plan;
-    std::string plan_error;
-    std::optional<ExposureEvent> exposure;
-    std::unique_ptr<MotionSequence> sequence;
-    ros::Time move_end;
-    ros::WallTime last_frame;
-    ros::WallTime ended;           // when the move's end was first seen (wall clock)
-    bool passed_exposure = false;  // a frame after the exposure end was seen
-    bool camera_done = false;      // the camera's exposure echo came
-    int frames_off_move = 0;
+    MoveObservation observation;
+    ExposureEvent exposure;  // once observation.has_exposure()
   };
 
  public:
@@ -90,18 +68,18 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     exposure_sub_ = nh.subscribe("stage_driver/exposure", 4, &MotionEstimatorNodelet::on_exposure, this);
     echo_sub_ = nh.subscribe("camera/exposure", 4, &MotionEstimatorNodelet::on_camera_exposure, this);
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
-    updater_->setHardwareID("motion estimator (" + to_string(s_.tracker.method) + ")");
+    updater_->setHardwareID("motion estimator (" + to_string(o_.tracker.method) + ")");
     updater_->add("motion estimator", this, &MotionEstimatorNodelet::diagnose);
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
     poll_timer_ = nh.createTimer(ros::Duration(0.05), &MotionEstimatorNodelet::poll, this);
-    NODELET_INFO_STREAM("motion estimator: " << to_string(s_.tracker.method) << " tracking, "
-                        << s_.geometry.px_per_mm << " px/mm at " << s_.geometry.angle_deg << " deg");
+    NODELET_INFO_STREAM("motion estimator: " << to_string(o_.tracker.method) << " tracking, "
+                        << o_.geometry.px_per_mm << " px/mm at " << o_.geometry.angle_deg << " deg");
   }
 
  private:
   void load(ros::NodeHandle& pnh) {
     using namespace params;
-    Settings s;
+    MoveObservationOptions s;
     TrackerOptions& t = s.tracker;
     t.method = tracking_method_from_string(get_one_of(pnh, "method", "template", {"template", "klt"}));
     t.cost = get_one_of(pnh, "template_cost", "ssd", {"ssd", "zncc"}) == "zncc" ? TemplateCost::Zncc
@@ -139,28 +117,29 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     s.frame_time_offset = get_in_range(pnh, "frame_time_offset", s.frame_time_offset, -1.0, 1.0);
     s.settle_time = get_in_range(pnh, "settle_time", s.settle_time, 0.01, 60.0);
     s.max_wait = get_in_range(pnh, "max_wait", s.max_wait, 0.1, 600.0);
-    s.frame_id = get_string(pnh, "frame_id", s.frame_id);
-    MotionSequence check(t);  // validates the tracker options (throws InvalidArgument)
-    s_ = s;
+    frame_id_ = get_string(pnh, "frame_id", frame_id_);
+    s.validate();  // the tracker options (throws InvalidArgument)
+    o_ = s;
   }
+
+  static double wall_now() { return ros::WallTime::now().toSec(); }
+  // Plan time of a ROS time, for the move being observed.
+  double plan_time(const ros::Time& t) const { return (t - capture_->commanded.header.stamp).toSec(); }
 
   void on_commanded(const StageTrajectory::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (capture_) finish_locked("a new move was commanded before the stream ended");
-    auto c = std::make_unique<Capture>();
-    c->commanded = *msg;
+    CommandedMove move;
+    move.x_eps = msg->spec.x_eps;
+    move.t_final = msg->t.empty() ? 0.0 : msg->t.back();
     try {
-      c->plan = plan_capture(to_request(*msg));
+      move.plan = plan_capture(to_request(*msg));
     } catch (const std::exception& e) {
-      c->plan_error = e.what();
+      move.plan_error = e.what();
       NODELET_ERROR_STREAM("motion estimator: cannot rebuild the plan of '" << msg->trajectory_id
                            << "': " << e.what());
     }
-    const double t_final = c->plan ? c->plan->t_final : (msg->t.empty() ? 0.0 : msg->t.back());
-    c->move_end = msg->header.stamp + ros::Duration(t_final);
-    c->sequence = std::make_unique<MotionSequence>(s_.tracker);
-    c->last_frame = ros::WallTime::now();
-    capture_ = std::move(c);
+    capture_.reset(new Capture{*msg, MoveObservation(std::move(move), o_, wall_now()), {}});
   }
 
   void on_exposure(const ExposureEvent::ConstPtr& msg) {
@@ -170,171 +149,103 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
                           << "' does not belong to the commanded move; ignored");
       return;
     }
+    capture_->observation.set_exposure(plan_time(msg->start), plan_time(msg->end));
     capture_->exposure = *msg;
   }
 
   void on_camera_exposure(const ExposureEvent::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (capture_ && msg->trajectory_id == capture_->commanded.trajectory_id) {
-      capture_->camera_done = true;
-      capture_->last_frame = ros::WallTime::now();
-    }
+    if (capture_ && msg->trajectory_id == capture_->commanded.trajectory_id)
+      capture_->observation.camera_done(wall_now());
   }
 
   void on_frame(const sensor_msgs::ImageConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!capture_) return;
-    Capture& c = *capture_;
-    const double t = (msg->header.stamp - c.commanded.header.stamp).toSec() + s_.frame_time_offset;
-    const double t_final = (c.move_end - c.commanded.header.stamp).toSec();
-    if (t < -s_.estimate.fit.max_latency || t > t_final + s_.estimate.fit.max_latency) {
-      ++c.frames_off_move;
-      return;
-    }
+    const double t = plan_time(msg->header.stamp);
+    cv::Mat image;  // stays empty when unreadable: tracked as a lost frame, so the estimate says so
     try {
-      const cv_bridge::CvImageConstPtr img = cv_bridge::toCvShare(msg);
-      c.sequence->add_frame(t, img->image);
-      const FrameTranslation& f = c.sequence->frames().back().translation;
-      NODELET_DEBUG_STREAM("motion estimator: frame t " << t << " s: " << (f.ok ? "" : "LOST ")
-                           << f.dx << ", " << f.dy << " px, score " << f.score << " " << f.reason);
+      image = cv_bridge::toCvShare(msg)->image;  // the tracker converts any depth to 8-bit grey
     } catch (const std::exception& e) {
-      // Not an image we can read: recorded as a lost frame, so the estimate says so.
       NODELET_WARN_STREAM_THROTTLE(5.0, "motion estimator: frame at " << t << " s: " << e.what());
-      c.sequence->add_frame(t, cv::Mat());
     }
-    c.last_frame = ros::WallTime::now();
-    if (c.exposure && msg->header.stamp > c.exposure->end) c.passed_exposure = true;
+    if (!capture_->observation.add_frame(t, image, wall_now())) return;
+    const FrameTranslation& f = capture_->observation.frames().back().translation;
+    NODELET_DEBUG_STREAM("motion estimator: frame t " << t << " s: " << (f.ok ? "" : "LOST ")
+                         << f.dx << ", " << f.dy << " px, score " << f.score << " " << f.reason);
   }
 
   void poll(const ros::TimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!capture_) return;
-    Capture& c = *capture_;
-    if (ros::Time::now() < c.move_end) return;
-    const ros::WallTime wall = ros::WallTime::now();
-    if (c.ended.isZero()) c.ended = wall;
-    // Quiet: no frame since settle_time (max_wait), counted from the move's end at the earliest.
-    const double quiet = (wall - std::max(c.last_frame, c.ended)).toSec();
-    if (c.exposure && quiet >= s_.settle_time && (c.passed_exposure || c.camera_done)) {
-      finish_locked("");
-    } else if (quiet > s_.max_wait) {
-      finish_locked(c.exposure ? "" : "no exposure event for the move");
-    }
+    const MoveObservation::Due due =
+        capture_->observation.due(plan_time(ros::Time::now()), wall_now());
+    if (due.now) finish_locked(due.problem);
   }
 
   // Estimates, publishes and forgets the current capture.
   void finish_locked(const std::string& problem) {
-    std::unique_ptr<Capture> c = std::move(capture_);
-    if (!c->exposure) {
-      NODELET_WARN_STREAM("motion estimator: '" << c->commanded.trajectory_id << "': " << problem
-                          << "; nothing to refine");
+    const std::unique_ptr<Capture> c = std::move(capture_);
+    const std::string& id = c->commanded.trajectory_id;
+    const MoveResult r = c->observation.finish(problem);
+    if (!r.has_exposure) {
+      NODELET_WARN_STREAM("motion estimator: '" << id << "': " << problem << "; nothing to refine");
       ++skipped_;
       return;
     }
-    const ExposureEvent& ev = *c->exposure;
-    const ros::Time t0 = c->commanded.header.stamp;
-    const ExposureWindow window{(ev.start - t0).toSec(), (ev.end - t0).toSec(),
-                                c->commanded.spec.x_eps};
-    MotionEstimate est;
-    if (!c->plan) {
-      est.status = MotionStatus::InvalidInput;
-      est.reason = "the commanded plan could not be rebuilt: " + c->plan_error;
-    } else {
-      est = c->sequence->estimate(c->plan->move, window, s_.geometry, s_.estimate);
-      if (!problem.empty() && est.ok()) est.reason = problem;
-    }
+    const MotionEstimate& est = r.estimate;
     last_ = est;
     ++estimates_;
     if (!est.ok()) ++fallbacks_;
 
+    const ros::Time t0 = c->commanded.header.stamp;
     if (est.fitted && !est.t.empty()) {
-      StageTrajectory m = measured_msg(*c, est, window);
+      StageTrajectory m = to_measured_msg(c->commanded, est, r.window);
+      if (m.header.frame_id.empty()) m.header.frame_id = frame_id_;
       measured_pub_.publish(m);
       try {
-        path_pub_.publish(to_path(m.t, m.x, s_.frame_id, t0));
+        path_pub_.publish(to_path(m.t, m.x, frame_id_, t0));
       } catch (const std::exception& e) {
         NODELET_WARN_STREAM("motion estimator: no measured path: " << e.what());
       }
     }
-    if (!c->plan) {
-      NODELET_ERROR_STREAM("motion estimator: '" << c->commanded.trajectory_id << "': " << est.reason
-                           << "; no PSF published");
+    if (!r.psf) {
+      NODELET_ERROR_STREAM("motion estimator: '" << id << "': " << est.reason << "; no PSF published");
       return;
     }
-    const Psf expected = psf_from_profile(*c->plan->profile, s_.geometry.px_per_mm,
-                                          s_.geometry.angle_deg, PsfSource::Expected);
-    const PsfChoice choice = choose_psf(est, expected);
-    PSF out = to_msg(choice.psf);
-    out.header.stamp = ev.start;
-    out.header.frame_id = ev.header.frame_id;
-    out.trajectory_id = ev.trajectory_id;
-    out.fallback = choice.fallback;
-    out.fallback_reason = choice.reason;
+    PSF out = to_msg(r.psf->psf);
+    out.header.stamp = c->exposure.start;
+    out.header.frame_id = c->exposure.header.frame_id;
+    out.trajectory_id = c->exposure.trajectory_id;
+    out.fallback = r.psf->fallback;
+    out.fallback_reason = r.psf->reason;
     psf_pub_.publish(out);
-    if (choice.fallback) {
+    if (r.psf->fallback) {
       std::ostringstream fit;
       if (est.fitted)
         fit << "; fit: latency " << est.fit.latency * 1e3 << " ms, scale " << est.fit.scale << ", "
             << est.fit.jumps.size() << " jumps";
-      NODELET_WARN_STREAM("motion estimator: '" << ev.trajectory_id << "': expected PSF as fallback: "
-                          << choice.reason << " (" << est.frames << " frames, " << est.frames_lost
+      NODELET_WARN_STREAM("motion estimator: '" << id << "': expected PSF as fallback: "
+                          << r.psf->reason << " (" << est.frames << " frames, " << est.frames_lost
                           << " lost, " << est.frames_in_window << " in the exposure, "
                           << est.reinitialisations << " template renewals" << fit.str() << ")");
     } else {
-      NODELET_INFO_STREAM("motion estimator: '" << ev.trajectory_id << "': latency "
-                          << est.fit.latency * 1e3 << " ms, scale " << est.fit.scale << ", "
-                          << est.fit.jumps.size() << " jumps, residual RMS "
-                          << est.fit.residual_rms * 1e3 << " um over " << est.fit.samples_used
-                          << " frames (" << est.frames_lost << " lost)");
+      NODELET_INFO_STREAM("motion estimator: '" << id << "': latency " << est.fit.latency * 1e3
+                          << " ms, scale " << est.fit.scale << ", " << est.fit.jumps.size()
+                          << " jumps, residual RMS " << est.fit.residual_rms * 1e3 << " um over "
+                          << est.fit.samples_used << " frames (" << est.frames_lost << " lost)");
     }
-  }
-
-  StageTrajectory measured_msg(const Capture& c, const MotionEstimate& est,
-                               const ExposureWindow& window) const {
-    StageTrajectory m;
-    m.header = c.commanded.header;
-    if (m.header.frame_id.empty()) m.header.frame_id = s_.frame_id;
-    m.trajectory_id = c.commanded.trajectory_id;
-    m.kind = StageTrajectory::KIND_MEASURED;
-    m.spec = c.commanded.spec;
-    m.limits = c.commanded.limits;
-    m.t = est.t;
-    m.x = est.x;
-    const size_t n = est.t.size();
-    m.v.assign(n, 0.0);
-    m.a.assign(n, 0.0);
-    for (size_t i = 0; i < n; ++i) {  // central differences (one-sided at the ends)
-      const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
-      if (b > a) m.v[i] = (est.x[b] - est.x[a]) / (est.t[b] - est.t[a]);
-    }
-    for (size_t i = 0; i < n; ++i) {
-      const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
-      if (b > a) m.a[i] = (m.v[b] - m.v[a]) / (est.t[b] - est.t[a]);
-    }
-    m.exposure_start = window.start;
-    m.exposure_end = window.end;
-    m.exposure_start_x = est.x.front();
-    m.exposure_end_x = est.x.back();
-    m.t_center = c.commanded.t_center + est.fit.latency;
-    m.t_final = c.commanded.t_final + est.fit.latency;
-    m.delta = c.commanded.delta;
-    m.amplitude = c.commanded.amplitude;
-    m.control_effort = c.commanded.control_effort;
-    m.control_effort_move = c.commanded.control_effort_move;
-    m.peak_speed = c.commanded.peak_speed * est.fit.scale;
-    m.peak_accel = c.commanded.peak_accel * est.fit.scale;
-    return m;
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& st) {
     std::lock_guard<std::mutex> lock(mutex_);
-    st.add("method", to_string(s_.tracker.method));
+    st.add("method", to_string(o_.tracker.method));
     st.add("estimates", estimates_);
     st.add("fallbacks", fallbacks_);
     st.add("moves without exposure", skipped_);
     if (capture_) {
       st.add("tracking", capture_->commanded.trajectory_id);
-      st.add("frames so far", capture_->sequence->frames().size());
+      st.add("frames so far", capture_->observation.frames().size());
     }
     if (!last_) {
       st.summary(diagnostic_msgs::DiagnosticStatus::OK, "waiting for a capture");
@@ -364,7 +275,8 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     else st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "fallback to the expected PSF: " + e.reason);
   }
 
-  Settings s_;
+  MoveObservationOptions o_;
+  std::string frame_id_ = "stage_base";
   std::mutex mutex_;
   std::unique_ptr<Capture> capture_;
   std::optional<MotionEstimate> last_;

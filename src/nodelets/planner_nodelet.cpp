@@ -1,7 +1,7 @@
 // erfinv_stage/PlannerNodelet: the core capture planner as a ROS service, with the plan drawn in
 // rviz on latched topics.
 //
-// Private (~) interface, see /work/notes/topics.md:
+// Private (~) interface (the README's nodelet table):
 //   service ~plan        erfinv_stage/PlanCapture
 //   latched ~path        nav_msgs/Path of the whole move (stage frame, metres)
 //   latched ~markers     visualization_msgs/MarkerArray (ros/plan_markers.hpp)

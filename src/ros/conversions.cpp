@@ -236,4 +236,46 @@ nav_msgs::Path to_path(const std::vector<double>& t, const std::vector<double>& 
   return path;
 }
 
+// ---- MotionEstimate ----
+
+StageTrajectory to_measured_msg(const StageTrajectory& commanded, const MotionEstimate& est,
+                                const ExposureWindow& window) {
+  if (!est.fitted || est.t.empty() || est.t.size() != est.x.size())
+    throw InvalidArgument("measured samples", static_cast<double>(est.t.size()),
+                          "a measured trajectory needs a fitted estimate with as many x as t (" +
+                              std::to_string(est.x.size()) + " x)");
+  StageTrajectory m;
+  m.header = commanded.header;
+  m.trajectory_id = commanded.trajectory_id;
+  m.kind = StageTrajectory::KIND_MEASURED;
+  m.spec = commanded.spec;
+  m.limits = commanded.limits;
+  m.t = est.t;
+  m.x = est.x;
+  const size_t n = est.t.size();
+  m.v.assign(n, 0.0);
+  m.a.assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {  // central differences (one-sided at the ends)
+    const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
+    if (b > a) m.v[i] = (est.x[b] - est.x[a]) / (est.t[b] - est.t[a]);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const size_t a = i ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
+    if (b > a) m.a[i] = (m.v[b] - m.v[a]) / (est.t[b] - est.t[a]);
+  }
+  m.exposure_start = window.start;
+  m.exposure_end = window.end;
+  m.exposure_start_x = est.x.front();
+  m.exposure_end_x = est.x.back();
+  m.t_center = commanded.t_center + est.fit.latency;
+  m.t_final = commanded.t_final + est.fit.latency;
+  m.delta = commanded.delta;
+  m.amplitude = commanded.amplitude;
+  m.control_effort = commanded.control_effort;
+  m.control_effort_move = commanded.control_effort_move;
+  m.peak_speed = commanded.peak_speed * est.fit.scale;
+  m.peak_accel = commanded.peak_accel * est.fit.scale;
+  return m;
+}
+
 }  // namespace erfinv_stage

@@ -95,4 +95,25 @@ std::string float_encoding(int channels) {
   return "32FC" + std::to_string(channels);
 }
 
+sensor_msgs::CameraInfo to_camera_info(const CameraModel& cam) {
+  sensor_msgs::CameraInfo info;
+  info.width = cam.sensor_width;
+  info.height = cam.sensor_height;
+  info.distortion_model = "plumb_bob";
+  info.D.assign(5, 0.0);
+  const double f = cam.focal_length_px, cx = (cam.sensor_width - 1) / 2.0,
+               cy = (cam.sensor_height - 1) / 2.0;
+  info.K = {f, 0, cx, 0, f, cy, 0, 0, 1};
+  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  info.P = {f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0};
+  if (!cam.roi.empty()) {
+    const cv::Rect roi = cam.effective_roi();
+    info.roi.x_offset = roi.x;
+    info.roi.y_offset = roi.y;
+    info.roi.width = roi.width;
+    info.roi.height = roi.height;
+  }
+  return info;
+}
+
 }  // namespace erfinv_stage

@@ -20,8 +20,10 @@
 
 #include "erfinv_stage/core/capture_planner.hpp"
 #include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/exposure_window.hpp"
 #include "erfinv_stage/core/profile_factory.hpp"
 #include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/motion/motion_estimate.hpp"
 
 namespace erfinv_stage {
 
@@ -70,5 +72,14 @@ uint8_t to_msg(PsfSource source);
 // non-finite values, or a pose time before ROS time 0.
 nav_msgs::Path to_path(const std::vector<double>& t, const std::vector<double>& x,
                        const std::string& frame, const ros::Time& stamp);
+
+// ---- MotionEstimate -> StageTrajectory ----
+// The motion measured over a commanded move's exposure (kind KIND_MEASURED): the estimate's
+// samples t, x (v and a by central differences, one-sided at the ends), the exposure window, and
+// the commanded message's header, id, spec, limits and figures, with t_center and t_final moved
+// by the fitted latency and the peaks scaled by the fitted scale. Needs a fitted estimate with
+// samples (InvalidArgument otherwise).
+StageTrajectory to_measured_msg(const StageTrajectory& commanded, const MotionEstimate& estimate,
+                                const ExposureWindow& window);
 
 }  // namespace erfinv_stage

@@ -1,13 +1,16 @@
 // sensor_msgs/Image <-> the core's float images on [0, 1]: the one place that knows how an
-// encoding's digital numbers map to intensities. 8-bit: DN / 255, 16-bit: DN / 65535 (a 12-bit
+// encoding's digital numbers map to intensities; and a camera model's sensor_msgs/CameraInfo. 8-bit: DN / 255, 16-bit: DN / 65535 (a 12-bit
 // camera spreads its levels over the 16-bit range, as mono16 asks), float: as it is.
 // Every nodelet that turns an image into pixels for the core, or back, calls these.
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 
 #include <string>
+
+#include "erfinv_stage/imaging/camera_model.hpp"
 
 namespace erfinv_stage {
 
@@ -25,5 +28,10 @@ sensor_msgs::ImagePtr float_to_image(const cv::Mat& image, const std_msgs::Heade
                                      const std::string& encoding);
 // 32FC1 or 32FC3 (or 32FC<n>) for an image of `channels` channels.
 std::string float_encoding(int channels);
+
+// The camera's fixed camera info (header left to the caller): full-sensor size and pinhole
+// intrinsics (focal length, principal point at the sensor centre, no distortion: plumb_bob with
+// D = 0), the ROI in roi when one is set (REP 104).
+sensor_msgs::CameraInfo to_camera_info(const CameraModel& camera);
 
 }  // namespace erfinv_stage
