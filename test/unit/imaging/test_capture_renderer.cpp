@@ -1,0 +1,147 @@
+// CaptureRenderer: what the mock camera renders for one capture. The stream's frame times (rate,
+// span, margin, clipped to the move), the exposure centre x_ref, the long exposure as
+// render_fast + noise + quantize with the capture's own seed, and refusals (an exposure off the
+// samples or the scene; a stream off the scene while the exposure is fine).
+#include "erfinv_stage/imaging/capture_renderer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
+
+namespace erfinv_stage {
+namespace {
+
+// A constant-speed pass, 40 mm/s, over 50 .. 70 mm in 0.5 s (t 0 .. 0.5).
+SampledMotion pass() {
+  std::vector<double> t, x;
+  for (int i = 0; i <= 500; ++i) {
+    t.push_back(i * 0.001);
+    x.push_back(50.0 + 40.0 * t.back());
+  }
+  return SampledMotion(t, x);
+}
+
+CaptureRenderSettings settings() {
+  CaptureRenderSettings s;
+  s.camera.sensor_width = 96;
+  s.camera.sensor_height = 64;
+  s.camera.bit_depth = 12;
+  s.stream_rate = 100.0;
+  s.stream_exposure = 0.002;
+  s.stream_margin = 0.05;
+  return s;
+}
+
+const cv::Mat& scene() {
+  static const cv::Mat s = generate_scene("texture", cv::Size(600, 200), 3);
+  return s;
+}
+
+TEST(CaptureRenderer, StreamTimesFollowRateSpanAndMargin) {
+  CaptureRenderSettings s = settings();
+  const CaptureRenderer window(scene(), s, pass(), 0.2, 0.3, 60.0, "id");
+  const std::vector<double> w = window.stream_times();
+  ASSERT_EQ(w.size(), 21u);  // [0.15, 0.35] at 100 Hz, both ends
+  EXPECT_NEAR(w.front(), 0.15, 1e-12);
+  EXPECT_NEAR(w.back(), 0.35, 1e-9);
+  s.stream_span = StreamSpan::Move;
+  const std::vector<double> m = CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_times();
+  ASSERT_EQ(m.size(), 51u);  // the whole move, 0 .. 0.5 s
+  EXPECT_NEAR(m.front(), 0.0, 1e-12);
+  s.stream_span = StreamSpan::Window;
+  s.stream_margin = 1.0;  // clipped to the move
+  EXPECT_EQ(CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_times().size(), 51u);
+  s.stream_enabled = false;
+  EXPECT_TRUE(CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_times().empty());
+}
+
+TEST(CaptureRenderer, CentredOnXepsWhenTheExposurePassesIt) {
+  const CaptureRenderer on(scene(), settings(), pass(), 0.2, 0.3, 60.0, "id");
+  EXPECT_DOUBLE_EQ(on.x_ref(), 60.0);
+  EXPECT_NEAR(on.exposure_range().first, 58.0, 1e-9);
+  EXPECT_NEAR(on.exposure_range().second, 62.0, 1e-9);
+  // x_eps outside what the exposure sees: the position at the exposure's mid time.
+  const CaptureRenderer off(scene(), settings(), pass(), 0.2, 0.3, 65.0, "id");
+  EXPECT_NEAR(off.x_ref(), 60.0, 1e-9);
+}
+
+TEST(CaptureRenderer, ExposureIsRenderFastWithNoiseAndQuantization) {
+  const CaptureRenderSettings s = settings();
+  const CaptureRenderer capture(scene(), s, pass(), 0.2, 0.3, 60.0, "capture-7");
+  const ExposureRenderer renderer(scene(), s.camera, 60.0);
+  const std::uint64_t seed = derive_seed(s.seed, std::hash<std::string>()("capture-7"));
+  const cv::Mat expected = quantize(
+      apply_noise(renderer.render_fast(pass(), 0.2, 0.3, 60.0), s.noise, derive_seed(seed, 0)),
+      s.camera.bit_depth);
+  EXPECT_EQ(cv::norm(capture.exposure(), expected, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(capture.latent(), renderer.view(60.0), cv::NORM_INF), 0.0);
+  const cv::Mat frame = quantize(apply_noise(renderer.render_short(pass(), 0.25, s.stream_exposure),
+                                             s.stream_noise, derive_seed(seed, 3 + 1)),
+                                 s.camera.bit_depth);
+  EXPECT_EQ(cv::norm(capture.stream_frame(3, 0.25), frame, cv::NORM_INF), 0.0);
+}
+
+TEST(CaptureRenderer, SameIdSameNoiseOtherIdOtherNoise) {
+  const CaptureRenderer a(scene(), settings(), pass(), 0.2, 0.3, 60.0, "a");
+  const CaptureRenderer a2(scene(), settings(), pass(), 0.2, 0.3, 60.0, "a");
+  const CaptureRenderer b(scene(), settings(), pass(), 0.2, 0.3, 60.0, "b");
+  EXPECT_EQ(cv::norm(a.exposure(), a2.exposure(), cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a.exposure(), b.exposure(), cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a.stream_frame(0, 0.2), a.stream_frame(1, 0.2), cv::NORM_INF), 0.0)
+      << "two frames share their noise";
+}
+
+TEST(CaptureRenderer, ReferenceModeAgreesWithFast) {
+  CaptureRenderSettings s = settings();
+  s.noise = NoiseModel{};
+  const cv::Mat fast = CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").exposure();
+  s.render_mode = RenderMode::Reference;
+  const cv::Mat ref = CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").exposure();
+  EXPECT_LT(cv::norm(fast, ref, cv::NORM_L2) / std::sqrt(static_cast<double>(fast.total())), 2e-3);
+}
+
+TEST(CaptureRenderer, RefusesExposuresOffTheSamplesOrTheScene) {
+  const CaptureRenderSettings s = settings();
+  EXPECT_THROW(CaptureRenderer(scene(), s, pass(), 0.3, 0.3, 60.0, "id"), InvalidArgument);
+  EXPECT_THROW(CaptureRenderer(scene(), s, pass(), 0.4, 0.6, 60.0, "id"), InvalidArgument);
+  EXPECT_THROW(CaptureRenderer(scene(), s, pass(), NAN, 0.3, 60.0, "id"), InvalidArgument);
+  // The scene fixed in the world far from the motion: the exposure leaves it.
+  CaptureRenderSettings fixed = s;
+  fixed.center_scene_on_exposure = false;
+  fixed.scene_center_x = 0.0;
+  EXPECT_THROW(CaptureRenderer(scene(), fixed, pass(), 0.2, 0.3, 60.0, "id"), InvalidArgument);
+}
+
+TEST(CaptureRenderer, AStreamOffTheSceneIsRefusedButTheExposureIsNot) {
+  CaptureRenderSettings s = settings();
+  s.stream_span = StreamSpan::Move;  // 20 mm = 160 px of motion on a 600 px scene
+  const cv::Mat narrow = generate_scene("texture", cv::Size(96 + 60, 64 + 10), 3);
+  const CaptureRenderer capture(narrow, s, pass(), 0.24, 0.26, 60.0, "id");  // 0.8 mm: 6.4 px
+  EXPECT_THROW(capture.stream_times(), InvalidArgument);
+  EXPECT_FALSE(capture.exposure().empty());
+}
+
+TEST(CaptureRenderer, BadSettingsAreRefusedByName) {
+  CaptureRenderSettings s = settings();
+  s.stream_exposure = 0.02;  // > 1 / 100 Hz
+  try {
+    s.validate();
+    FAIL() << "stream_exposure > 1 / stream_rate accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.parameter(), "stream_exposure");
+  }
+  s = settings();
+  s.camera.bit_depth = 10;
+  EXPECT_THROW(CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id"), InvalidArgument);
+  EXPECT_THROW(render_mode_from_string("slow"), InvalidArgument);
+  EXPECT_THROW(stream_span_from_string("all"), InvalidArgument);
+  EXPECT_EQ(render_mode_from_string(to_string(RenderMode::Reference)), RenderMode::Reference);
+  EXPECT_EQ(stream_span_from_string(to_string(StreamSpan::Move)), StreamSpan::Move);
+}
+
+}  // namespace
+}  // namespace erfinv_stage

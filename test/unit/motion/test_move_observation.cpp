@@ -1,0 +1,180 @@
+// MoveObservation: which frames belong to a commanded move, when the estimate is due (move end,
+// settle after the exposure or the camera's echo, max_wait), and what it gives (the measured PSF,
+// the expected one as fallback, nothing without a plan or an exposure).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/motion/move_observation.hpp"
+
+#include "motion_faults.hpp"
+#include "shifted_frames.hpp"
+
+namespace erfinv_stage {
+namespace {
+
+constexpr double kPxPerMm = 8.0;
+
+MoveObservationOptions options() {
+  MoveObservationOptions o;
+  o.geometry = ImageToStage{kPxPerMm, 180.0};
+  o.settle_time = 0.3;
+  o.max_wait = 2.0;
+  return o;
+}
+
+CommandedMove lab_move() {
+  CommandedMove m;
+  m.plan = test::lab_plan();
+  m.x_eps = m.plan->request.x_eps;
+  return m;
+}
+
+// Frames of the stage flying the plan exactly (lag 20 ms: a measurable fault) every 5 ms over
+// the exposure +- 0.25 s, stamped on the plan's time base; wall time advances 1 ms a frame.
+void feed(MoveObservation& obs, const CapturePlan& plan, double& wall, double lag = 0.02) {
+  const cv::Mat scene = test::load_scene("noise");
+  test::FaultyMotion m(plan.move);
+  m.lag = lag;
+  const double t0 = plan.exposure_start - 0.25, t1 = plan.exposure_end + 0.25;
+  const double x_ref = m.x(t0);
+  for (double t : test::times(t0, t1, 1.0 / 200.0)) {
+    const cv::Mat frame =
+        test::shifted_frame(scene, 240, 180, 200, 200, -kPxPerMm * (m.x(t) - x_ref), 0.0);
+    ASSERT_FALSE(frame.empty()) << "view left the scene at t = " << t;
+    wall += 0.001;
+    ASSERT_TRUE(obs.add_frame(t, frame, wall)) << "frame at " << t << " s taken as off the move";
+  }
+}
+
+TEST(MoveObservation, FramesOutsideTheMoveAreNotRecorded) {
+  MoveObservation obs(lab_move(), options(), 0.0);
+  const double latency = options().estimate.fit.max_latency;
+  const cv::Mat frame(10, 10, CV_32F, cv::Scalar(0.5));
+  EXPECT_FALSE(obs.add_frame(-latency - 0.01, frame, 0.1));
+  EXPECT_FALSE(obs.add_frame(obs.move().t_final + latency + 0.01, frame, 0.1));
+  EXPECT_TRUE(obs.add_frame(0.5, cv::Mat(), 0.1));  // unreadable: recorded, as lost
+  EXPECT_EQ(obs.frames_off_move(), 2);
+  ASSERT_EQ(obs.frames().size(), 1u);
+  EXPECT_FALSE(obs.frames()[0].translation.ok);
+}
+
+TEST(MoveObservation, FrameTimeOffsetShiftsTheStamps) {
+  MoveObservationOptions o = options();
+  o.frame_time_offset = 0.01;
+  MoveObservation obs(lab_move(), o, 0.0);
+  obs.add_frame(0.5, cv::Mat(), 0.0);
+  ASSERT_EQ(obs.frames().size(), 1u);
+  EXPECT_DOUBLE_EQ(obs.frames()[0].t, 0.51);
+}
+
+TEST(MoveObservation, DueOnlyAfterTheMoveAndTheSettleTime) {
+  const CommandedMove move = lab_move();
+  const double tf = move.plan->t_final;
+  MoveObservation obs(move, options(), 100.0);
+  obs.set_exposure(move.plan->exposure_start, move.plan->exposure_end);
+  obs.add_frame(move.plan->exposure_end + 0.01, cv::Mat(), 100.0);  // past the exposure end
+  EXPECT_FALSE(obs.due(tf - 0.001, 200.0).now) << "due before the move ended";
+  EXPECT_FALSE(obs.due(tf, 200.1).now) << "the quiet time counts from the move's end";
+  EXPECT_FALSE(obs.due(tf, 200.35).now);
+  const MoveObservation::Due due = obs.due(tf, 200.45);
+  EXPECT_TRUE(due.now);
+  EXPECT_EQ(due.problem, "");
+}
+
+TEST(MoveObservation, WithoutAFramePastTheExposureItWaitsForTheEchoOrMaxWait) {
+  const CommandedMove move = lab_move();
+  const double tf = move.plan->t_final;
+  {
+    MoveObservation obs(move, options(), 0.0);
+    obs.set_exposure(move.plan->exposure_start, move.plan->exposure_end);
+    EXPECT_FALSE(obs.due(tf, 0.0).now);
+    EXPECT_FALSE(obs.due(tf, 1.0).now) << "settled without a frame past the exposure or an echo";
+    EXPECT_TRUE(obs.due(tf, 2.01).now) << "max_wait";
+  }
+  {
+    MoveObservation obs(move, options(), 0.0);
+    obs.set_exposure(move.plan->exposure_start, move.plan->exposure_end);
+    EXPECT_FALSE(obs.due(tf, 0.0).now);
+    obs.camera_done(0.5);  // the echo: all frames are out; quiet counts from it
+    EXPECT_FALSE(obs.due(tf, 0.7).now);
+    EXPECT_TRUE(obs.due(tf, 0.81).now);
+  }
+}
+
+TEST(MoveObservation, NoExposureIsReportedAfterMaxWait) {
+  const CommandedMove move = lab_move();
+  MoveObservation obs(move, options(), 0.0);
+  EXPECT_FALSE(obs.due(move.plan->t_final, 0.5).now);  // the poll that sees the move's end
+  EXPECT_FALSE(obs.due(move.plan->t_final, 2.4).now);
+  const MoveObservation::Due due = obs.due(move.plan->t_final, 2.6);
+  ASSERT_TRUE(due.now);
+  EXPECT_EQ(due.problem, "no exposure event for the move");
+  const MoveResult r = obs.finish(due.problem);
+  EXPECT_FALSE(r.has_exposure);
+  EXPECT_FALSE(r.psf);
+}
+
+TEST(MoveObservation, WithoutAPlanItReportsWhyAndGivesNoPsf) {
+  CommandedMove move;
+  move.plan_error = "limits.v_max = -1 is invalid";
+  move.t_final = 3.0;
+  move.x_eps = 60;
+  MoveObservation obs(move, options(), 0.0);
+  EXPECT_EQ(obs.move().t_final, 3.0);
+  obs.set_exposure(1.0, 1.5);
+  const MoveResult r = obs.finish("");
+  EXPECT_TRUE(r.has_exposure);
+  EXPECT_EQ(r.estimate.status, MotionStatus::InvalidInput);
+  EXPECT_NE(r.estimate.reason.find("limits.v_max"), std::string::npos) << r.estimate.reason;
+  EXPECT_FALSE(r.psf);
+}
+
+TEST(MoveObservation, TrackedFramesGiveTheMeasuredPsf) {
+  const CommandedMove move = lab_move();
+  double wall = 0;
+  MoveObservation obs(move, options(), wall);
+  obs.set_exposure(move.plan->exposure_start, move.plan->exposure_end);
+  feed(obs, *move.plan, wall);
+  EXPECT_FALSE(obs.due(move.plan->t_final + 1.0, wall).now);
+  const MoveObservation::Due due = obs.due(move.plan->t_final + 1.0, wall + 0.31);
+  ASSERT_TRUE(due.now);
+  const MoveResult r = obs.finish(due.problem);
+  ASSERT_TRUE(r.has_exposure);
+  EXPECT_DOUBLE_EQ(r.window.start, move.plan->exposure_start);
+  EXPECT_DOUBLE_EQ(r.window.x_eps, 60.0);
+  ASSERT_TRUE(r.estimate.ok()) << to_string(r.estimate.status) << ": " << r.estimate.reason;
+  EXPECT_NEAR(r.estimate.fit.latency, 0.02, 0.001);
+  ASSERT_TRUE(r.psf);
+  EXPECT_FALSE(r.psf->fallback);
+  EXPECT_EQ(r.psf->psf.source, PsfSource::Measured);
+}
+
+TEST(MoveObservation, TooFewFramesFallBackToTheExpectedPsf) {
+  const CommandedMove move = lab_move();
+  MoveObservation obs(move, options(), 0.0);
+  obs.set_exposure(move.plan->exposure_start, move.plan->exposure_end);
+  obs.add_frame(move.plan->exposure_start, cv::Mat(), 0.0);
+  const MoveResult r = obs.finish("");
+  EXPECT_FALSE(r.estimate.ok());
+  ASSERT_TRUE(r.psf);
+  EXPECT_TRUE(r.psf->fallback);
+  EXPECT_FALSE(r.psf->reason.empty());
+  const Psf expected = psf_from_profile(*move.plan->profile, kPxPerMm, 180.0);
+  EXPECT_EQ(r.psf->psf.source, PsfSource::Expected);
+  EXPECT_EQ(cv::norm(r.psf->psf.kernel, expected.kernel, cv::NORM_INF), 0.0);
+}
+
+TEST(MoveObservation, BadOptionsAreRefused) {
+  MoveObservationOptions o = options();
+  o.settle_time = 0;
+  EXPECT_THROW(MoveObservation(lab_move(), o, 0.0), InvalidArgument);
+  o = options();
+  o.tracker.template_width = 2;
+  EXPECT_THROW(MoveObservation(lab_move(), o, 0.0), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace erfinv_stage
