@@ -59,6 +59,18 @@ TEST(CaptureEvaluation, ScoresBothPsfsAgainstTheLatentView) {
   EXPECT_EQ(cv::norm(clipped, e.restorations[1].image, cv::NORM_INF), 0.0);
 }
 
+TEST(CaptureEvaluation, ClippedToTheSensorRange) {
+  const cv::Mat bright = blur(latent(), box(7)) * 1.5;  // up to 1.27: the restoration goes beyond 1
+  const RestoreOptions o;
+  double lo, hi;
+  cv::minMaxLoc(restore(bright, box(7), o).image, &lo, &hi);
+  ASSERT_GT(hi, 1.0);
+  const CaptureEvaluation e = evaluate_capture(bright, cv::Mat(), box(7), "expected", cv::Mat(), "", o);
+  cv::minMaxLoc(e.restorations[0].image, &lo, &hi);
+  EXPECT_GE(lo, 0.0);
+  EXPECT_EQ(hi, 1.0);
+}
+
 TEST(CaptureEvaluation, WithoutLatentOrRefinedPsf) {
   const cv::Mat blurred = blur(latent(), box(5));
   const CaptureEvaluation e =

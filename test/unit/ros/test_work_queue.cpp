@@ -40,6 +40,12 @@ struct Gate {
   }
 };
 
+// Opens the gate when a test ends early (a failed ASSERT), before the queue joins its worker.
+struct OpenAtExit {
+  Gate& gate;
+  ~OpenAtExit() { gate.release(); }
+};
+
 template <class Q>
 bool wait_finished(const Q& q, std::size_t n) {
   for (int i = 0; i < 1000; ++i) {
@@ -54,6 +60,7 @@ using Q = WorkQueue<int>;
 TEST(WorkQueue, QueuePolicyDropsTheOldestWaitingBeyondCapacity) {
   Gate gate;
   Q q;
+  OpenAtExit open{gate};
   q.start({BusyPolicy::Queue, 2}, [&](int& j) { gate.work(j); });
   EXPECT_EQ(q.push(1).outcome, Q::Outcome::Started);
   gate.wait_started(1);
@@ -81,6 +88,7 @@ TEST(WorkQueue, QueuePolicyDropsTheOldestWaitingBeyondCapacity) {
 TEST(WorkQueue, DropPolicyDropsWhatComesWhileBusy) {
   Gate gate;
   Q q;
+  OpenAtExit open{gate};
   q.start({BusyPolicy::Drop, 5}, [&](int& j) { gate.work(j); });
   EXPECT_EQ(q.push(1).outcome, Q::Outcome::Started);
   gate.wait_started(1);
@@ -116,6 +124,7 @@ TEST(WorkQueue, AThrowingJobDoesNotStopTheWorker) {
 TEST(WorkQueue, StopForgetsWaitingJobsAndJoins) {
   Gate gate;
   Q q;
+  OpenAtExit open{gate};
   q.start({}, [&](int& j) { gate.work(j); });
   q.push(1);
   gate.wait_started(1);
