@@ -133,7 +133,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     move.x_eps = msg->spec.x_eps;
     move.t_final = msg->t.empty() ? 0.0 : msg->t.back();
     try {
-      move.plan = plan_capture(to_request(*msg));
+      move.plan = plan_from_msg(*msg);
     } catch (const std::exception& e) {
       move.plan_error = e.what();
       NODELET_ERROR_STREAM("motion estimator: cannot rebuild the plan of '" << msg->trajectory_id
