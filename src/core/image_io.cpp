@@ -70,6 +70,16 @@ bool is_tiff_path(const std::string& path) {
   return ext == ".tif" || ext == ".tiff";
 }
 
+double full_scale(int depth) {
+  switch (depth) {
+    case CV_8U: return 255.0;
+    case CV_16U: return 65535.0;
+    case CV_32F:
+    case CV_64F: return 1.0;
+    default: return 0.0;
+  }
+}
+
 cv::Mat read_image(const std::string& path, ImageColour colour) {
   cv::Mat raw;
   try {
@@ -79,19 +89,13 @@ cv::Mat read_image(const std::string& path, ImageColour colour) {
   }
   if (raw.empty()) fail(path, "cannot read image (missing file or unsupported format)");
 
-  double scale = 1.0;
-  switch (raw.depth()) {
-    case CV_8U: scale = 1.0 / 255.0; break;
-    case CV_16U: scale = 1.0 / 65535.0; break;
-    case CV_32F:
-    case CV_64F: scale = 1.0; break;  // float data is taken as is
-    default:
-      fail(path, "unsupported pixel type " + depth_name(raw.depth()) +
-                     " (expected 8/16-bit unsigned or float)");
-  }
+  const double dn = full_scale(raw.depth());
+  if (dn == 0)
+    fail(path, "unsupported pixel type " + depth_name(raw.depth()) +
+                   " (expected 8/16-bit unsigned or float)");
 
   cv::Mat img;
-  raw.convertTo(img, CV_32F, scale);
+  raw.convertTo(img, CV_32F, 1.0 / dn);
   switch (img.channels()) {
     case 1: break;
     case 3: break;
@@ -116,13 +120,13 @@ void write_image(const std::string& path, const cv::Mat& image, int png_bits) {
   if (is_tiff_path(path)) {
     image.convertTo(out, CV_32F);  // unscaled: the exact values round-trip
   } else if (ext == ".png" && png_bits == 16) {
-    image.convertTo(out, CV_16U, 65535.0);  // saturate_cast clips to [0, 65535]
+    image.convertTo(out, CV_16U, full_scale(CV_16U));  // saturate_cast clips to [0, 65535]
   } else if (ext == ".png" && png_bits != 8) {
     fail(path, "png_bits = " + std::to_string(png_bits) + " is invalid: must be 8 or 16");
   } else if (ext.empty()) {
     fail(path, "no file extension: cannot choose an image format");
   } else {
-    image.convertTo(out, CV_8U, 255.0);
+    image.convertTo(out, CV_8U, full_scale(CV_8U));
   }
   checked_imwrite(path, out);
 }

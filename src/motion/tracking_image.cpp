@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/image_io.hpp"
 
 namespace erfinv_stage {
 
@@ -19,16 +20,10 @@ cv::Mat to_tracking_gray(const cv::Mat& image) {
       throw InvalidArgument("image.channels", image.channels(), "must be 1, 3 or 4");
   }
   if (gray.depth() == CV_8U) return gray.isContinuous() ? gray : gray.clone();
-  double scale = 1.0;
-  switch (gray.depth()) {
-    case CV_16U: scale = 255.0 / 65535.0; break;
-    case CV_32F:
-    case CV_64F: scale = 255.0; break;
-    default:
-      throw InvalidArgument("image.depth", gray.depth(), "must be 8-bit, 16-bit or float");
-  }
+  const double dn = full_scale(gray.depth());
+  if (dn == 0) throw InvalidArgument("image.depth", gray.depth(), "must be 8-bit, 16-bit or float");
   cv::Mat out;
-  gray.convertTo(out, CV_8U, scale);  // saturating, rounded
+  gray.convertTo(out, CV_8U, full_scale(CV_8U) / dn);  // saturating, rounded
   return out;
 }
 

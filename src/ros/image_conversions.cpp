@@ -5,24 +5,21 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/image_io.hpp"
 
 namespace erfinv_stage {
 namespace {
 
 namespace enc = sensor_msgs::image_encodings;
 
-// DN per unit intensity of a depth; throws for the depths the core does not take.
-double full_scale(int depth, const std::string& encoding) {
-  switch (depth) {
-    case CV_8U: return 255.0;
-    case CV_16U: return 65535.0;
-    case CV_32F:
-    case CV_64F: return 1.0;
-    default:
-      throw InvalidArgument("image encoding", "'" + encoding + "'",
-                            "must be 8/16-bit unsigned or float (OpenCV depth " +
-                                std::to_string(depth) + ")");
-  }
+// Digital numbers at full scale (core/image_io.hpp); throws for the depths the core does not take.
+double checked_full_scale(int depth, const std::string& encoding) {
+  const double dn = full_scale(depth);
+  if (dn == 0)
+    throw InvalidArgument("image encoding", "'" + encoding + "'",
+                          "must be 8/16-bit unsigned or float (OpenCV depth " +
+                              std::to_string(depth) + ")");
+  return dn;
 }
 
 // The OpenCV type of an encoding; throws InvalidArgument for one cv_bridge does not know.
@@ -54,7 +51,7 @@ cv::Mat image_to_float(const sensor_msgs::Image& msg) {
                               " bytes");
   // Shared, not copied: convertTo below makes the only copy before `msg` can go away.
   const cv_bridge::CvImageConstPtr cv = cv_bridge::toCvShare(msg, nullptr);
-  const double scale = full_scale(cv->image.depth(), msg.encoding);
+  const double scale = checked_full_scale(cv->image.depth(), msg.encoding);
   cv::Mat out;
   cv->image.convertTo(out, CV_32F, 1.0 / scale);
   return out;
@@ -80,7 +77,7 @@ sensor_msgs::ImagePtr float_to_image(const cv::Mat& image, const std_msgs::Heade
     throw InvalidArgument("image channels", image.channels(),
                           "must be " + std::to_string(CV_MAT_CN(type)) + " for encoding '" +
                               encoding + "'");
-  const double scale = full_scale(CV_MAT_DEPTH(type), encoding);
+  const double scale = checked_full_scale(CV_MAT_DEPTH(type), encoding);
   cv::Mat out;
   if (image.depth() == CV_MAT_DEPTH(type) && scale == 1.0)
     out = image;

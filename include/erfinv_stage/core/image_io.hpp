@@ -15,6 +15,11 @@ enum class ImageColour {
   Gray   // colour is converted to one luminance channel
 };
 
+// Digital numbers at full scale (intensity 1) of an OpenCV depth: the one mapping between stored
+// pixels (files, ROS images, camera frames) and the core's [0, 1]. 255 for 8-bit, 65535 for
+// 16-bit unsigned, 1 for float (taken as it is); 0 for any other depth (not taken).
+double full_scale(int depth);
+
 // Reads `path` into CV_32FC1 or CV_32FC3. An alpha channel is dropped.
 cv::Mat read_image(const std::string& path, ImageColour colour = ImageColour::Keep);
 

@@ -129,3 +129,12 @@ TEST(ImageIo, KernelCsvErrorsNameFileAndLine) {
   EXPECT_THROW(read_kernel(temp_path("missing.csv")), std::runtime_error);
   EXPECT_THROW(read_image(temp_path("missing.png")), std::runtime_error);
 }
+
+TEST(ImageIo, FullScaleOfEachDepth) {
+  EXPECT_EQ(full_scale(CV_8U), 255.0);
+  EXPECT_EQ(full_scale(CV_16U), 65535.0);
+  EXPECT_EQ(full_scale(CV_32F), 1.0);
+  EXPECT_EQ(full_scale(CV_64F), 1.0);
+  EXPECT_EQ(full_scale(CV_16S), 0.0);  // not an image the core takes
+  EXPECT_EQ(full_scale(CV_8S), 0.0);
+}
