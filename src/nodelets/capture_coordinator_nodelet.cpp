@@ -45,8 +45,6 @@ struct CaptureFailed : std::runtime_error {
 }  // namespace
 
 class CaptureCoordinatorNodelet : public nodelet::Nodelet {
-  using Server = SingleGoalServer<CaptureAction>;
-
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
@@ -84,7 +82,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     restored_expected_pub_ = pit.advertise("restored_expected", 1, true);
     report_pub_ = pnh.advertise<CaptureReport>("report", 1, true);
 
-    server_ = std::make_unique<Server>(
+    server_.start(
         pnh, "capture", [this](const CaptureGoal& goal, CaptureResult& result, std::string& text) {
           return run(goal, result, text);
         },
@@ -98,13 +96,13 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     NODELET_INFO("capture coordinator ready: action %s/capture", pnh.getNamespace().c_str());
   }
 
-  bool stopping() const { return server_->stopping(); }
+  bool stopping() const { return server_.stopping(); }
 
   void feedback(const CaptureProgress& progress) {
     CaptureFeedback fb;
     fb.phase = to_string(progress.phase);
     fb.progress = progress.fraction;
-    server_->publish_feedback(fb);
+    server_.publish_feedback(fb);
   }
   void feedback(CapturePhase phase) { feedback(capture_progress(phase)); }
 
@@ -128,7 +126,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   }
 
   void check_cancel(const std::string& phase) const {
-    if (server_->cancel_requested()) throw CaptureFailed("cancelled by the client during " + phase);
+    if (server_.cancel_requested()) throw CaptureFailed("cancelled by the client during " + phase);
     if (stopping()) throw CaptureFailed("shutting down during " + phase);
   }
 
@@ -272,7 +270,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<StageDriverClient> stage_;
   image_transport::Publisher restored_pub_, restored_expected_pub_;
   ros::Publisher report_pub_;
-  std::unique_ptr<Server> server_;  // last: destroyed first, it waits for a running capture
+  SingleGoalServer<CaptureAction> server_;  // last: destroyed first, it waits for a running capture
 };
 
 }  // namespace erfinv_stage

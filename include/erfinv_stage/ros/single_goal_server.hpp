@@ -32,16 +32,24 @@ class SingleGoalServer {
   // The result of a goal rejected because one is running, with the reason.
   using Rejected = std::function<Result(const std::string& reason)>;
 
+  SingleGoalServer() = default;
+  SingleGoalServer(const SingleGoalServer&) = delete;
+  SingleGoalServer& operator=(const SingleGoalServer&) = delete;
+
   // Advertises `name` under `nh` and starts serving; `busy_reason` is the rejection's text.
-  SingleGoalServer(ros::NodeHandle& nh, const std::string& name, Run run, Rejected rejected,
-                   std::string busy_reason = "rejected: a goal is already running (one at a time)")
-      : run_(std::move(run)), rejected_(std::move(rejected)), busy_reason_(std::move(busy_reason)) {
+  // Call once.
+  void start(ros::NodeHandle& nh, const std::string& name, Run run, Rejected rejected,
+             std::string busy_reason = "rejected: a goal is already running (one at a time)") {
+    run_ = std::move(run);
+    rejected_ = std::move(rejected);
+    busy_reason_ = std::move(busy_reason);
     server_ = std::make_unique<Server>(
         nh, name, [this](GoalHandle gh) { on_goal(gh); }, [this](GoalHandle gh) { on_cancel(gh); },
         false);
     server_->start();
   }
-  // Waits for the running goal to end (the worker sees stopping()).
+  // Waits for the running goal to end (the worker sees stopping()). Declare it after what the
+  // worker uses, so that it goes first.
   ~SingleGoalServer() {
     shutting_down_ = true;
     if (worker_.joinable()) worker_.join();
@@ -98,11 +106,11 @@ class SingleGoalServer {
   Run run_;
   Rejected rejected_;
   std::string busy_reason_;
-  std::unique_ptr<Server> server_;
   std::mutex mutex_;
   std::optional<GoalHandle> current_;
   std::atomic<bool> cancel_requested_{false}, shutting_down_{false};
   std::thread worker_;
+  std::unique_ptr<Server> server_;  // last: its callbacks use the members above
 };
 
 }  // namespace erfinv_stage
