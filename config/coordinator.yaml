@@ -15,7 +15,7 @@ stamp_tolerance: 0.005
 # Richardson-Lucy defaults when the goal leaves them 0 / empty / false (the same keys, defaults
 # and bounds as config/deblur.yaml: deconvolution/restore.hpp).
 iterations: 30             # 1 .. 2000
-boundary: symmetric        # zero | symmetric | periodic | taper (MATH.md: symmetric is honest)
+boundary: symmetric        # zero | symmetric | periodic | taper (docs/MATH.md §13)
 damping: 0.0               # deconvlucy's DAMPAR in image units, 0 .. 1 (0: off)
 accelerate: false          # Biggs-Andrews vector acceleration
 init: constant             # constant (0.5, as scikit-image) | observed
