@@ -10,6 +10,8 @@ constexpr EnumName<RlBoundary> kBoundaries[] = {{RlBoundary::Zero, "zero"},
                                                 {RlBoundary::Symmetric, "symmetric"},
                                                 {RlBoundary::Periodic, "periodic"},
                                                 {RlBoundary::Taper, "taper"}};
+constexpr EnumName<RlInit> kInits[] = {{RlInit::Constant, "constant"},
+                                       {RlInit::Observed, "observed"}};
 }  // namespace
 
 std::string to_string(RlBoundary boundary) { return name_of(kBoundaries, boundary); }
@@ -17,6 +19,10 @@ std::string to_string(RlBoundary boundary) { return name_of(kBoundaries, boundar
 RlBoundary parse_rl_boundary(const std::string& name) {
   return value_of(kBoundaries, "boundary", name);
 }
+
+std::string to_string(RlInit init) { return name_of(kInits, init); }
+
+RlInit parse_rl_init(const std::string& name) { return value_of(kInits, "init", name); }
 
 void validate(const RlOptions& o) {
   require_in_range("iterations", o.iterations, 0, 1000000);

@@ -3,25 +3,21 @@
 #include <algorithm>
 #include <cmath>
 
+#include "erfinv_stage/core/enum_names.hpp"
+
 namespace erfinv_stage {
 namespace {
 
 constexpr double kMoveBegin = 0.05, kMoveEnd = 0.60;
+constexpr EnumName<CapturePhase> kPhases[] = {
+    {CapturePhase::Planning, "planning"},     {CapturePhase::Positioning, "positioning"},
+    {CapturePhase::Moving, "moving"},         {CapturePhase::Exposing, "exposing"},
+    {CapturePhase::Estimating, "estimating"}, {CapturePhase::Deblurring, "deblurring"},
+    {CapturePhase::Done, "done"}};
 
 }  // namespace
 
-std::string to_string(CapturePhase phase) {
-  switch (phase) {
-    case CapturePhase::Planning: return "planning";
-    case CapturePhase::Positioning: return "positioning";
-    case CapturePhase::Moving: return "moving";
-    case CapturePhase::Exposing: return "exposing";
-    case CapturePhase::Estimating: return "estimating";
-    case CapturePhase::Deblurring: return "deblurring";
-    case CapturePhase::Done: return "done";
-  }
-  return "unknown";
-}
+std::string to_string(CapturePhase phase) { return name_of(kPhases, phase); }
 
 CaptureProgress capture_progress(CapturePhase phase) {
   switch (phase) {

@@ -4,10 +4,16 @@
 #include <cmath>
 #include <functional>
 
+#include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
 namespace {
+
+constexpr EnumName<RenderMode> kRenderModes[] = {{RenderMode::Fast, "fast"},
+                                                {RenderMode::Reference, "reference"}};
+constexpr EnumName<StreamSpan> kStreamSpans[] = {{StreamSpan::Window, "window"},
+                                                {StreamSpan::Move, "move"}};
 
 const CaptureRenderSettings& validated(const CaptureRenderSettings& s) {
   s.validate();
@@ -16,20 +22,13 @@ const CaptureRenderSettings& validated(const CaptureRenderSettings& s) {
 
 }  // namespace
 
-std::string to_string(RenderMode mode) { return mode == RenderMode::Fast ? "fast" : "reference"; }
-
+std::string to_string(RenderMode mode) { return name_of(kRenderModes, mode); }
 RenderMode render_mode_from_string(const std::string& name) {
-  if (name == "fast") return RenderMode::Fast;
-  if (name == "reference") return RenderMode::Reference;
-  throw InvalidArgument("render_mode", "'" + name + "'", "must be fast or reference");
+  return value_of(kRenderModes, "render_mode", name);
 }
-
-std::string to_string(StreamSpan span) { return span == StreamSpan::Window ? "window" : "move"; }
-
+std::string to_string(StreamSpan span) { return name_of(kStreamSpans, span); }
 StreamSpan stream_span_from_string(const std::string& name) {
-  if (name == "window") return StreamSpan::Window;
-  if (name == "move") return StreamSpan::Move;
-  throw InvalidArgument("stream_span", "'" + name + "'", "must be window or move");
+  return value_of(kStreamSpans, "stream_span", name);
 }
 
 void CaptureRenderSettings::validate() const {

@@ -201,10 +201,7 @@ RestoreOptions load_restore_options(const ros::NodeHandle& nh) {
                                                     {"zero", "symmetric", "periodic", "taper"}));
   o.damping = params::get_in_range(nh, "damping", o.damping, 0.0, kMaxRestoreDamping);
   o.accelerate = params::get_bool(nh, "accelerate", o.accelerate);
-  const std::string init = o.init == RlInit::Observed ? "observed" : "constant";
-  o.init = params::get_one_of(nh, "init", init, {"constant", "observed"}) == "observed"
-               ? RlInit::Observed
-               : RlInit::Constant;
+  o.init = parse_rl_init(params::get_one_of(nh, "init", to_string(o.init), {"constant", "observed"}));
   o.threads = params::get_int_in_range(nh, "threads", o.threads, 0, kMaxRestoreThreads);
   return o;
 }

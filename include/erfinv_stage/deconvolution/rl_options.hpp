@@ -21,6 +21,9 @@ enum class RlInit {
   Constant,  // every pixel = init_value (scikit-image: 0.5)
   Observed   // the observed image (MATLAB deconvlucy)
 };
+std::string to_string(RlInit init);
+// "constant", "observed"; throws InvalidArgument otherwise.
+RlInit parse_rl_init(const std::string& name);
 
 // Which engine runs a problem. Auto: a 1 x N (or N x 1) PSF uses the row engine, anything
 // else the 2-D DFT engine.

@@ -55,6 +55,13 @@ TEST(Restore, DefaultsAreTheNodeDefaults) {
   EXPECT_NO_THROW(validate(o));
 }
 
+TEST(Restore, OptionNamesBothWays) {
+  for (RlInit i : {RlInit::Constant, RlInit::Observed}) EXPECT_EQ(parse_rl_init(to_string(i)), i);
+  EXPECT_EQ(to_string(RlInit::Observed), "observed");
+  EXPECT_THROW(parse_rl_init("zeros"), InvalidArgument);
+  EXPECT_THROW(parse_rl_boundary("mirror"), InvalidArgument);
+}
+
 TEST(Restore, SameAsRichardsonLucyWithTheseOptions) {
   for (const cv::Mat& psf : {row_psf(9), disc_psf()}) {
     const cv::Mat observed = blurred(psf);
