@@ -48,7 +48,7 @@ TEST(CaptureAction, BadGoalValuesAreRefused) {
   EXPECT_THROW(restore_options(goal, RestoreOptions{}), InvalidArgument);
   goal = CaptureGoal();
   goal.boundary = "mirror";
-  EXPECT_ANY_THROW(restore_options(goal, RestoreOptions{}));
+  EXPECT_THROW(restore_options(goal, RestoreOptions{}), InvalidArgument);
 }
 
 TEST(CaptureAction, Report) {
