@@ -1,10 +1,13 @@
 // Richardson-Lucy per-iteration time on a 1936x1216 float image (the paper's sensor), for the
 // erfinv PSF (8 px/mm, gamma 3 mm, v_e 50 mm/s: 51 taps along rows) and a 65x65 Gaussian:
-// 1 and 2 threads, zero and symmetric boundaries, plain and accelerated.
+// 1 and 2 threads, zero and symmetric boundaries, plain and accelerated, with and without a
+// cancel flag polled between iterations.
 //   erfinv_bench_rl [--benchmark_filter=erfinv] [--benchmark_min_time=0.5]
 // Counter s/iter = seconds per RL iteration (ITERS RL iterations per benchmark run).
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
+
+#include <atomic>
 
 #include "erfinv_stage/core/exposure_profile.hpp"
 #include "erfinv_stage/core/profile_factory.hpp"
@@ -46,13 +49,16 @@ const cv::Mat& gaussian65() {
   return k;
 }
 
-// args: threads, boundary (0 zero, 1 symmetric), accelerate
+// args: threads, boundary (0 zero, 1 symmetric), accelerate, cancel poll (1: a cancel flag is
+// polled between iterations, as a node that can be cancelled sets it; never raised here)
 void run(benchmark::State& state, const cv::Mat& psf) {
   RlOptions o;
   o.iterations = kRlIterations;
   o.threads = static_cast<int>(state.range(0));
   o.boundary = state.range(1) ? RlBoundary::Symmetric : RlBoundary::Zero;
   o.accelerate = state.range(2) != 0;
+  std::atomic<bool> cancel{false};
+  if (state.range(3)) o.cancelled = [&cancel] { return cancel.load(std::memory_order_relaxed); };
   std::string engine;
   for (auto _ : state) {
     RlResult r = richardson_lucy(observed(), psf, o);
@@ -62,18 +68,20 @@ void run(benchmark::State& state, const cv::Mat& psf) {
   state.counters["s/iter"] = benchmark::Counter(
       kRlIterations, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.SetLabel(engine + (o.accelerate ? " accelerated " : " ") + to_string(o.boundary) + " " +
-                 std::to_string(psf.rows) + "x" + std::to_string(psf.cols));
+                 std::to_string(psf.rows) + "x" + std::to_string(psf.cols) +
+                 (o.cancelled ? " cancel-poll" : ""));
 }
 
 void BM_rl_erfinv51(benchmark::State& state) { run(state, erfinv_psf()); }
 void BM_rl_gauss65(benchmark::State& state) { run(state, gaussian65()); }
 
 void args(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"threads", "symmetric", "accel"});
+  b->ArgNames({"threads", "symmetric", "accel", "poll"});
   for (int t : {1, 2})
-    for (int s : {0, 1}) b->Args({t, s, 0});
-  b->Args({2, 1, 1});
-  b->Args({1, 0, 1});
+    for (int s : {0, 1}) b->Args({t, s, 0, 0});
+  b->Args({2, 1, 1, 0});
+  b->Args({1, 0, 1, 0});
+  b->Args({1, 1, 0, 1});  // beside {1, 1, 0, 0}: the cost of polling a cancel flag
   b->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.2);
 }
 
