@@ -172,15 +172,14 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     images_.clear();
     latents_.clear();
     psfs_.clear();
-    const double window_begin = (traj.exposure_start - traj.t.front()) / traj.t_final;
-    const double window_end = (traj.exposure_end - traj.t.front()) / traj.t_final;
     const auto moved = stage_step("moving", [&] {
       return stage_->execute(
           traj, plan_timeout_, move_timeout_margin_,
-          // by value: a late feedback must not reach this frame after it has returned
-          [this, window_begin, window_end](const ExecuteTrajectoryFeedbackConstPtr& fb) {
-            const bool exposing = fb->progress >= window_begin && fb->progress <= window_end;
-            feedback(move_progress(fb->progress, exposing));
+          // by value: a late feedback must not reach this frame after it has returned.
+          // Exposing: the driver's plan time lies in the exposure window; progress: edges played.
+          [this, start = traj.exposure_start, end = traj.exposure_end](
+              const ExecuteTrajectoryFeedbackConstPtr& fb) {
+            feedback(move_progress(fb->progress, fb->t >= start && fb->t <= end));
           },
           stop);
     });
