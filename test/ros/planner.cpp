@@ -232,7 +232,7 @@ TEST_F(PlannerTest, EveryProfileMatchesTheCoreAndTheTopicsAgree) {
     const auto* tallest = find_marker(markers, "rtd", at.x);
     ASSERT_NE(tallest, nullptr);
     for (const auto& m : markers.markers)
-      if (m.ns == "rtd") EXPECT_LE(m.scale.z, tallest->scale.z * (1 + 1e-9));
+      if (m.ns == "rtd") { EXPECT_LE(m.scale.z, tallest->scale.z * (1 + 1e-9)); }
     const auto* speed = find_marker(markers, "speed");
     ASSERT_NE(speed, nullptr);
     EXPECT_EQ(speed->points.size(), speed->colors.size());
@@ -268,7 +268,7 @@ TEST_F(PlannerTest, EmptyRequestTakesTheConfiguredDefaults) {
   EXPECT_NEAR(res.trajectory.t[1] - res.trajectory.t[0], dt, 1e-12);
   EXPECT_DOUBLE_EQ(res.psf.px_per_mm, ppm);
   // Table I erfinv at v_e = 50 mm/s (docs/MATH.md §14): delta = 1.528256 mm.
-  if (profile == "erfinv") EXPECT_NEAR(res.trajectory.delta, 1.528256, 1e-5);
+  if (profile == "erfinv") { EXPECT_NEAR(res.trajectory.delta, 1.528256, 1e-5); }
 }
 
 // ---- bad requests: success = false with the core's message; nothing is published ----
