@@ -51,7 +51,8 @@ trigger_on_exposure: false
 # it must arrive within frame_latency_max after the exposure end (else the trigger counts as
 # missed). A hardware-triggered frame waits up to event_wait for the event (the driver announces
 # after the move). Other frames: the camera timestamp mapped to the host clock by a fit over the
-# last offset_window frames (its residual is in the diagnostics).
+# last offset_window frames: the offset, and the clock rate once they span 10 s or more (its
+# residual is in the diagnostics).
 frame_latency_max: 1.0         # s, (0.001, 60]
 event_wait: 5.0                # s, [0, 600]: longer than the longest move after its exposure
 offset_window: 64              # frames, [2, 100000]

@@ -37,6 +37,8 @@
 #include <string>
 #include <vector>
 
+#include "capture_goal.hpp"
+
 extern char** environ;
 
 using namespace erfinv_stage;
@@ -126,20 +128,6 @@ ExposureEvent event(const std::string& id) {
   ev.mid = ev.start + ros::Duration(0.0005);
   ev.header.stamp = ev.start;
   return ev;
-}
-
-CaptureGoal short_goal() {
-  CaptureGoal g;
-  g.spec.profile = "erfinv";
-  g.spec.x0 = 50;
-  g.spec.xf = 70;
-  g.spec.x_eps = 60;
-  g.spec.tau = 0.5;
-  g.spec.gamma = 3;
-  g.spec.entry_speed = 50;
-  g.refine_psf = false;
-  g.iterations = 30;
-  return g;
 }
 
 void on_diagnostics(const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
@@ -367,7 +355,7 @@ TEST_F(AravisCamera, RefusedFeatureValueIsAStartUpError) {
 TEST_F(AravisCamera, CaptureWithTheFakeCameraEndsWithAReport) {
   Client client("/coordinator/capture", true);
   ASSERT_TRUE(client.waitForServer(ros::Duration(30)));
-  client.sendGoal(short_goal());
+  client.sendGoal(capture_goal("erfinv", false));
   ASSERT_TRUE(client.waitForResult(ros::Duration(60)));
   const CaptureReport r = client.getResult()->report;
   ASSERT_TRUE(r.success) << r.message;
@@ -410,7 +398,7 @@ TEST_F(AravisCamera, CameraLostDuringACaptureFailsItAndRecovers) {
   ASSERT_TRUE(client.waitForServer(ros::Duration(30)));
   std::mutex m;
   bool moving = false;
-  client.sendGoal(short_goal(), Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
+  client.sendGoal(capture_goal("erfinv", false), Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
                   [&](const CaptureFeedbackConstPtr& fb) {
                     std::lock_guard<std::mutex> lock(m);
                     moving = moving || fb->phase == "moving";

@@ -28,6 +28,8 @@
 #include <string>
 #include <vector>
 
+#include "capture_goal.hpp"
+
 using namespace erfinv_stage;
 using Client = actionlib::SimpleActionClient<CaptureAction>;
 using State = actionlib::SimpleClientGoalState;
@@ -36,20 +38,6 @@ namespace {
 
 constexpr double kAllowedRssGrowthMb = 16.0;
 constexpr double kCaptureTimeout = 60.0;  // s, generous: the VM is shared
-
-CaptureGoal goal_for(const std::string& profile, bool refine = true) {
-  CaptureGoal g;
-  g.spec.profile = profile;
-  g.spec.x0 = 50;
-  g.spec.xf = 70;
-  g.spec.x_eps = 60;
-  g.spec.tau = 0.5;
-  g.spec.gamma = 3;
-  g.spec.entry_speed = 50;
-  g.refine_psf = refine;
-  g.iterations = 30;
-  return g;
-}
 
 std::mutex joints_mutex;
 std::vector<sensor_msgs::JointState> joints;
@@ -114,7 +102,7 @@ Client* CaptureE2E::client_ = nullptr;
 TEST_F(CaptureE2E, EveryProfileCapturesAndRestores) {
   for (const std::string profile : {"linear", "parabolic", "erfinv", "dwell"}) {
     SCOPED_TRACE(profile);
-    const CaptureReport r = capture(*client_, goal_for(profile));
+    const CaptureReport r = capture(*client_, capture_goal(profile));
     ASSERT_TRUE(r.success) << r.message;
     EXPECT_EQ(r.profile, profile);
     EXPECT_GT(r.t_final, 0.0);
@@ -140,7 +128,7 @@ TEST_F(CaptureE2E, EveryProfileCapturesAndRestores) {
 TEST_F(CaptureE2E, RefinedPsfBeatsExpectedUnderAStageFault) {
   Client faulty("faulty/coordinator/capture", true);
   ASSERT_TRUE(faulty.waitForServer(ros::Duration(30))) << "faulty/coordinator/capture is not up";
-  const CaptureReport r = capture(faulty, goal_for("erfinv"));
+  const CaptureReport r = capture(faulty, capture_goal("erfinv"));
   ASSERT_TRUE(r.success) << r.message;
   ASSERT_GE(r.psf_sources.size(), 2u);
   EXPECT_EQ(r.psf_sources[1], "measured") << "the motion estimator fell back";
@@ -154,7 +142,7 @@ TEST_F(CaptureE2E, CancelMidCaptureLeavesTheStageAtRest) {
   std::string phase;
   ros::Time moving_since;  // when the coordinator first said "moving" (positioning is over)
   std::mutex m;
-  client_->sendGoal(goal_for("erfinv"), Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
+  client_->sendGoal(capture_goal("erfinv"), Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
                     [&](const CaptureFeedbackConstPtr& fb) {
                       std::lock_guard<std::mutex> l(m);
                       phase = fb->phase;
@@ -200,7 +188,7 @@ TEST_F(CaptureE2E, CancelMidCaptureLeavesTheStageAtRest) {
 }
 
 TEST_F(CaptureE2E, GoalWhileBusyIsRejected) {
-  client_->sendGoal(goal_for("linear", false));
+  client_->sendGoal(capture_goal("linear", false));
   const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(10);
   while (client_->getState() != State::ACTIVE) {
     ASSERT_LT(ros::WallTime::now(), until) << "first goal never became active";
@@ -208,7 +196,7 @@ TEST_F(CaptureE2E, GoalWhileBusyIsRejected) {
   }
   Client second("coordinator/capture", true);
   ASSERT_TRUE(second.waitForServer(ros::Duration(10)));
-  second.sendGoal(goal_for("erfinv", false));
+  second.sendGoal(capture_goal("erfinv", false));
   ASSERT_TRUE(second.waitForResult(ros::Duration(10)));
   EXPECT_EQ(second.getState(), State::REJECTED);
   const auto rejected = second.getResult();
@@ -224,7 +212,7 @@ TEST_F(CaptureE2E, TwentyCapturesInARowWithoutFailureOrMemoryGrowth) {
   const char* profiles[] = {"erfinv", "linear", "parabolic", "dwell"};
   double rss_begin = NAN;
   for (int i = 0; i < 20; ++i) {
-    const CaptureReport r = capture(*client_, goal_for(profiles[i % 4]));
+    const CaptureReport r = capture(*client_, capture_goal(profiles[i % 4]));
     ASSERT_TRUE(r.success) << "capture " << i + 1 << " (" << profiles[i % 4] << "): " << r.message;
     if (i == 2) rss_begin = rss_kb("/erfinv_manager");
   }

@@ -15,8 +15,10 @@ namespace erfinv_stage {
 class ClockOffsetEstimator {
  public:
   // window >= 2 samples; the rate is fitted once the window spans at least min_rate_span_s.
+  // Over a short span the arrival jitter swamps any real drift (a camera clock is off by tens of
+  // ppm; the GigE fake on a loaded host gave a "rate" of -3000 ppm over 2.5 s): no rate then.
   explicit ClockOffsetEstimator(std::size_t window = 64, double reset_threshold_s = 1.0,
-                                double min_rate_span_s = 1.0);
+                                double min_rate_span_s = 10.0);
 
   void add(std::int64_t camera_ns, std::int64_t host_ns);
   void reset();

@@ -44,14 +44,33 @@ TEST(ClockOffsetEstimator, Drift) {
   ClockOffsetEstimator e(64);
   const std::int64_t host0 = 1700000000LL * kS;
   for (int i = 0; i < 100; ++i) {
-    const std::int64_t host = host0 + i * kS / 10;                      // 10 s
-    const std::int64_t cam = static_cast<std::int64_t>(static_cast<double>(i * kS / 10) * (1 - 50e-6));
+    const std::int64_t host = host0 + i * kS / 5;  // 20 s; the window of 64 spans 12.6 s
+    const std::int64_t cam = static_cast<std::int64_t>(static_cast<double>(i * kS / 5) * (1 - 50e-6));
     e.add(cam, host);
   }
   EXPECT_NEAR(e.rate_ppm(), 50.0, 0.5);
   EXPECT_LT(e.residual_rms_s(), 1e-6);
-  const std::int64_t cam = static_cast<std::int64_t>(static_cast<double>(12 * kS) * (1 - 50e-6));
-  EXPECT_NEAR(static_cast<double>(e.to_host(cam) - (host0 + 12 * kS)) * 1e-9, 0.0, 2e-6);
+  const std::int64_t cam = static_cast<std::int64_t>(static_cast<double>(21 * kS) * (1 - 50e-6));
+  EXPECT_NEAR(static_cast<double>(e.to_host(cam) - (host0 + 21 * kS)) * 1e-9, 0.0, 2e-6);
+}
+
+// 64 frames at 25 Hz (2.5 s) arriving 4 ms +- 7 ms late, as the GigE fake's did on a loaded
+// host: no rate is fitted (a fit would be jitter, not drift), the offset is the mean latency,
+// and the newest frame maps within the jitter's mean error.
+TEST(ClockOffsetEstimator, ShortSpanFitsNoRate) {
+  ClockOffsetEstimator e(64);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<std::int64_t> jitter(-7000000, 7000000);
+  std::int64_t sum = 0, cam = 0;
+  for (int i = 0; i < 64; ++i) {
+    cam = 50 * kS + i * kS / 25;
+    const std::int64_t late = 4000000 + jitter(rng);
+    sum += late;
+    e.add(cam, cam + late);
+  }
+  EXPECT_EQ(e.rate_ppm(), 0.0);
+  EXPECT_NEAR(e.offset_s(), static_cast<double>(sum) / 64 * 1e-9, 1e-9);
+  EXPECT_NEAR(static_cast<double>(e.to_host(cam) - cam) * 1e-9, 4e-3, 7e-3 / std::sqrt(64.0) * 3);
 }
 
 // A camera that restarts its clock (reconnected): the fit starts again instead of averaging two
