@@ -116,6 +116,35 @@ void check_window(const ProfileSpec& spec, const ExposureProfile& profile, doubl
   throw InvalidArgument(k.name, k.value, bound, best);
 }
 
+// Throws when the window's minimum speed is below v_min (a platform that must keep moving),
+// naming the nearest feasible value of the profile's knob. Either direction may help (a lower
+// entry speed raises erfinv's minimum, a shorter tau raises linear's), so both are tried.
+void check_min_speed(const ProfileSpec& spec, const ExposureProfile& profile, double v_min) {
+  if (v_min <= 0 || profile.min_speed() >= v_min * (1 - 1e-12)) return;
+  const Knob k = knob_for(spec);
+  Metric metric = [&](double p) -> std::optional<double> {
+    ProfileSpec s = spec;
+    k.set(s, p);
+    try {
+      return -make_profile(s)->min_speed();
+    } catch (const InvalidArgument&) {
+      return std::nullopt;
+    }
+  };
+  double step = k.step, best = boundary(metric, k.value, step, -v_min);
+  if (std::isnan(best)) {
+    step = 1 / k.step;
+    best = boundary(metric, k.value, step, -v_min);
+  }
+  std::string bound = "the " + profile.name() + " window's minimum speed " +
+                      number(profile.min_speed()) + " mm/s is below v_min = " + number(v_min) +
+                      " mm/s";
+  bound += std::isnan(best) ? "; no value of " + k.name + " fits"
+                            : "; " + std::string(step < 1 ? "largest" : "smallest") +
+                                  " feasible " + k.name + " = " + number(best) + " " + k.unit;
+  throw InvalidArgument(k.name, k.value, bound, best);
+}
+
 void check_request(const CaptureRequest& r) {
   require_finite("x0", r.x0);
   require_finite("xf", r.xf);
@@ -130,6 +159,10 @@ void check_request(const CaptureRequest& r) {
   require_non_negative("v_max", l.v_max);
   require_non_negative("a_max", l.a_max);
   require_non_negative("j_max", l.j_max);
+  require_non_negative("v_min", l.v_min);
+  if (l.v_max > 0 && l.v_min > l.v_max)
+    throw InvalidArgument("v_min", l.v_min, "must be <= v_max = " + number(l.v_max) + " mm/s",
+                          l.v_max);
   if (!(r.x0 < r.xf))
     throw InvalidArgument("xf", r.xf, "must be > x0 = " + number(r.x0) +
                                           " (the window runs in +x)");
@@ -168,6 +201,7 @@ CapturePlan plan_capture(const CaptureRequest& request) {
                "mm/s", &ExposureProfile::peak_speed);
   check_window(request.profile, *profile, profile->peak_acceleration(), lim.a_max,
                "peak acceleration", "a_max", "mm/s^2", &ExposureProfile::peak_acceleration);
+  check_min_speed(request.profile, *profile, lim.v_min);
 
   const double d_in = x_in - request.x0, d_out = request.xf - x_out;
   SegmentList segs;

@@ -46,7 +46,8 @@ double gaussian_delta(const ProfileSpec& spec) {
 }  // namespace
 
 std::vector<std::string> profile_names() {
-  return {"linear", "parabolic", "erfinv", "dwell", "uniform", "gaussian", "parabolic_rtd", "table"};
+  return {"linear",        "parabolic", "erfinv",  "dwell", "uniform", "gaussian",
+          "parabolic_rtd", "table",     "optimal"};
 }
 
 std::unique_ptr<ExposureProfile> make_profile(const ProfileSpec& spec) {
@@ -74,6 +75,16 @@ std::unique_ptr<ExposureProfile> make_profile(const ProfileSpec& spec) {
   if (n == "table")
     return std::make_unique<RtdShapeProfile>(
         make_table_shape(spec.table_y, spec.table_value, spec.gamma), spec.tau, spec.gamma);
+  if (n == "optimal") {
+    if (spec.table_y.empty())
+      throw InvalidArgument("table_y size", 0.0,
+                            "the optimal profile needs its samples: it is designed for the "
+                            "stage's limits and the scene first (erfinv_plan --profile optimal, "
+                            "or the planner's profile: optimal)");
+    return std::make_unique<RtdShapeProfile>(
+        make_acceleration_table_shape(spec.table_y, spec.table_value, spec.gamma), spec.tau,
+        spec.gamma);
+  }
   throw InvalidArgument("profile", "'" + n + "'", "unknown; must be one of: " + joined_names());
 }
 

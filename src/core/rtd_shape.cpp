@@ -1,3 +1,5 @@
+#include <boost/math/quadrature/gauss.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -5,6 +7,23 @@
 #include "rtd_shape.hpp"
 
 namespace erfinv_stage {
+
+using Gauss = boost::math::quadrature::gauss<double, 15>;
+
+double RtdShape::integral(double a, double b) const {
+  if (a == b) return 0.0;
+  return Gauss::integrate([this](double y) { return value(y); }, a, b);
+}
+
+double RtdShape::effort_integral(double a, double b) const {
+  if (a == b) return 0.0;
+  return Gauss::integrate(
+      [this](double y) {
+        const double v = value(y), d = slope(y);
+        return d * d / (v * v * v * v * v);
+      },
+      a, b);
+}
 
 namespace {
 
@@ -37,9 +56,27 @@ class ParabolicShape : public RtdShape {
   double b_, c_;
 };
 
-class TableShape : public RtdShape {
+// Samples on [-gamma, gamma] (validated, symmetric): the segment lookup both table shapes share.
+class SampledShape : public RtdShape {
  public:
-  TableShape(std::vector<double> y, std::vector<double> v) : y_(std::move(y)), v_(std::move(v)) {}
+  SampledShape(std::vector<double> y, std::vector<double> v) : y_(std::move(y)), v_(std::move(v)) {}
+  std::vector<double> breakpoints() const override {
+    return std::vector<double>(y_.begin() + 1, y_.end() - 1);
+  }
+
+ protected:
+  // The segment [y_i, y_{i+1}) holding y (the last one for y >= the last sample).
+  std::size_t segment(double y) const {
+    const auto it = std::upper_bound(y_.begin(), y_.end(), y);
+    const std::size_t i = it == y_.begin() ? 0 : static_cast<std::size_t>(it - y_.begin()) - 1;
+    return std::min(i, y_.size() - 2);
+  }
+  std::vector<double> y_, v_;
+};
+
+class TableShape : public SampledShape {
+ public:
+  using SampledShape::SampledShape;
   std::string name() const override { return "table"; }
   double value(double y) const override {
     const std::size_t i = segment(y);
@@ -50,18 +87,53 @@ class TableShape : public RtdShape {
     const std::size_t i = segment(y);
     return (v_[i + 1] - v_[i]) / (y_[i + 1] - y_[i]);
   }
-  std::vector<double> breakpoints() const override {
-    return std::vector<double>(y_.begin() + 1, y_.end() - 1);
+};
+
+// value = s^(-1/2) with s (the squared speed up to scale) linear between samples: the
+// acceleration -tau_r' / tau_r^3 = s' / 2 (over the scale squared) is constant on each segment.
+class AccelerationTableShape : public SampledShape {
+ public:
+  AccelerationTableShape(std::vector<double> y, const std::vector<double>& v)
+      : SampledShape(std::move(y), v) {
+    for (double x : v) s_.push_back(1.0 / (x * x));
+  }
+  std::string name() const override { return "optimal"; }
+  double value(double y) const override { return 1.0 / std::sqrt(squared_speed(segment(y), y)); }
+  double slope(double y) const override {
+    const std::size_t i = segment(y);
+    const double s = squared_speed(i, y);
+    return -0.5 * gradient(i) / (s * std::sqrt(s));
+  }
+  double integral(double a, double b) const override {
+    return sum_over_segments(a, b, [](double, double integral) { return integral; });
+  }
+  // slope^2 / value^5 = s'^2 value / 4 on a segment.
+  double effort_integral(double a, double b) const override {
+    return sum_over_segments(
+        a, b, [](double ds, double integral) { return 0.25 * ds * ds * integral; });
   }
 
  private:
-  // The segment [y_i, y_{i+1}) holding y (the last one for y >= the last sample).
-  std::size_t segment(double y) const {
-    const auto it = std::upper_bound(y_.begin(), y_.end(), y);
-    const std::size_t i = it == y_.begin() ? 0 : static_cast<std::size_t>(it - y_.begin()) - 1;
-    return std::min(i, y_.size() - 2);
+  double gradient(std::size_t i) const { return (s_[i + 1] - s_[i]) / (y_[i + 1] - y_[i]); }
+  double squared_speed(std::size_t i, double y) const {
+    const double w = (y - y_[i]) / (y_[i + 1] - y_[i]);
+    return s_[i] + w * (s_[i + 1] - s_[i]);
   }
-  std::vector<double> y_, v_;
+  // Sum over the segments met by [a, b] of term(s', integral of value there), where the
+  // integral of s^(-1/2) over [p, q] is 2 (q - p) / (sqrt s(p) + sqrt s(q)) (no cancellation).
+  template <class Term>
+  double sum_over_segments(double a, double b, Term term) const {
+    double total = 0;
+    for (std::size_t i = segment(a); a < b; ++i) {
+      const double q = i + 2 < y_.size() ? std::min(b, y_[i + 1]) : b;
+      const double piece =
+          2 * (q - a) / (std::sqrt(squared_speed(i, a)) + std::sqrt(squared_speed(i, q)));
+      total += term(gradient(i), piece);
+      a = q;
+    }
+    return total;
+  }
+  std::vector<double> s_;
 };
 
 std::string at(const std::string& name, std::size_t i) {
@@ -89,8 +161,11 @@ std::shared_ptr<const RtdShape> make_parabolic_shape(double b, double c, double 
   return std::make_shared<ParabolicShape>(b, c);
 }
 
-std::shared_ptr<const RtdShape> make_table_shape(const std::vector<double>& y,
-                                                 const std::vector<double>& value, double gamma) {
+namespace {
+
+// The samples of a table shape, checked and spanning [-gamma, gamma] (a half table mirrored).
+std::pair<std::vector<double>, std::vector<double>> symmetric_samples(
+    const std::vector<double>& y, const std::vector<double>& value, double gamma) {
   require_positive("gamma", gamma);
   if (y.size() != value.size())
     throw InvalidArgument("table_value size", static_cast<double>(value.size()),
@@ -146,7 +221,22 @@ std::shared_ptr<const RtdShape> make_table_shape(const std::vector<double>& y,
   }
   ys.front() = -gamma;
   ys.back() = gamma;
-  return std::make_shared<TableShape>(std::move(ys), std::move(vs));
+  return {std::move(ys), std::move(vs)};
+}
+
+}  // namespace
+
+std::shared_ptr<const RtdShape> make_table_shape(const std::vector<double>& y,
+                                                 const std::vector<double>& value, double gamma) {
+  auto samples = symmetric_samples(y, value, gamma);
+  return std::make_shared<TableShape>(std::move(samples.first), std::move(samples.second));
+}
+
+std::shared_ptr<const RtdShape> make_acceleration_table_shape(const std::vector<double>& y,
+                                                              const std::vector<double>& value,
+                                                              double gamma) {
+  auto samples = symmetric_samples(y, value, gamma);
+  return std::make_shared<AccelerationTableShape>(std::move(samples.first), samples.second);
 }
 
 ParabolicRtdCoefficients parabolic_rtd_coefficients(double tau, double gamma, double entry_speed) {

@@ -16,6 +16,11 @@ class RtdShape {
   virtual double slope(double y) const = 0;  // d value / dy (right derivative at kinks)
   // Points inside (-gamma, gamma) where value or slope is not smooth (table samples).
   virtual std::vector<double> breakpoints() const { return {}; }
+  // The integral of value over [a, b], a <= b, with no breakpoint strictly inside. Default:
+  // 15-point Gauss-Legendre (exact for the polynomial shapes); a closed form overrides it.
+  virtual double integral(double a, double b) const;
+  // The same for slope^2 / value^5, the integrand of the control effort (rtd_shape_profile.hpp).
+  virtual double effort_integral(double a, double b) const;
 };
 
 std::shared_ptr<const RtdShape> make_uniform_shape();
@@ -27,6 +32,14 @@ std::shared_ptr<const RtdShape> make_parabolic_shape(double b, double c, double 
 // symmetrically or starting at 0 (mirrored), all values > 0. Throws InvalidArgument.
 std::shared_ptr<const RtdShape> make_table_shape(const std::vector<double>& y,
                                                  const std::vector<double>& value, double gamma);
+
+// The designed ("optimal") shape: samples as make_table_shape, but joined so that the carriage's
+// acceleration is constant between samples: 1 / value^2 (the squared speed, up to scale) is
+// linear in y there. Integrals are closed form, so tall narrow peaks (a near-rest at x_eps)
+// are exact. Throws InvalidArgument as make_table_shape.
+std::shared_ptr<const RtdShape> make_acceleration_table_shape(const std::vector<double>& y,
+                                                              const std::vector<double>& value,
+                                                              double gamma);
 
 // MATH.md's entry-speed-matched parabolic RTD: tau_r(+-gamma) = 1/v_e, integral tau:
 // b = 3 (tau - 2 gamma / v_e) / (4 gamma^3), c = 1/v_e + b gamma^2.

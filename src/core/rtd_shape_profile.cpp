@@ -1,6 +1,5 @@
 #include "rtd_shape_profile.hpp"
 
-#include <boost/math/quadrature/gauss.hpp>
 #include <boost/math/tools/minima.hpp>
 #include <boost/math/tools/toms748_solve.hpp>
 
@@ -17,14 +16,6 @@ namespace {
 
 constexpr int kCells = 256;   // uniform cells over [-gamma, gamma] (plus the shape's breakpoints)
 constexpr int kProbes = 8;    // extra samples per cell when looking for extrema
-using Gauss = boost::math::quadrature::gauss<double, 15>;
-
-template <class F>
-double integrate(F f, double a, double b) {
-  if (a == b) return 0.0;
-  return Gauss::integrate(f, a, b);
-}
-
 // Maximises g on [a, b] from the sampled best point: Brent's method, kept only if better.
 template <class G>
 double refine_max(G g, double a, double b, double best) {
@@ -63,7 +54,7 @@ RtdShapeProfile::RtdShapeProfile(std::shared_ptr<const RtdShape> shape, double t
   }
   cumulative_.assign(grid_.size(), 0.0);
   for (std::size_t i = 0; i + 1 < grid_.size(); ++i)
-    cumulative_[i + 1] = cumulative_[i] + integrate(f, grid_[i], grid_[i + 1]);
+    cumulative_[i + 1] = cumulative_[i] + shape_->integral(grid_[i], grid_[i + 1]);
   scale_ = tau / cumulative_.back();
 
   // Extremes of speed (1 / (scale f)) and |acceleration|, sampled inside every cell, refined.
@@ -92,11 +83,8 @@ RtdShapeProfile::RtdShapeProfile(std::shared_ptr<const RtdShape> shape, double t
 
   // E^2 = integral xddot^2 dt = integral tau_r'^2 / tau_r^5 dy = integral f'^2 / f^5 dy / scale^3.
   double e2 = 0;
-  const auto g = [&](double y) {
-    const double v = shape_->value(y), d = shape_->slope(y);
-    return d * d / (v * v * v * v * v);
-  };
-  for (std::size_t i = 0; i + 1 < grid_.size(); ++i) e2 += integrate(g, grid_[i], grid_[i + 1]);
+  for (std::size_t i = 0; i + 1 < grid_.size(); ++i)
+    e2 += shape_->effort_integral(grid_[i], grid_[i + 1]);
   effort_ = std::sqrt(e2 / (scale_ * scale_ * scale_));
 }
 
@@ -107,7 +95,7 @@ std::size_t RtdShapeProfile::cell_of(double y) const {
 }
 
 double RtdShapeProfile::partial(std::size_t cell, double y) const {
-  return integrate([&](double z) { return shape_->value(z); }, grid_[cell], y);
+  return shape_->integral(grid_[cell], y);
 }
 
 double RtdShapeProfile::residence_cdf(double y) const {

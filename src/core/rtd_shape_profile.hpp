@@ -1,7 +1,8 @@
 // The general profile engine: any positive RTD shape f on [-gamma, gamma], scaled so that
 // tau_r = scale * f integrates to tau. t(y) = t_c - tau/2 + integral_{-gamma}^{y} tau_r is
 // monotone, so x(t) is its inverse. The cumulative integral is tabulated on a dense grid
-// (Gauss-Legendre per cell, exact for the polynomial shapes) and refined inside a cell; x(t) is
+// (the shape's integral per cell: Gauss-Legendre, exact for the polynomial shapes, or the
+// shape's closed form) and refined inside a cell; x(t) is
 // found by toms748 inside the bracketing cell, to a few ulps of gamma.
 #pragma once
 

@@ -17,6 +17,9 @@ struct StageLimits {
   double v_max = 0;  // mm/s, 0 = no limit
   double a_max = 0;  // mm/s^2, 0 = no limit
   double j_max = 0;  // mm/s^3, 0 = no limit
+  // The lowest speed allowed during the exposure, for a platform that must keep moving (a
+  // mobile robot cannot stop): the window's minimum speed must be >= v_min. mm/s, 0 = no limit.
+  double v_min = 0;
 };
 
 struct CaptureRequest {

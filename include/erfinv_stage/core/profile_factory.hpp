@@ -18,7 +18,11 @@ namespace erfinv_stage {
 //   parabolic_rtd: tau_r = c - b y^2 matched to entry_speed > 2 gamma/(3 tau) (so c > 0);
 //   table: the RTD shape sampled at table_y (strictly ascending, either spanning
 //     [-gamma, gamma] symmetrically or [0, gamma] and mirrored) with table_value > 0
-//     (any scale; joined linearly, scaled to integrate to tau).
+//     (any scale; joined linearly, scaled to integrate to tau);
+//   optimal: the designed RTD (erfinv_stage/design/optimal_rtd.hpp writes it): table_y and
+//     table_value as for table, joined so that the acceleration is constant between samples
+//     (1 / tau_r^2, the squared speed, linear in y). Without samples it cannot be built: the
+//     design step (erfinv_plan --profile optimal, the planner's profile: optimal) fills them.
 struct ProfileSpec {
   std::string name = "erfinv";
   double tau = 0.5;          // s

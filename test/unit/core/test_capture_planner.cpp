@@ -178,7 +178,7 @@ TEST(CapturePlanner, SCurveApproachWithJMax) {
 
 TEST(CapturePlanner, EveryProfileGivesAContinuousMoveWithinLimits) {
   for (const std::string& name : profile_names()) {
-    if (name == "table") continue;
+    if (name == "table" || name == "optimal") continue;  // need samples
     for (double v_e : {25.0, 50.0, 100.0}) {
       for (int limits = 0; limits < 4; ++limits) {
         CaptureRequest r = table_one(name, 3, v_e);
@@ -344,6 +344,74 @@ TEST(CapturePlanner, WindowAccelerationReportsLargestEntrySpeed) {
   } catch (const InvalidArgument& e) {
     EXPECT_EQ(e.parameter(), "tau");
     EXPECT_NEAR(e.nearest_feasible(), 0.5 * std::sqrt(96.0 / 50), 1e-6);
+  }
+}
+
+// v_min: the window's minimum speed must reach it; the error names the nearest feasible knob.
+TEST(CapturePlanner, MinimumSpeedReportsTheNearestFeasibleValue) {
+  // erfinv's minimum speed 1/A rises as v_e falls (7.28 mm/s at 50, 8.88 at 25).
+  CaptureRequest r = table_one("erfinv", 3, 50);
+  r.limits.v_min = 8;
+  double best = 0;
+  try {
+    plan_capture(r);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.parameter(), "entry_speed");
+    EXPECT_NE(std::string(e.what()).find("below v_min = 8 mm/s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("largest feasible entry_speed"), std::string::npos);
+    best = e.nearest_feasible();
+  }
+  ASSERT_GT(best, 25);
+  ASSERT_LT(best, 50);
+  r.profile.entry_speed = best;
+  CapturePlan plan = plan_capture(r);
+  EXPECT_NEAR(plan.profile->min_speed(), 8, 1e-6);
+  EXPECT_TRUE(check_plan(plan));
+  // Above 2 gamma / tau = 12 mm/s no erfinv fits (its minimum is below the linear speed).
+  r.limits.v_min = 20;
+  try {
+    plan_capture(r);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("no value of entry_speed fits"), std::string::npos)
+        << e.what();
+    EXPECT_TRUE(std::isnan(e.nearest_feasible()));
+  }
+  // linear (12 mm/s) reports the largest tau: 2 gamma / tau >= 20 -> tau <= 0.3 s.
+  r = table_one("linear", 3, 50);
+  r.limits.v_min = 20;
+  try {
+    plan_capture(r);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.parameter(), "tau");
+    EXPECT_NEAR(e.nearest_feasible(), 0.3, 1e-9);
+    EXPECT_NE(std::string(e.what()).find("largest feasible tau"), std::string::npos) << e.what();
+  }
+  // dwell and parabolic stop at x_eps: nothing fits any v_min > 0.
+  for (const char* name : {"dwell", "parabolic"}) {
+    r = table_one(name, 3, 50);
+    r.limits.v_min = 1;
+    EXPECT_THROW(plan_capture(r), InvalidArgument) << name;
+  }
+  // v_min at the profile's minimum plans; default 0 is no limit.
+  r = table_one("linear", 3, 50);
+  r.limits.v_min = 12;
+  EXPECT_TRUE(check_plan(plan_capture(r)));
+  // Bad values.
+  r.limits.v_min = -1;
+  EXPECT_THROW(plan_capture(r), InvalidArgument);
+  r.limits.v_min = NAN;
+  EXPECT_THROW(plan_capture(r), InvalidArgument);
+  r.limits.v_min = 30;
+  r.limits.v_max = 20;
+  try {
+    plan_capture(r);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.parameter(), "v_min");
+    EXPECT_NE(std::string(e.what()).find("must be <= v_max = 20"), std::string::npos) << e.what();
   }
 }
 

@@ -69,7 +69,7 @@ TEST(Profiles, NamesAreTheFactoryNames) {
     ProfileSpec s;
     s.name = n;
     s.entry_speed = 50;
-    if (n == "table") s.table_y = {-3, 0, 3}, s.table_value = {1, 2, 1};
+    if (n == "table" || n == "optimal") s.table_y = {-3, 0, 3}, s.table_value = {1, 2, 1};
     EXPECT_EQ(make_profile(s)->name(), n);
   }
 }
@@ -310,6 +310,78 @@ TEST(Profiles, EngineReproducesTheClosedForms) {
   EXPECT_GT(slow->peak_speed(), 10);
 }
 
+// The designed profile's shape: constant acceleration between samples, closed-form integrals.
+TEST(Profiles, AccelerationTableHasConstantAccelerationBetweenSamples) {
+  // Half table: cruise at 40 mm/s from 3 to 2 mm, brake at a constant rate to 10 mm/s at 0.5 mm,
+  // crawl at 10 mm/s over [0, 0.5]. Speeds v at the samples (tau_r = 1/v).
+  ProfileSpec spec;
+  spec.name = "optimal";
+  spec.gamma = 3;
+  spec.table_y = {0, 0.5, 2, 3};
+  const std::vector<double> v = {10, 10, 40, 40};
+  for (double x : v) spec.table_value.push_back(1 / x);
+  // The time of that motion over the half window sets tau: the engine then has scale 1.
+  const double half = 0.5 / 10 + 2 * 1.5 / (10 + 40) + 1.0 / 40;
+  spec.tau = 2 * half;
+  const auto p = make_profile(spec);
+  const double a = (40.0 * 40 - 10.0 * 10) / (2 * 1.5);  // v^2 = v0^2 + 2 a y
+  EXPECT_NEAR(p->entry_speed(), 40, 1e-9);
+  EXPECT_NEAR(p->min_speed(), 10, 1e-9);
+  EXPECT_NEAR(p->peak_speed(), 40, 1e-9);
+  EXPECT_NEAR(p->peak_acceleration(), a, 1e-6 * a);
+  EXPECT_NEAR(p->entry_acceleration(), 0, 1e-9);
+  const double t_brake_start = -spec.tau / 2 + 1.0 / 40;  // reaches y = -2 at this time
+  // E^2 = a^2 times the braking time (twice): 2 (40 - 10) / a.
+  EXPECT_NEAR(p->control_effort(), a * std::sqrt(2 * 30 / a), 1e-9 * p->control_effort());
+  // Quadrature of xddot^2 over the time, cut at the samples' times (the acceleration jumps).
+  const double cuts[] = {t_brake_start, t_brake_start + 30 / a};
+  const double e2 = quad([&](double s) { return std::pow(p->acceleration(s), 2); }, -spec.tau / 2,
+                         spec.tau / 2, {cuts[0], cuts[1], -cuts[1], -cuts[0]});
+  EXPECT_NEAR(p->control_effort(), std::sqrt(e2), 1e-6 * p->control_effort());
+  // Closed-form time: y(s) on the braking segment is a parabola in s.
+  for (double dt : {0.0, 0.01, 0.02, 0.03}) {
+    const double s = t_brake_start + dt;
+    EXPECT_NEAR(p->position(s), -2 + 40 * dt - a * dt * dt / 2, 1e-12);
+    EXPECT_NEAR(p->velocity(s), 40 - a * dt, 1e-9);
+    EXPECT_NEAR(p->acceleration(s), -a, 1e-6 * a);
+    EXPECT_NEAR(p->time_at(p->position(s)), s, 1e-12);
+  }
+  EXPECT_NEAR(p->residence_cdf(3), spec.tau, 1e-14);
+  EXPECT_NEAR(rtd_mass(*p), spec.tau, 1e-9);
+}
+
+// A near-rest at x_eps (a crawl plateau far narrower than a pixel) is what the optimiser uses
+// for a stop: braking at v_e^2 / (2 gamma) to it is the dwell profile, and the engine keeps it
+// exact (closed-form integrals, no quadrature across the sqrt-like edge of the plateau).
+TEST(Profiles, AccelerationTableWithACrawlIsTheDwellProfile) {
+  const double v_e = 50, gamma = 3, tau = 0.5, crawl = 1e-3;
+  const auto dwell = make("dwell", v_e);
+  // The crawl lasts the rest of tau after braking from v_e to it over [c, gamma], and spans
+  // [-c, c] at the crawl speed: c = crawl * rest / 2 (a fixed point, two rounds suffice).
+  double rest = tau - 4 * gamma / v_e, c = 0;  // dwell's T to start
+  for (int k = 0; k < 3; ++k) {
+    c = crawl * rest / 2;
+    rest = tau - 4 * (gamma - c) / (v_e + crawl);
+  }
+  ProfileSpec spec;
+  spec.name = "optimal";
+  spec.tau = tau;
+  spec.gamma = gamma;
+  spec.table_y = {0, c, gamma};
+  spec.table_value = {1 / crawl, 1 / crawl, 1 / v_e};
+  const auto p = make_profile(spec);
+  EXPECT_NEAR(p->entry_speed(), v_e, 1e-9);
+  EXPECT_NEAR(p->min_speed(), crawl, 1e-12);
+  EXPECT_NEAR(p->peak_acceleration(), (v_e * v_e - crawl * crawl) / (2 * (gamma - c)), 1e-9);
+  // Against dwell: the crawl's width and speed are O(1e-5) of the window's.
+  EXPECT_NEAR(p->peak_acceleration(), dwell->peak_acceleration(), 1e-4 * 417);
+  for (double y : {-3.0, -2.0, -0.5, -0.01, 0.01, 0.5, 2.0})
+    EXPECT_NEAR(p->residence_cdf(y), dwell->residence_cdf(y), 5e-5) << "y " << y;
+  for (double s : {-0.25, -0.2, -0.15, -0.13, 0.13, 0.2})
+    EXPECT_NEAR(p->position(s), dwell->position(s), 2e-4) << "s " << s;
+  EXPECT_NEAR(p->control_effort(), dwell->control_effort(), 1e-4 * dwell->control_effort());
+}
+
 TEST(Profiles, PropertyRandomErfinvWindows) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> lg(std::log(0.3), std::log(15.0)), lt(std::log(0.02), std::log(3.0)),
@@ -335,14 +407,14 @@ TEST(Profiles, PropertyRandomEngineWindows) {
   // The engine inverts t(y) to < 1e-12 s relative for random shapes and parameters.
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const char* names[] = {"gaussian", "parabolic_rtd", "uniform", "table"};
-  for (int i = 0; i < 400; ++i) {
+  const char* names[] = {"gaussian", "parabolic_rtd", "uniform", "table", "optimal"};
+  for (int i = 0; i < 500; ++i) {
     ProfileSpec sp;
-    sp.name = names[i % 4];
+    sp.name = names[i % 5];
     sp.gamma = 0.3 + 10 * unit(rng);
     sp.tau = 0.05 + 2 * unit(rng);
     sp.entry_speed = 2 * sp.gamma / sp.tau * (1.001 + 20 * unit(rng));
-    if (sp.name == "table") {
+    if (sp.name == "table" || sp.name == "optimal") {
       const int n = 2 + static_cast<int>(unit(rng) * 20);
       for (int k = 0; k <= n; ++k) {
         sp.table_y.push_back(sp.gamma * k / n);
