@@ -21,6 +21,7 @@ find_package(VISP REQUIRED COMPONENTS visp_core visp_tt visp_klt visp_vision vis
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 
 # ---- messages, services, actions, dynamic_reconfigure (all globbed from their folders) ----
 add_message_files(DIRECTORY msg)
@@ -39,7 +40,9 @@ endif()
 # components it declares (DEPS): its include root is a folder of links in the build tree holding
 # just those, so a wrong-way include (core including timing, say) fails to compile.
 #   core <- timing, imaging, deconvolution, motion <- experiment <- ros <- nodelets, nodes, tools
-set(ERFINV_COMPONENTS core timing imaging deconvolution motion experiment ros)
+#   core, deconvolution <- design (restoration-error model, RTD optimiser, recommendation; NLopt)
+#   <- experiment
+set(ERFINV_COMPONENTS core timing imaging deconvolution motion design experiment ros)
 set(ERFINV_ALL_LIBS "")
 foreach(c ${ERFINV_COMPONENTS})
   list(APPEND ERFINV_ALL_LIBS erfinv_stage_${c})
@@ -73,7 +76,10 @@ erfinv_component(deconvolution DEPS erfinv_stage_core ${OpenCV_LIBS} Threads::Th
 erfinv_component(imaging DEPS erfinv_stage_core ${OpenCV_LIBS})
 erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
 target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
-erfinv_component(experiment DEPS erfinv_stage_core erfinv_stage_deconvolution erfinv_stage_imaging)
+# Choosing a trajectory: NLopt stays out of core (which every component links).
+erfinv_component(design DEPS erfinv_stage_core erfinv_stage_deconvolution PkgConfig::NLOPT)
+erfinv_component(experiment DEPS erfinv_stage_core erfinv_stage_deconvolution erfinv_stage_imaging
+  erfinv_stage_design)
 # The ROS layer: message conversions, parameters, markers (ROS types, no nodelet).
 erfinv_component(ros DEPS erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
   ${catkin_LIBRARIES})

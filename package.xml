@@ -38,6 +38,7 @@
   <depend>libopencv-dev</depend>
   <depend>visp</depend>
   <depend>libgpiod-dev</depend>
+  <depend>libnlopt-cxx-dev</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "erfinv_stage/design/scene_statistics.hpp"
+#include "erfinv_stage/design/restoration_error.hpp"
 #include "erfinv_stage/experiment/experiment_config.hpp"
 #include "erfinv_stage/experiment/experiment_images.hpp"
 #include "erfinv_stage/experiment/experiment_report.hpp"
@@ -51,7 +53,9 @@ int main(int argc, char** argv) {
                             sigmas = "0,0.001,0.005,0.01,0.05",
                             profiles = "linear,parabolic,erfinv,dwell", boundary = "both",
                             tables = "II,III,IV", csv, json, curves, figures,
-                            script = default_figures_script(), python = "/usr/bin/python3";
+                            script = default_figures_script(), python = "/usr/bin/python3",
+                            scene, predictor = "rl";
+  bool prior = false;
   po::options_description opts(
       "erfinv_experiment: reproduce the paper's simulation Tables II-IV and Figs. 4-7.\n"
       "Per configuration and profile: blur with the expected PSF (rows, symmetric boundary),\n"
@@ -72,7 +76,13 @@ int main(int argc, char** argv) {
       ("fixed-entry-speed", po::value(&cfg.fixed_entry_speed)->default_value(cfg.fixed_entry_speed), "v_e of Tables III and IV, mm/s")
       ("fixed-sigma", po::value(&cfg.fixed_sigma)->default_value(cfg.fixed_sigma), "sigma of Tables II and III")
       ("lambda", po::value(&cfg.lambda)->default_value(cfg.lambda), "shot-noise intensity (photo-electrons at full scale); 0 = no shot noise")
-      ("profiles", po::value(&profiles)->default_value(profiles), "profiles to compare (linear, parabolic, erfinv, dwell, uniform, gaussian, parabolic_rtd)")
+      ("profiles", po::value(&profiles)->default_value(profiles), "profiles to compare (linear, parabolic, erfinv, dwell, uniform, gaussian, parabolic_rtd, optimal, recommend)")
+      ("a-max", po::value(&cfg.limits.a_max)->default_value(0.0), "stage acceleration limit, mm/s^2 (0 = none): profiles beyond it are infeasible rows")
+      ("v-max", po::value(&cfg.limits.v_max)->default_value(0.0), "stage speed limit, mm/s (0 = none)")
+      ("v-min", po::value(&cfg.limits.v_min)->default_value(0.0), "lowest speed allowed during the exposure, mm/s (0 = none; a platform that must keep moving)")
+      ("scene", po::value(&scene), "image file or directory whose power spectrum the restoration-error model uses (default: the experiment's own images)")
+      ("prior", po::bool_switch(&prior), "use the default natural-image spectrum instead of a fitted one")
+      ("predictor", po::value(&predictor)->default_value(predictor), "restoration-error model: rl (linearised Richardson-Lucy, with the boundary term) or wiener")
       ("iterations", po::value(&cfg.iterations)->default_value(cfg.iterations), "Richardson-Lucy iterations")
       ("boundary", po::value(&boundary)->default_value(boundary), "RL boundary: zero, symmetric or both")
       ("seed", po::value(&cfg.seed)->default_value(cfg.seed), "seed of the noise fields")
@@ -113,6 +123,17 @@ int main(int argc, char** argv) {
     const cv::Size crop_size = crop.empty() ? cv::Size() : parse_size("--crop", crop);
     const cv::Size resize_size = resize.empty() ? cv::Size() : parse_size("--resize", resize);
     images = load_latent_images(collect_image_paths(inputs), crop_size, resize_size);
+    cfg.predictor = parse_error_predictor(predictor);
+    if (prior && !scene.empty()) throw std::invalid_argument("give --scene or --prior, not both");
+    if (prior || !scene.empty()) {
+      cfg.scene_from_images = false;
+      if (!scene.empty()) {
+        std::vector<cv::Mat> scenes;
+        for (const auto& im : load_latent_images(collect_image_paths({scene}))) scenes.push_back(im.image);
+        cfg.scene = fit_scene_statistics(scenes);
+      }
+    }
+    validate(cfg);
   } catch (const std::exception& e) {
     std::cerr << "erfinv_experiment: error: " << e.what() << "\n(see --help)\n";
     return 2;

@@ -1,7 +1,10 @@
-// erfinv_plan: plans one capture (profile, whole stage move, PSF) and reports it, or prints the
-// paper's Table I comparison of every profile (--table).
+// erfinv_plan: plans one capture (profile, whole stage move, PSF) and reports it, prints the
+// paper's Table I comparison of every profile (--table), or recommends the profile with the
+// lowest predicted restoration error under the stage's limits (--recommend).
 //
 //   erfinv_plan --profile erfinv --gamma 3 --entry-speed 50 --paper-timing --json
+//   erfinv_plan --recommend --a-max 300 --v-min 0 --sigma 0.002 --scene-dir DIR [--json]
+//   erfinv_plan --profile optimal --a-max 300 --entry-speed 20   (designed, then planned)
 //
 // Limits are off unless given. A bad or infeasible request exits non-zero with one line on
 // stderr naming the parameter, its value and the bound.
@@ -21,6 +24,11 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/image_io.hpp"
 #include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/design/designed_capture.hpp"
+#include "erfinv_stage/design/recommendation.hpp"
+#include "erfinv_stage/design/scene_statistics.hpp"
+#include "erfinv_stage/experiment/experiment_config.hpp"
+#include "erfinv_stage/experiment/experiment_images.hpp"
 #include "erfinv_stage/timing/step_schedule.hpp"
 #include "erfinv_stage/timing/step_times_csv.hpp"
 
@@ -41,6 +49,11 @@ struct Options {
   std::string psf_file;
   double steps_per_mm = 0;    // --steps-per-mm (needed by --step-times)
   std::string step_times_csv;  // --step-times
+  // --recommend and --profile optimal: the restoration-error model and the sweep.
+  bool recommend = false;
+  DesignSettings design;
+  std::string entry_speeds = "15,20,25,30,40,50,75,100";
+  std::string scene, scene_dir, frame, boundary = "symmetric", predictor = "rl";
 };
 
 void add_capture_options(po::options_description& d, Options& o) {
@@ -48,7 +61,8 @@ void add_capture_options(po::options_description& d, Options& o) {
   p.entry_speed = 50.0;  // Table I
   d.add_options()
       ("profile", po::value(&p.name)->default_value(p.name),
-       "exposure profile: linear, parabolic, erfinv, dwell, uniform, gaussian, parabolic_rtd")
+       "exposure profile: linear, parabolic, erfinv, dwell, uniform, gaussian, parabolic_rtd, "
+       "optimal (designed for the limits and the scene: see the recommendation options)")
       ("x0", po::value(&o.request.x0)->default_value(o.request.x0), "start position, mm")
       ("xf", po::value(&o.request.xf)->default_value(o.request.xf), "end position, mm")
       ("x-eps", po::value(&o.request.x_eps)->default_value(o.request.x_eps), "exposure centre, mm")
@@ -68,8 +82,37 @@ void add_limit_options(po::options_description& d, Options& o) {
       ("v-max", po::value(&l.v_max)->default_value(0.0), "speed limit, mm/s (0 = none)")
       ("a-max", po::value(&l.a_max)->default_value(0.0), "acceleration limit, mm/s^2 (0 = none)")
       ("j-max", po::value(&l.j_max)->default_value(0.0), "jerk limit, mm/s^3 (0 = none)")
+      ("v-min", po::value(&l.v_min)->default_value(0.0),
+       "lowest speed allowed during the exposure, mm/s (0 = none; a platform that must keep "
+       "moving)")
       ("travel-min", po::value(&l.travel_min), "lowest reachable position, mm (default: none)")
       ("travel-max", po::value(&l.travel_max), "highest reachable position, mm (default: none)");
+}
+
+void add_design_options(po::options_description& d, Options& o) {
+  RestorationModel& m = o.design.model;
+  d.add_options()
+      ("recommend", po::bool_switch(&o.recommend),
+       "plan every candidate (linear, parabolic, parabolic_rtd, erfinv, dwell, optimal; the "
+       "last four over --entry-speeds) within the limits and print one row each with its "
+       "predicted restoration error, and the pick")
+      ("entry-speeds", po::value(&o.entry_speeds)->default_value(o.entry_speeds),
+       "--recommend's sweep of v_e, mm/s")
+      ("t-final-max", po::value(&o.design.t_final_max)->default_value(0.0),
+       "latest end of the move, s (0 = none)")
+      ("sigma", po::value(&m.sigma)->default_value(m.sigma), "read-noise sigma on [0, 1] (eq. 5)")
+      ("lambda", po::value(&m.lambda)->default_value(m.lambda),
+       "shot-noise intensity, photo-electrons at full scale (eq. 5; 0 = none)")
+      ("scene", po::value(&o.scene), "fit the scene's power spectrum to this image")
+      ("scene-dir", po::value(&o.scene_dir),
+       "fit the scene's power spectrum to the images in this directory (default: a "
+       "natural-image prior)")
+      ("frame", po::value(&o.frame), "restored image size WxH, px (default: the scene's, else 256x256)")
+      ("iterations", po::value(&m.iterations)->default_value(m.iterations), "Richardson-Lucy iterations")
+      ("boundary", po::value(&o.boundary)->default_value(o.boundary),
+       "Richardson-Lucy boundary the restoration will use: symmetric, zero, periodic, taper")
+      ("predictor", po::value(&o.predictor)->default_value(o.predictor),
+       "restoration-error model: rl or wiener");
 }
 
 void add_output_options(po::options_description& d, Options& o) {
@@ -108,7 +151,8 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
-void print_json(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
+void print_json(std::ostream& os, const CapturePlan& plan, const Psf& psf,
+                const std::string& designed) {
   const ExposureProfile& p = *plan.profile;
   std::vector<std::pair<std::string, std::string>> kv = {
       {"profile", json_string(p.name())},
@@ -137,6 +181,7 @@ void print_json(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
       {"angle_deg", json_number(psf.angle_deg)},
       {"segments", std::to_string(plan.move.segments().size())},
   };
+  if (!designed.empty()) kv.emplace_back("design", json_string(designed));
   os << "{";
   for (std::size_t i = 0; i < kv.size(); ++i)
     os << (i ? ", " : "") << json_string(kv[i].first) << ": " << kv[i].second;
@@ -178,6 +223,95 @@ void write_trajectory_csv(const std::string& path, const Trajectory& move, doubl
   if (!f) throw std::runtime_error("cannot write " + path);
 }
 
+// The scene, noise and RL settings of --recommend and --profile optimal.
+void resolve_design(Options& o) {
+  DesignSettings& d = o.design;
+  d.px_per_mm = o.px_per_mm;
+  d.entry_speeds = parse_number_list("--entry-speeds", o.entry_speeds);
+  d.model.boundary = parse_rl_boundary(o.boundary);
+  d.model.predictor = parse_error_predictor(o.predictor);
+  if (!o.scene.empty() && !o.scene_dir.empty())
+    throw InvalidArgument("scene", "'" + o.scene + "'", "give --scene or --scene-dir, not both");
+  const std::string source = o.scene.empty() ? o.scene_dir : o.scene;
+  if (!source.empty()) {
+    std::vector<cv::Mat> images;
+    for (const auto& im : load_latent_images(collect_image_paths({source})))
+      images.push_back(im.image);
+    d.model.scene = fit_scene_statistics(images);
+    d.model.frame = images.front().size();
+  }
+  if (!o.frame.empty()) d.model.frame = parse_size("--frame", o.frame);
+  validate(d.model);
+}
+
+std::string cell(double v, const char* format) {
+  if (!std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, format, v);
+  return b;
+}
+
+void print_recommendation(std::ostream& os, const Options& o, const Recommendation& r) {
+  const RestorationModel& m = o.design.model;
+  const StageLimits& l = o.request.limits;
+  os << "# recommendation: gamma " << o.request.profile.gamma << " mm, tau "
+     << o.request.profile.tau << " s, " << o.px_per_mm << " px/mm; limits a_max " << l.a_max
+     << ", v_max " << l.v_max << ", v_min " << l.v_min << ", j_max " << l.j_max
+     << " (0 = none), t_final_max " << o.design.t_final_max << " s\n"
+     << "# noise sigma " << m.sigma << ", lambda " << m.lambda << "; scene " << describe(m.scene)
+     << "; frame " << m.frame.width << "x" << m.frame.height << " px; RL " << m.iterations
+     << " iterations, " << to_string(m.boundary) << " boundary; predictor "
+     << to_string(m.predictor) << "\n";
+  os << "# a_move / a_window: peak |acceleration| of the whole move / of the exposure window, "
+        "mm/s^2; E: control effort of the window (eq. 15)\n";
+  char line[512];
+  std::snprintf(line, sizeof line, "%-14s %7s %-24s %8s %10s %10s %11s %13s  %s\n", "profile",
+                "v_e", "feasible", "t_f_s", "a_move", "a_window", "E_mm_s1.5", "predicted_mse",
+                "pick");
+  os << line;
+  std::vector<std::string> notes;
+  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
+    const Candidate& c = r.candidates[i];
+    std::string feasible = "yes";
+    if (!c.feasible) {
+      notes.push_back(candidate_label(c) + ": " + c.reason);
+      feasible = c.binding + " [" + std::to_string(notes.size()) + "]";
+    }
+    std::snprintf(line, sizeof line, "%-14s %7s %-24s %8s %10s %10s %11s %13s  %s\n",
+                  c.profile.c_str(), cell(c.entry_speed, "%.4g").c_str(), feasible.c_str(),
+                  c.feasible ? cell(c.t_final, "%.4f").c_str() : "-",
+                  c.feasible ? cell(c.peak_accel, "%.1f").c_str() : "-",
+                  c.feasible ? cell(c.peak_accel_window, "%.1f").c_str() : "-",
+                  c.feasible ? cell(c.control_effort, "%.4g").c_str() : "-",
+                  c.feasible ? cell(c.predicted.mse, "%.4e").c_str() : "-",
+                  static_cast<int>(i) == r.pick ? "<- pick" : "");
+    os << line;
+  }
+  for (std::size_t k = 0; k < notes.size(); ++k) os << "  [" << k + 1 << "] " << notes[k] << "\n";
+  os << (r.pick >= 0 ? "pick: " : "no pick: ") << r.reason << "\n";
+}
+
+void print_recommendation_json(std::ostream& os, const Recommendation& r) {
+  os << "{\"pick\": " << r.pick << ", \"reason\": " << json_string(r.reason)
+     << ", \"candidates\": [";
+  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
+    const Candidate& c = r.candidates[i];
+    os << (i ? ", " : "") << "{\"profile\": " << json_string(c.profile)
+       << ", \"entry_speed_mm_s\": " << json_number(c.entry_speed)
+       << ", \"feasible\": " << (c.feasible ? "true" : "false")
+       << ", \"binding\": " << json_string(c.binding) << ", \"nearest\": " << json_string(c.nearest)
+       << ", \"reason\": " << json_string(c.reason)
+       << ", \"t_final_s\": " << json_number(c.feasible ? c.t_final : NAN)
+       << ", \"peak_accel_mm_s2\": " << json_number(c.feasible ? c.peak_accel : NAN)
+       << ", \"peak_accel_window_mm_s2\": " << json_number(c.feasible ? c.peak_accel_window : NAN)
+       << ", \"control_effort\": " << json_number(c.feasible ? c.control_effort : NAN)
+       << ", \"min_speed_mm_s\": " << json_number(c.feasible ? c.min_speed : NAN)
+       << ", \"predicted_mse\": " << json_number(c.feasible ? c.predicted.mse : NAN)
+       << ", \"pick\": " << (static_cast<int>(i) == r.pick ? "true" : "false") << "}";
+  }
+  os << "]}\n";
+}
+
 // The paper's Table I captures: every profile at v_e = 25, 50, 100 mm/s with the other
 // settings from the command line. Infeasible combinations print their reason.
 void print_table(std::ostream& os, const Options& o) {
@@ -192,7 +326,7 @@ void print_table(std::ostream& os, const Options& o) {
                 "a_peak_mm_s2", "psf");
   os << line;
   for (const std::string& name : profile_names()) {
-    if (name == "table") continue;  // needs a user table
+    if (name == "table" || name == "optimal") continue;  // need samples (--recommend designs)
     for (double v_e : {25.0, 50.0, 100.0}) {
       CaptureRequest r = o.request;
       r.profile.name = name;
@@ -223,12 +357,14 @@ void print_table(std::ostream& os, const Options& o) {
 int run(int argc, char** argv) {
   Options o;
   po::options_description capture("Capture (defaults: the paper's Table I)"), limits("Stage limits"),
+      design("Recommendation and the optimal profile (predicted restoration error)"),
       output("Output"), all("erfinv_plan: plan an inverse-error-function exposure capture");
   add_capture_options(capture, o);
   add_limit_options(limits, o);
+  add_design_options(design, o);
   add_output_options(output, o);
   all.add_options()("help,h", "show this help");
-  all.add(capture).add(limits).add(output);
+  all.add(capture).add(limits).add(design).add(output);
   po::variables_map vm;
   po::store(po::parse_command_line(argc, argv, all), vm);
   if (vm.count("help")) {
@@ -253,6 +389,22 @@ int run(int argc, char** argv) {
     print_table(std::cout, o);
     return 0;
   }
+  if (o.recommend) {
+    resolve_design(o);
+    const Recommendation r = recommend(recommendation_request(o.request, o.design));
+    if (o.json)
+      print_recommendation_json(std::cout, r);
+    else
+      print_recommendation(std::cout, o, r);
+    return r.pick >= 0 ? 0 : 1;
+  }
+  std::string designed;
+  if (is_designed_profile(o.request.profile)) {  // optimal without samples: design it here
+    resolve_design(o);
+    const DesignedCapture d = design_capture(o.request, o.design);
+    o.request = d.request;
+    designed = d.summary;
+  }
   const CapturePlan plan = plan_capture(o.request);
   const Psf psf = psf_from_profile(*plan.profile, o.px_per_mm, o.angle_deg);
   if (!o.trajectory_csv.empty()) write_trajectory_csv(o.trajectory_csv, plan.move, o.dt);
@@ -266,9 +418,11 @@ int run(int argc, char** argv) {
     write_step_times_csv(o.step_times_csv, build_step_schedule(plan, drive), plan.request.t0);
   }
   if (o.json)
-    print_json(std::cout, plan, psf);
-  else
+    print_json(std::cout, plan, psf, designed);
+  else {
     print_summary(std::cout, plan, psf);
+    if (!designed.empty()) std::cout << "  design      " << designed << "\n";
+  }
   return 0;
 }
 

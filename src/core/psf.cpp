@@ -12,13 +12,14 @@ namespace erfinv_stage {
 
 namespace {
 
-Psf normalised(const cv::Mat& times, double px_per_mm, double angle_deg, PsfSource source) {
+Psf normalised(const cv::Mat& times, double px_per_mm, double angle_deg, PsfSource source,
+               int depth = CV_32F) {
   const double total = cv::sum(times)[0];
   if (!(total > 0))
     throw InvalidArgument("residence time in the PSF window", total,
                           "must be > 0 s (the window holds no time)");
   Psf p;
-  times.convertTo(p.kernel, CV_32F, 1.0 / total);
+  times.convertTo(p.kernel, depth, 1.0 / total);
   p.px_per_mm = px_per_mm;
   p.angle_deg = angle_deg;
   p.source = source;
@@ -49,10 +50,16 @@ std::string to_string(PsfSource source) {
 
 Psf psf_from_profile(const ExposureProfile& profile, double px_per_mm, double angle_deg,
                      PsfSource source) {
-  const double g = profile.gamma();
-  const cv::Mat times = rasterize_line_measure(
-      [&](double y) { return profile.residence_cdf(y); }, -g, g, px_per_mm, angle_deg);
-  return normalised(times, px_per_mm, angle_deg, source);
+  return psf_from_residence_cdf([&](double y) { return profile.residence_cdf(y); },
+                                profile.gamma(), px_per_mm, angle_deg, source);
+}
+
+Psf psf_from_residence_cdf(const std::function<double(double)>& cdf, double gamma,
+                           double px_per_mm, double angle_deg, PsfSource source, int depth) {
+  if (depth != CV_32F && depth != CV_64F)
+    throw InvalidArgument("psf depth", depth, "must be CV_32F or CV_64F");
+  const cv::Mat times = rasterize_line_measure(cdf, -gamma, gamma, px_per_mm, angle_deg);
+  return normalised(times, px_per_mm, angle_deg, source, depth);
 }
 
 Psf psf_from_samples(const std::vector<double>& t, const std::vector<double>& x, double t_begin,

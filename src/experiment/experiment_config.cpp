@@ -59,6 +59,14 @@ void require_list(const std::string& what, const std::vector<double>& values, bo
 
 std::vector<std::string> table_names() { return {"II", "III", "IV"}; }
 
+std::vector<std::string> experiment_profile_names() {
+  std::vector<std::string> names;
+  for (const auto& n : profile_names())
+    if (n != "table") names.push_back(n);
+  names.push_back("recommend");
+  return names;
+}
+
 std::vector<double> parse_number_list(const std::string& option, const std::string& text) {
   std::vector<double> values;
   for (const auto& item : split(option, text)) {
@@ -94,7 +102,15 @@ void validate(const ExperimentConfig& c) {
   require_non_negative("lambda", c.lambda);
   require_at_least("iterations", c.iterations, 1);
   require_at_least("threads", c.threads, 0);
-  require_known("profiles", c.profiles, profile_names());
+  require_known("profiles", c.profiles, experiment_profile_names());
+  require_non_negative("a_max", c.limits.a_max);
+  require_non_negative("v_max", c.limits.v_max);
+  require_non_negative("v_min", c.limits.v_min);
+  if (!c.scene_from_images) {
+    RestorationModel m;
+    m.scene = c.scene;
+    validate(m);
+  }
   // The experiment compares the two boundary models of MATH.md's "known traps".
   require_known("boundary", c.boundaries,
                 {to_string(RlBoundary::Zero), to_string(RlBoundary::Symmetric)});

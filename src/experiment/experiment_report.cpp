@@ -94,7 +94,7 @@ std::string profile_title(const std::string& profile) {
   static const std::map<std::string, std::string> titles{
       {"linear", "Linear"}, {"parabolic", "Parabolic"}, {"erfinv", "Inverse Error"},
       {"dwell", "Dwell"}, {"uniform", "Uniform RTD"}, {"gaussian", "Gaussian RTD"},
-      {"parabolic_rtd", "Parabolic RTD"}};
+      {"parabolic_rtd", "Parabolic RTD"}, {"optimal", "Optimal RTD"}, {"recommend", "Recommended"}};
   const auto it = titles.find(profile);
   return it == titles.end() ? profile : it->second;
 }
@@ -157,6 +157,12 @@ void print_tables(std::ostream& os, const ExperimentResult& result) {
               continue;
             }
             const SampleSummary s = summarize(p.mse);
+            if (!p.reason.empty()) {  // recommend: its pick
+              notes.push_back(profile_title(p.profile) + " at " + row_label(r->configuration) +
+                              ": " + p.reason);
+              os << pad(paper_number(s.mean) + " [" + std::to_string(notes.size()) + "]", w);
+              continue;
+            }
             os << pad(paper_number(s.mean) + " (" + paper_number(s.std) + ")", w);
           }
           if (diff) {
@@ -177,13 +183,21 @@ void print_tables(std::ostream& os, const ExperimentResult& result) {
       }
     }
   }
+  os << "PREDICTED RESTORATION ERROR against the measured mean MSE (" << to_string(cfg.predictor)
+     << " model, scene spectrum " << describe(result.scene)
+     << "): Spearman rank correlation over every feasible row (recommend left out).\n";
+  for (const auto& a : result.agreement)
+    os << "  RL boundary " << pad(a.boundary, 10) << " region " << pad(a.region, 9) << " n "
+       << pad(std::to_string(a.n), 5) << " rho "
+       << (std::isnan(a.spearman) ? std::string("n/a") : g10(std::round(a.spearman * 1e4) / 1e4))
+       << "\n";
 }
 
 void write_csv(const std::string& path, const ExperimentResult& result) {
   std::ofstream f = open_out(path);
   f << "table,boundary,region,gamma_mm,entry_speed_mm_s,sigma,profile,n,mse_mean,mse_std,"
        "psnr_mean,psnr_std,ssim_mean,ssim_std,observed_mse_mean,observed_mse_std,border_px,"
-       "kernel_taps,delta_mm,status,reason\n";
+       "kernel_taps,delta_mm,status,reason,predicted_mse\n";
   for (const auto& r : result.rows) {
     for (const auto& p : r.profiles) {
       const SampleSummary mse = summarize(p.mse), psnr = summarize(p.psnr),
@@ -195,7 +209,7 @@ void write_csv(const std::string& path, const ExperimentResult& result) {
         << g10(psnr.std) << ',' << g10(ssim.mean) << ',' << g10(ssim.std) << ','
         << g10(obs.mean) << ',' << g10(obs.std) << ',' << r.border_px << ','
         << p.kernel_taps << ',' << g10(p.delta) << ',' << (p.feasible ? "ok" : "infeasible")
-        << ',' << csv_quoted(p.reason) << '\n';
+        << ',' << csv_quoted(p.reason) << ',' << g10(p.predicted_mse) << '\n';
     }
   }
   close_out(f, path);
@@ -212,6 +226,8 @@ void write_json(const std::string& path, const ExperimentResult& result) {
                  {"fixed_sigma", c.fixed_sigma}, {"lambda", c.lambda},
                  {"profiles", c.profiles}, {"iterations", c.iterations},
                  {"boundaries", c.boundaries}, {"seed", c.seed}, {"tables", c.tables},
+                 {"a_max_mm_s2", c.limits.a_max}, {"v_max_mm_s", c.limits.v_max},
+                 {"v_min_mm_s", c.limits.v_min},
                  {"forward_boundary", "symmetric"}, {"noise", "eq. 5 alpha sampling, common random numbers per image"},
                  {"ssim", "Wang et al. 2004, 11x11 Gaussian window sigma 1.5, valid region"}};
   j["images"] = result.image_names;
@@ -248,6 +264,7 @@ void write_json(const std::string& path, const ExperimentResult& result) {
                           {"observed_mse_mean", obs.first}, {"observed_mse_std", obs.second},
                           {"kernel_taps", p.kernel_taps}, {"delta_mm", num(p.delta)},
                           {"control_effort", num(p.control_effort)},
+                          {"predicted_mse", num(p.predicted_mse)},
                           {"per_image", per_image}});
     }
     row["profiles"] = profiles;
@@ -263,6 +280,16 @@ void write_json(const std::string& path, const ExperimentResult& result) {
   }
   j["results"] = rows;
   j["restorations"] = result.restorations;
+  j["spectrum"] = {{"exponent", result.scene.exponent},
+                   {"amplitude", result.scene.amplitude},
+                   {"mean", result.scene.mean},
+                   {"mean_square", result.scene.mean_square},
+                   {"images", result.scene.images}};
+  json agreement = json::array();
+  for (const auto& a : result.agreement)
+    agreement.push_back({{"boundary", a.boundary}, {"region", a.region}, {"n", a.n},
+                         {"spearman", num(a.spearman)}});
+  j["predictor"] = {{"model", to_string(c.predictor)}, {"agreement", agreement}};
   std::ofstream f = open_out(path);
   f << j.dump(1) << '\n';
   close_out(f, path);

@@ -20,6 +20,10 @@
 #include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/deconvolution/richardson_lucy.hpp"
 #include "erfinv_stage/imaging/scene.hpp"
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/design/recommendation.hpp"
+#include "erfinv_stage/design/restoration_error.hpp"
+#include "erfinv_stage/experiment/rank_correlation.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -39,6 +43,7 @@ struct Case {
   cv::Mat kernel;
   double sigma = 0;
   std::set<int> borders;
+  std::set<int> boundaries;  // RL boundaries (indices) the case is restored with
   std::vector<RegionQuality> observed;                 // per image
   std::vector<std::vector<RegionQuality>> restored;    // per boundary, per image
 };
@@ -47,6 +52,12 @@ std::string case_key(const cv::Mat& kernel, double sigma) {
   std::string key(reinterpret_cast<const char*>(&sigma), sizeof sigma);
   key.append(reinterpret_cast<const char*>(kernel.ptr()), kernel.total() * kernel.elemSize());
   return key;
+}
+
+std::vector<cv::Mat> latents(const std::vector<LatentImage>& images) {
+  std::vector<cv::Mat> out;
+  for (const auto& im : images) out.push_back(im.image);
+  return out;
 }
 
 cv::Mat clipped(const cv::Mat& m) {
@@ -137,12 +148,24 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
   result.config = config;
   for (const auto& im : images) result.image_names.push_back(im.name);
 
-  // Profiles and kernels of every configuration; distinct simulations become cases.
+  result.scene = config.scene_from_images ? fit_scene_statistics(latents(images)) : config.scene;
+  int min_rows = images[0].image.rows;
+  for (const auto& im : images) min_rows = std::min(min_rows, im.image.rows);
+  std::vector<RlBoundary> boundaries;
+  for (const auto& b : config.boundaries) boundaries.push_back(parse_rl_boundary(b));
+  const std::size_t n_bounds = boundaries.size();
+  const bool designs =
+      std::find(config.profiles.begin(), config.profiles.end(), "optimal") != config.profiles.end() ||
+      std::find(config.profiles.begin(), config.profiles.end(), "recommend") != config.profiles.end();
+
+  // Profiles and kernels of every configuration, per RL boundary (the designed profiles depend
+  // on it); distinct simulations become cases.
   struct Planned {
     Configuration configuration;
     int border = 0;
-    std::vector<ProfileOutcome> outcomes;
-    std::vector<int> case_index;  // -1 when infeasible
+    std::vector<std::vector<ProfileOutcome>> outcomes;  // [boundary][profile]
+    std::vector<std::vector<int>> case_index;           // [boundary][profile], -1 = infeasible
+    std::vector<std::vector<ErrorPrediction>> predicted;  // [boundary][profile]
   };
   std::vector<Planned> planned;
   std::vector<Case> cases;
@@ -150,69 +173,125 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
   for (const Configuration& c : table_configurations(config)) {
     Planned p;
     p.configuration = c;
-    std::vector<cv::Mat> kernels;
-    for (const auto& name : config.profiles) {
-      ProfileOutcome o;
-      o.profile = name;
-      try {
-        ProfileSpec spec;
-        spec.name = name;
-        spec.tau = config.tau;
-        spec.gamma = c.gamma;
-        spec.entry_speed = c.entry_speed;
-        const auto profile = make_profile(spec);
-        const Psf psf = psf_from_profile(*profile, config.px_per_mm);
-        if (psf.kernel.cols > min_cols)
-          throw InvalidArgument("kernel width", psf.kernel.cols,
-                                "must not exceed the narrowest image, " + number(min_cols) +
-                                    " px");
-        o.feasible = true;
-        o.kernel_taps = psf.kernel.cols;
-        o.delta = profile->delta();
-        o.control_effort = profile->control_effort();
-        p.border = std::max(p.border, (psf.kernel.cols - 1) / 2);
-        kernels.push_back(psf.kernel);
-      } catch (const std::exception& e) {
-        o.reason = e.what();
-        kernels.emplace_back();
+    CaptureRequest capture;  // Table I: x0 0, x_eps 60, xf 120 mm
+    capture.profile.tau = config.tau;
+    capture.profile.gamma = c.gamma;
+    capture.profile.entry_speed = c.entry_speed;
+    capture.limits = config.limits;
+    std::vector<RestorationErrorPredictor> predictors;
+    std::vector<Recommendation> recommendations;
+    for (RlBoundary b : boundaries) {
+      RestorationModel m;
+      m.scene = result.scene;
+      m.lambda = config.lambda;
+      m.sigma = c.sigma;
+      m.frame = cv::Size(min_cols, min_rows);
+      m.iterations = config.iterations;
+      m.boundary = b;
+      m.predictor = config.predictor;
+      predictors.emplace_back(m);
+      if (designs) {
+        RecommendationRequest r;
+        r.capture = capture;
+        r.px_per_mm = config.px_per_mm;
+        r.model = m;
+        recommendations.push_back(recommend(r));
       }
-      p.outcomes.push_back(o);
+    }
+    // The window of a profile for boundary b, or the reason it has none.
+    auto window = [&](const std::string& name, std::size_t b, ProfileOutcome& o)
+        -> std::shared_ptr<const ExposureProfile> {
+      if (name == "optimal" || name == "recommend") {
+        const Recommendation& r = recommendations[b];
+        const Candidate* chosen = nullptr;
+        if (name == "recommend") {
+          if (r.pick < 0) throw InvalidArgument("profile", "'recommend'", r.reason);
+          chosen = &r.candidates[r.pick];
+          o.reason = "picked " + r.reason;
+        } else {
+          for (const auto& cand : r.candidates)
+            if (cand.profile == "optimal") chosen = &cand;
+          if (!chosen->feasible) throw std::runtime_error(chosen->reason);
+        }
+        return chosen->window;
+      }
+      capture.profile.name = name;
+      return plan_capture(capture).profile;
+    };
+    std::vector<std::vector<cv::Mat>> kernels(n_bounds);
+    p.outcomes.resize(n_bounds);
+    p.predicted.resize(n_bounds);
+    for (const auto& name : config.profiles) {
+      const bool per_boundary = name == "optimal" || name == "recommend";
+      for (std::size_t b = 0; b < n_bounds; ++b) {
+        ProfileOutcome o;
+        o.profile = name;
+        cv::Mat kernel;
+        if (!per_boundary && b > 0) {  // the same window for every boundary
+          o = p.outcomes[0].back();
+          kernel = kernels[0].back();
+        } else {
+          try {
+            const auto profile = window(name, b, o);
+            const Psf psf = psf_from_profile(*profile, config.px_per_mm);
+            if (psf.kernel.cols > min_cols)
+              throw InvalidArgument("kernel width", psf.kernel.cols,
+                                    "must not exceed the narrowest image, " + number(min_cols) +
+                                        " px");
+            o.feasible = true;
+            o.kernel_taps = psf.kernel.cols;
+            o.delta = profile->delta();
+            o.control_effort = profile->control_effort();
+            kernel = psf.kernel;
+          } catch (const std::exception& e) {
+            o.feasible = false;
+            o.reason = e.what();
+          }
+        }
+        if (o.feasible) p.border = std::max(p.border, (kernel.cols - 1) / 2);
+        p.predicted[b].push_back(o.feasible ? predictors[b].predict(kernel) : ErrorPrediction{});
+        p.outcomes[b].push_back(o);
+        kernels[b].push_back(kernel);
+      }
     }
     if (min_cols - 2 * p.border < kMinSide) {
-      for (auto& o : p.outcomes)
-        if (o.feasible) {
-          o.feasible = false;
-          o.reason = "the interior (image less " + std::to_string(p.border) +
-                     " px at each side) of the narrowest image, " + std::to_string(min_cols) +
-                     " px, is narrower than the " + std::to_string(kMinSide) +
-                     " px SSIM window";
-        }
+      for (auto& per_b : p.outcomes)
+        for (auto& o : per_b)
+          if (o.feasible) {
+            o.feasible = false;
+            o.reason = "the interior (image less " + std::to_string(p.border) +
+                       " px at each side) of the narrowest image, " + std::to_string(min_cols) +
+                       " px, is narrower than the " + std::to_string(kMinSide) +
+                       " px SSIM window";
+          }
     }
-    for (std::size_t k = 0; k < kernels.size(); ++k) {
-      if (!p.outcomes[k].feasible) {
-        p.case_index.push_back(-1);
-        continue;
+    p.case_index.assign(n_bounds, {});
+    for (std::size_t b = 0; b < n_bounds; ++b) {
+      for (std::size_t k = 0; k < kernels[b].size(); ++k) {
+        if (!p.outcomes[b][k].feasible) {
+          p.case_index[b].push_back(-1);
+          continue;
+        }
+        const std::string key = case_key(kernels[b][k], c.sigma);
+        auto it = case_of.find(key);
+        if (it == case_of.end()) {
+          Case cs;
+          cs.kernel = kernels[b][k];
+          cs.sigma = c.sigma;
+          cases.push_back(cs);
+          it = case_of.emplace(key, static_cast<int>(cases.size()) - 1).first;
+        }
+        cases[it->second].borders.insert(p.border);
+        cases[it->second].boundaries.insert(static_cast<int>(b));
+        p.case_index[b].push_back(it->second);
       }
-      const std::string key = case_key(kernels[k], c.sigma);
-      auto it = case_of.find(key);
-      if (it == case_of.end()) {
-        Case cs;
-        cs.kernel = kernels[k];
-        cs.sigma = c.sigma;
-        cases.push_back(cs);
-        it = case_of.emplace(key, static_cast<int>(cases.size()) - 1).first;
-      }
-      cases[it->second].borders.insert(p.border);
-      p.case_index.push_back(it->second);
     }
     planned.push_back(std::move(p));
   }
 
-  std::vector<RlBoundary> boundaries;
-  for (const auto& b : config.boundaries) boundaries.push_back(parse_rl_boundary(b));
   for (auto& cs : cases) {
     cs.observed.resize(n_images);
-    cs.restored.assign(boundaries.size(), std::vector<RegionQuality>(n_images));
+    cs.restored.assign(n_bounds, std::vector<RegionQuality>(n_images));
   }
 
   // The work: every (case, image), each writing only its own slots.
@@ -234,6 +313,7 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
                               derive_seed(config.seed, static_cast<std::uint64_t>(i))));
       cs.observed[i] = measure(observed, latent, cs.borders, false);
       for (std::size_t b = 0; b < boundaries.size(); ++b) {
+        if (!cs.boundaries.count(static_cast<int>(b))) continue;
         RlOptions rl;
         rl.iterations = config.iterations;
         rl.boundary = boundaries[b];
@@ -245,7 +325,8 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
       }
     });
   }
-  result.restorations = n_items * static_cast<int>(boundaries.size());
+  result.restorations = 0;
+  for (const Case& cs : cases) result.restorations += n_images * static_cast<int>(cs.boundaries.size());
 
   // Assemble the rows: configuration, boundary, region.
   for (const Planned& p : planned) {
@@ -257,10 +338,11 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
         row.boundary = config.boundaries[b];
         row.region = region;
         row.border_px = interior ? p.border : 0;
-        for (std::size_t k = 0; k < p.outcomes.size(); ++k) {
-          ProfileOutcome o = p.outcomes[k];
+        for (std::size_t k = 0; k < p.outcomes[b].size(); ++k) {
+          ProfileOutcome o = p.outcomes[b][k];
           if (o.feasible) {
-            const Case& cs = cases[p.case_index[k]];
+            o.predicted_mse = interior ? p.predicted[b][k].spectral : p.predicted[b][k].mse;
+            const Case& cs = cases[p.case_index[b][k]];
             for (int i = 0; i < n_images; ++i) {
               const RegionQuality& r = cs.restored[b][i];
               const ImageQuality& q = interior ? r.interior.at(p.border) : r.full;
@@ -283,6 +365,26 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
       }
     }
   }
+  for (const auto& boundary : config.boundaries)
+    for (const char* region : kRegions) {
+      PredictorAgreement a;
+      a.boundary = boundary;
+      a.region = region;
+      std::vector<double> predicted, measured;
+      for (const auto& row : result.rows)
+        if (row.boundary == boundary && row.region == region)
+          for (const auto& o : row.profiles)
+            if (o.feasible && o.profile != "recommend" && !o.mse.empty()) {
+              predicted.push_back(o.predicted_mse);
+              measured.push_back(summarize(o.mse).mean);
+            }
+      a.n = predicted.size();
+      try {
+        a.spearman = spearman_rank_correlation(predicted, measured);
+      } catch (const InvalidArgument&) {  // too few rows, or no order: left NaN
+      }
+      result.agreement.push_back(a);
+    }
   return result;
 }
 

@@ -33,6 +33,14 @@ struct Psf {
 Psf psf_from_profile(const ExposureProfile& profile, double px_per_mm, double angle_deg = 0.0,
                      PsfSource source = PsfSource::Expected);
 
+// The same rasteriser for any residence CDF on [-gamma, gamma] (time spent at y' <= y, s; 0 at
+// -gamma, its total at gamma): for a design that is not a profile yet (the RTD optimiser, which
+// differentiates through it and asks for a CV_64F kernel). Throws InvalidArgument when the CDF
+// holds no time.
+Psf psf_from_residence_cdf(const std::function<double(double)>& cdf, double gamma,
+                           double px_per_mm, double angle_deg = 0.0,
+                           PsfSource source = PsfSource::Expected, int depth = CV_32F);
+
 // From a sampled trajectory (commanded, executed or measured): positions x (mm) at times t (s),
 // restricted to [t_begin, t_end], centred on x_eps. Linear interpolation between samples.
 Psf psf_from_samples(const std::vector<double>& t, const std::vector<double>& x, double t_begin,

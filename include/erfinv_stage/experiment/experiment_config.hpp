@@ -9,6 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/design/scene_statistics.hpp"
+#include "erfinv_stage/design/restoration_error.hpp"
+
 namespace erfinv_stage {
 
 struct ExperimentConfig {
@@ -27,7 +31,21 @@ struct ExperimentConfig {
   std::uint64_t seed = 1;
   int threads = 0;  // 0 = all hardware threads
   std::vector<std::string> tables{"II", "III", "IV"};
+  // Every profile is planned as the paper's Table I capture (x0 0, x_eps 60, xf 120 mm) within
+  // these limits (a_max, v_max, v_min; default none): one the limits rule out is an infeasible
+  // row naming the binding limit.
+  StageLimits limits;
+  // The restoration-error model behind the predicted_mse column, "optimal" and "recommend":
+  // the scene spectrum is fitted to the experiment's own images unless given here.
+  bool scene_from_images = true;
+  SceneStatistics scene = natural_scene_prior();
+  ErrorPredictor predictor = ErrorPredictor::RichardsonLucy;
 };
+
+// Profiles the experiment knows: the factory's, less "table" (it needs samples), plus
+// "recommend" (the pick among default_candidates() at the row's entry speed, per RL boundary;
+// its reason names the pick). "optimal" is designed per row and RL boundary.
+std::vector<std::string> experiment_profile_names();
 
 // One row of a table: the parameters every profile is evaluated at.
 struct Configuration {

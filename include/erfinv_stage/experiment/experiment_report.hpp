@@ -18,12 +18,15 @@ std::string paper_number(double v);
 
 // Every selected table, for every boundary mode and region. Table IV adds the paper's
 // Difference column (parabolic - erfinv) and the paired t-test's p of that difference when
-// both profiles are run. Infeasible cells read "infeasible [k]" with the reason below.
+// both profiles are run. Infeasible cells read "infeasible [k]" with the reason below, and
+// recommend's cells "MSE [k]" with its pick below. Then the predictor's rank correlation
+// with the measured MSE per boundary and region.
 void print_tables(std::ostream& os, const ExperimentResult& result);
 
 // Columns: table,boundary,region,gamma_mm,entry_speed_mm_s,sigma,profile,n,mse_mean,mse_std,
 // then psnr_mean,psnr_std,ssim_mean,ssim_std,observed_mse_mean,observed_mse_std (the degraded
-// input before RL),border_px,kernel_taps,delta_mm,status (ok|infeasible),reason.
+// input before RL),border_px,kernel_taps,delta_mm,status (ok|infeasible),reason (why
+// infeasible; recommend's pick),predicted_mse (the restoration-error model's prediction).
 void write_csv(const std::string& path, const ExperimentResult& result);
 // The CSV's content per row, the per-image values, and every paired t-test, plus the
 // configuration and the image list. Non-finite numbers are null.

@@ -8,9 +8,12 @@
 //   4. Richardson-Lucy with K, per RL boundary mode, clipped to [0, 1] (scikit-image's clip);
 //   5. MSE, PSNR and SSIM against L over the full frame and over the interior (the frame less
 //      the configuration's kernel half-length at each side along the motion).
-// A profile that cannot be built for a configuration (e.g. erfinv at v_e <= 2 gamma / tau,
-// dwell at v_e < 4 gamma / tau, a kernel wider than an image) is reported with the reason;
-// the rest of the experiment goes on.
+// Every profile is planned as the Table I capture within config.limits (plan_capture); one
+// that cannot be (e.g. erfinv at v_e <= 2 gamma / tau, dwell at v_e < 4 gamma / tau, a window
+// beyond a_max or below v_min, a kernel wider than an image) is reported with the reason; the
+// rest of the experiment goes on. "optimal" is designed for each row and RL boundary, and
+// "recommend" is the pick among default_candidates() (design/recommendation.hpp) at the row's
+// entry speed for that boundary: its reason names the pick.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -35,6 +38,9 @@ struct ProfileOutcome {
   int kernel_taps = 0;
   double delta = 0;           // Gaussian-RTD parameter, mm (0 where it does not apply)
   double control_effort = 0;  // E of the exposure window (eq. 15), mm s^-1.5
+  // The restoration-error model's prediction for this row's RL boundary and region (full: the
+  // whole error; interior: its spectral part), restoration_error.hpp. NaN when infeasible.
+  double predicted_mse = NAN;
   // Per image, in the order of the images: the restored image against L ...
   std::vector<double> mse, psnr, ssim;
   // ... and the degraded input I* (before RL) against L.
@@ -55,8 +61,18 @@ struct ConfigurationResult {
   std::vector<PairComparison> tests;     // every pair of feasible profiles, n >= 2
 };
 
+// How well the predicted error orders the measured one over the rows of one RL boundary and
+// region: every feasible (configuration, profile) row, "recommend" left out (it repeats a row).
+struct PredictorAgreement {
+  std::string boundary, region;
+  std::size_t n = 0;
+  double spearman = NAN;  // rank correlation of predicted_mse and the mean MSE; NaN when n < 3
+};
+
 struct ExperimentResult {
   ExperimentConfig config;
+  SceneStatistics scene;  // the model's scene statistics (fitted to the images unless given)
+  std::vector<PredictorAgreement> agreement;  // per boundary, then region
   std::vector<std::string> image_names;
   // Configuration by configuration (table order), then boundary, then region (full, interior).
   std::vector<ConfigurationResult> rows;
