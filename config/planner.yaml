@@ -4,8 +4,10 @@
 # Every key is checked at start-up; a bad value stops the nodelet naming key, value and bound.
 # Units: mm, s, mm/s (MATH.md's symbols). Defaults: the paper's Table I at v_e = 50 mm/s.
 
-# Exposure profile: linear | parabolic | erfinv | dwell | uniform | gaussian | parabolic_rtd
-# (dynamic_reconfigure: profile).
+# Exposure profile: linear | parabolic | erfinv | dwell | uniform | gaussian | parabolic_rtd |
+# optimal (the RTD optimised for the stage limits and the scene, design_* below) | recommend
+# (the candidate with the lowest predicted restoration error; the service's message says which
+# and why) (dynamic_reconfigure: profile).
 profile: erfinv
 
 # Geometry of the move, mm and s: start x0, end xf (x0 < xf, both within the stage travel),
@@ -45,3 +47,26 @@ publish_on_start: true
 marker_bar_height: 0.02
 marker_line_width: 0.0015
 marker_window_width: 0.0025
+
+# ---- profile: optimal and profile: recommend (docs/recommendation.md) ----
+# What they minimise: the predicted Richardson-Lucy restoration error for this noise and scene.
+# Read noise sigma on [0, 1] (eq. 5), in [0, 1].
+design_sigma: 0.002
+# Shot-noise intensity lambda of eq. 5, photo-electrons at full scale (>= 0; 0: none).
+design_lambda: 0.0
+# Richardson-Lucy iterations the restoration will run, in [1, 10000].
+design_iterations: 30
+# RL boundary the restoration will use: symmetric | zero | periodic | taper.
+design_boundary: symmetric
+# Error model: rl (linearised RL with its border term) | wiener (for comparison).
+design_predictor: rl
+# The scene: an image file or a directory of images whose power spectrum is fitted at start-up,
+# or "prior" (a natural-image spectrum, 1/f^2).
+design_scene: prior
+# Restored image size, px (0: the scene's size, or 256 with the prior).
+design_frame_width: 0
+design_frame_height: 0
+# recommend's sweep of the entry speed v_e, mm/s (each > 0; []: the request's entry speed only).
+design_entry_speeds: []
+# Latest end of the move for recommend's and optimal's candidates, s (>= 0; 0: no limit).
+design_t_final_max: 0.0

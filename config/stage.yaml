@@ -20,6 +20,11 @@ a_max: 20000.0
 # Jerk limit of the approach and exit segments, mm/s^3 (>= 0; 0: no limit).
 j_max: 0.0
 
+# Lowest speed allowed during the exposure, mm/s (>= 0, <= v_max; 0: no limit): for a platform
+# that must keep moving (a mobile robot cannot stop). Plans whose window is slower are refused
+# (dwell and parabolic stop at x_eps); profile: optimal and recommend keep to it.
+v_min: 0.0
+
 # +1: positive stage x is the drive's positive direction; -1: the axis is mounted reversed and
 # the stage driver inverts DIR. Messages, tf and plans always use stage x along +x.
 axis_direction: 1

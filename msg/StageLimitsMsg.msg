@@ -4,3 +4,4 @@ float64 travel_max    # mm
 float64 v_max         # mm/s
 float64 a_max         # mm/s^2
 float64 j_max         # mm/s^3
+float64 v_min         # mm/s, the lowest speed allowed during the exposure (0: no limit)

@@ -182,15 +182,15 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
   require_non_negative("v_min", lim.v_min);
   require_non_negative("v_max", lim.v_max);
   require_non_negative("a_max", lim.a_max);
-  require_feasible_window(tau, gamma, v_e, lim);
+  // The crawl that stands for a rest covers 1 % of a pixel over the whole exposure.
+  const double crawl = 0.01 / (req.px_per_mm * tau);
+  require_feasible_window(tau, gamma, v_e, lim, crawl);
   const RestorationErrorPredictor predictor(req.model);
 
   const int n = req.segments > 0
                     ? req.segments
                     : std::clamp(static_cast<int>(std::ceil(gamma * req.px_per_mm)), 12, 40);
   const double a = window_acceleration_bound(lim, tau, gamma, v_e) * (1 - kMargin);
-  // The crawl that stands for a rest covers 1 % of a pixel over the whole exposure.
-  const double crawl = 0.01 / (req.px_per_mm * tau);
   const double v_lo = std::max(lim.v_min * (1 + kMargin), crawl);
   const double v_hi = lim.v_max > 0 ? lim.v_max * (1 - kMargin) : HUGE_VAL;
   Problem p{tau, gamma, v_e, a, req.px_per_mm, &predictor, KnotWindow(gamma, v_e, n)};
@@ -214,15 +214,20 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
     opt.set_xtol_rel(1e-8);
     opt.set_ftol_abs(1e-9);
     opt.set_maxeval(500);
+    // A start that is feasible already competes even when SLSQP gives up on it (a
+    // degenerate feasible set: dwell at exactly its acceleration is a single point).
+    const std::vector<double> start = z;
     double f = 0;
     try {
       opt.optimize(z, f);
     } catch (const nlopt::roundoff_limited&) {  // the point reached is still usable
-    } catch (const std::runtime_error&) {       // a failed start: try the next one
-      continue;
+    } catch (const std::runtime_error&) {       // failed: only the start may be kept
+      z = start;
     }
-    f = p.objective(z.data());
-    if (violation(p, z) <= kTolerance && f < best_f) best_f = f, best = z;
+    for (const auto& point : {z, start}) {
+      f = p.objective(point.data());
+      if (violation(p, point) <= kTolerance && f < best_f) best_f = f, best = point;
+    }
   }
   if (best.empty())
     throw InvalidArgument("entry_speed", v_e,

@@ -15,8 +15,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-WindowBounds bounds_at(const StageLimits& l, double tau, double gamma, double v_e) {
-  return {window_acceleration_bound(l, tau, gamma, v_e), l.v_min, l.v_max};
+WindowBounds bounds_at(const StageLimits& l, double tau, double gamma, double v_e, double crawl) {
+  return {window_acceleration_bound(l, tau, gamma, v_e), std::max(l.v_min, crawl), l.v_max};
 }
 
 // The p in [lo, hi] where g changes sign (g(lo) and g(hi) of opposite signs), on the side
@@ -29,6 +29,10 @@ double root(const std::function<double(double)>& g, double lo, double hi,
   return feasible(r.first) ? r.first : r.second;
 }
 
+// A nearest feasible value moved 1e-5 into the feasible side: the optimiser keeps margins of
+// 1e-7 to the limits, and its crawl for a rest takes a sliver of the window.
+constexpr double kInside = 1e-5;
+
 // The smallest acceleration bound with which the window, entered at v_e with speeds >= v_lo,
 // lasts tau: the other knob of a window too fast to fill tau.
 std::string a_hint(double tau, double gamma, double v_e, const WindowBounds& b) {
@@ -38,7 +42,7 @@ std::string a_hint(double tau, double gamma, double v_e, const WindowBounds& b) 
   double hi = b.a;
   for (int k = 0; k < 200 && g(hi) < 0; ++k) hi *= 2;
   if (g(hi) < 0) return "";
-  const double a = root(g, b.a, hi, [&](double x) { return g(x) >= 0; });
+  const double a = root(g, b.a, hi, [&](double x) { return g(x) >= 0; }) * (1 + kInside);
   return "; or a_max >= " + number(a) + " mm/s^2";
 }
 
@@ -72,7 +76,9 @@ double fastest_half_window(double v_e, double gamma, const WindowBounds& b) {
   return (std::sqrt(v_e * v_e + 2 * b.a * gamma) - v_e) / b.a;
 }
 
-void require_feasible_window(double tau, double gamma, double v_e, const StageLimits& l) {
+void require_feasible_window(double tau, double gamma, double v_e, const StageLimits& l,
+                             double crawl) {
+  require_positive("crawl speed", crawl);
   require_positive("tau", tau);
   require_positive("gamma", gamma);
   require_positive("entry_speed", v_e);
@@ -85,16 +91,17 @@ void require_feasible_window(double tau, double gamma, double v_e, const StageLi
                               " mm/s (the window's speeds may not fall below it)",
                           l.v_min);
   const double half = tau / 2;
-  const WindowBounds b = bounds_at(l, tau, gamma, v_e);
+  const WindowBounds b = bounds_at(l, tau, gamma, v_e, crawl);
   const double slow = slowest_half_window(v_e, gamma, b);
   const double fast = fastest_half_window(v_e, gamma, b);
   if (half > slow) {
     // It cannot slow down enough. v_min binds when the window would fit without it.
-    if (l.v_min > 0 && slowest_half_window(v_e, gamma, {b.a, 0.0, b.v_hi}) >= half) {
+    if (l.v_min > crawl && slowest_half_window(v_e, gamma, {b.a, crawl, b.v_hi}) >= half) {
       auto g = [&](double v) {
         return std::min(slowest_half_window(v_e, gamma, {b.a, v, b.v_hi}), 1e3 * tau) - half;
       };
-      const double best = root(g, 1e-9 * l.v_min, l.v_min, [&](double v) { return g(v) >= 0; });
+      const double best =
+          root(g, crawl, l.v_min, [&](double v) { return g(v) >= 0; }) * (1 - kInside);
       throw InvalidArgument(
           "v_min", l.v_min,
           "no exposure window of tau = " + number(tau) + " s over 2 gamma = " +
@@ -106,12 +113,13 @@ void require_feasible_window(double tau, double gamma, double v_e, const StageLi
     }
     // Infinite (it can stop) below some speed: capped, so the bracket finds that edge.
     auto g = [&](double v) {
-      return std::min(slowest_half_window(v, gamma, bounds_at(l, tau, gamma, v)), 1e3 * tau) -
+      return std::min(slowest_half_window(v, gamma, bounds_at(l, tau, gamma, v, crawl)),
+                      1e3 * tau) -
              half;
     };
-    const double lo = std::max(l.v_min, 1e-9 * v_e);
+    const double lo = std::max(l.v_min, crawl);
     const double best =
-        g(lo) >= 0 ? root(g, lo, v_e, [&](double v) { return g(v) >= 0; }) : NAN;
+        g(lo) >= 0 ? root(g, lo, v_e, [&](double v) { return g(v) >= 0; }) * (1 - kInside) : NAN;
     throw InvalidArgument(
         "entry_speed", v_e,
         "with " + a_text(l, b.a) + " the window cannot slow down from " + number(v_e) +
@@ -131,11 +139,11 @@ void require_feasible_window(double tau, double gamma, double v_e, const StageLi
                                 number(2 * gamma / tau) + " mm/s (with unlimited acceleration)",
                             2 * gamma / tau);
     auto g = [&](double v) {
-      return fastest_half_window(v, gamma, bounds_at(l, tau, gamma, v)) - half;
+      return fastest_half_window(v, gamma, bounds_at(l, tau, gamma, v, crawl)) - half;
     };
     const double hi = l.v_max > 0 ? l.v_max : 1e6 * v_e;
     const double best =
-        g(hi) <= 0 ? root(g, v_e, hi, [&](double v) { return g(v) <= 0; }) : NAN;
+        g(hi) <= 0 ? root(g, v_e, hi, [&](double v) { return g(v) <= 0; }) * (1 + kInside) : NAN;
     throw InvalidArgument(
         "entry_speed", v_e,
         "with " + a_text(l, b.a) + " the window cannot speed up from " + number(v_e) +

@@ -29,8 +29,9 @@ double fastest_half_window(double entry_speed, double gamma, const WindowBounds&
 
 // Throws InvalidArgument naming the binding limit (entry_speed against v_max or v_min, a_max
 // through the entry speed, v_min, v_max) and its nearest feasible value when no symmetric window
-// of duration tau and half-length gamma entered at entry_speed fits the limits.
+// of duration tau and half-length gamma entered at entry_speed fits the limits. `crawl` > 0 is
+// the slowest speed the optimiser uses for a rest (its crawl takes a sliver of the window).
 void require_feasible_window(double tau, double gamma, double entry_speed,
-                             const StageLimits& limits);
+                             const StageLimits& limits, double crawl);
 
 }  // namespace erfinv_stage

@@ -21,10 +21,15 @@
 //   px_per_mm 0, sample_dt 0               -> ~px_per_mm, ~sample_dt
 //   angle_deg 0                            -> ~angle_deg (send 360 for 0 deg when ~angle_deg != 0)
 //   paper_timing, rtd_table_*              -> as given
+// profile "optimal" without rtd_table_* is designed, and "recommend" chooses among the
+// candidates (erfinv_stage/design/designed_capture.hpp, with the ~design_* settings): the
+// response's message says what was chosen and why, and trajectory.spec is the chosen profile.
 // A request that fails (InvalidArgument from the core, or bad limits) gets success = false and
 // the exception's message, exactly what erfinv_plan prints; nothing is published.
 #include "erfinv_stage/ros/conversions.hpp"
 #include "erfinv_stage/core/profile_factory.hpp"
+#include "erfinv_stage/design/designed_capture.hpp"
+#include "erfinv_stage/ros/design_params.hpp"
 
 #include <dynamic_reconfigure/server.h>
 #include <erfinv_stage/PlannerConfig.h>
@@ -61,7 +66,14 @@ class PlannerNodelet : public nodelet::Nodelet {
     PSF psf;
     nav_msgs::Path path;
     visualization_msgs::MarkerArray markers;
+    std::string design;  // what a designed profile (optimal, recommend) chose, and why
   };
+
+  static std::vector<std::string> accepted_profiles() {
+    std::vector<std::string> names = profile_names();
+    names.push_back("recommend");
+    return names;
+  }
 
   void onInit() override {
     ros::NodeHandle& pnh = getPrivateNodeHandle();
@@ -74,7 +86,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       if (publish_on_start_) publish(first);
       NODELET_INFO_STREAM("planner ready: default " << first.trajectory.spec.profile << ", t_f "
                           << first.trajectory.t_final << " s, " << first.trajectory.t.size()
-                          << " samples");
+                          << " samples" << (first.design.empty() ? "" : "; " + first.design));
     } catch (const std::exception& e) {
       NODELET_FATAL_STREAM("planner cannot start: " << e.what());
       throw;  // the nodelet loader reports the failed load; a planner_node exits with 1
@@ -85,8 +97,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     stage_ = load_stage_config(pnh);
     Defaults d;
     const PlannerConfig lo = PlannerConfig::__getMin__(), hi = PlannerConfig::__getMax__();
-    std::vector<std::string> profiles = profile_names();
-    d.spec.profile = params::get_one_of(pnh, "profile", "erfinv", profiles);
+    d.spec.profile = params::get_one_of(pnh, "profile", "erfinv", accepted_profiles());
     d.spec.x0 = params::get_double(pnh, "x0", 0.0);
     d.spec.xf = params::get_double(pnh, "xf", 120.0);
     d.spec.x_eps = params::get_double(pnh, "x_eps", 60.0);
@@ -102,6 +113,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     d.angle_deg = params::get_in_range(pnh, "angle_deg", 0.0, -360.0, 360.0);
     d.sample_dt = params::get_in_range(pnh, "sample_dt", 0.001, 1e-5, 0.1);
     publish_on_start_ = params::get_bool(pnh, "publish_on_start", true);
+    design_ = load_design_settings(pnh);
     style_.frame_id = stage_.frames.stage_base;
     style_.bar_height = params::get_in_range(pnh, "marker_bar_height", style_.bar_height, 1e-4, 10.0);
     style_.line_width = params::get_in_range(pnh, "marker_line_width", style_.line_width, 1e-5, 1.0);
@@ -125,7 +137,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   void on_reconfigure(PlannerConfig& config) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const std::vector<std::string> names = profile_names();
+    const std::vector<std::string> names = accepted_profiles();
     if (std::find(names.begin(), names.end(), config.profile) == names.end()) {
       NODELET_ERROR_STREAM("dynamic_reconfigure: profile '" << config.profile
                            << "' is not a profile; keeping '" << defaults_.spec.profile << "'");
@@ -171,10 +183,18 @@ class PlannerNodelet : public nodelet::Nodelet {
     require_finite("angle_deg", angle_deg);
     require_positive("sample_dt", sample_dt);
 
-    const CapturePlan plan = plan_capture(to_request(spec, limits));
+    CaptureRequest request = to_request(spec, limits);
+    Outputs out;
+    if (is_designed_profile(request.profile)) {
+      DesignSettings design = design_;
+      design.px_per_mm = px_per_mm;
+      const DesignedCapture designed = design_capture(request, design);
+      request = designed.request;
+      out.design = designed.summary;
+    }
+    const CapturePlan plan = plan_capture(request);
     const std::string id = "plan-" + std::to_string(++count_) + "-" + spec.profile;
 
-    Outputs out;
     out.trajectory = to_msg(plan, sample_dt, id);
     out.trajectory.header.frame_id = stage_.frames.stage_base;
     out.psf = to_msg(psf_from_profile(*plan.profile, px_per_mm, angle_deg, PsfSource::Expected));
@@ -195,7 +215,8 @@ class PlannerNodelet : public nodelet::Nodelet {
       res.trajectory = out.trajectory;
       res.psf = out.psf;
       res.success = true;
-      res.message = "planned " + out.trajectory.trajectory_id;
+      res.message = "planned " + out.trajectory.trajectory_id +
+                    (out.design.empty() ? "" : ": " + out.design);
       publish(out);
     } catch (const std::exception& e) {  // InvalidArgument; anything else is reported the same
       res.success = false;
@@ -214,6 +235,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   StageConfig stage_;
   PlanMarkerStyle style_;
+  DesignSettings design_;  // read-only after onInit
   bool publish_on_start_ = true;
   mutable std::mutex mutex_;  // defaults_
   Defaults defaults_;

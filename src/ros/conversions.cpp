@@ -26,6 +26,7 @@ StageLimitsMsg to_msg(const StageLimits& limits) {
   msg.v_max = limits.v_max;
   msg.a_max = limits.a_max;
   msg.j_max = limits.j_max;
+  msg.v_min = limits.v_min;
   return msg;
 }
 
@@ -35,10 +36,15 @@ StageLimits from_msg(const StageLimitsMsg& msg) {
   require_non_negative("limits.v_max", msg.v_max);
   require_non_negative("limits.a_max", msg.a_max);
   require_non_negative("limits.j_max", msg.j_max);
+  require_non_negative("limits.v_min", msg.v_min);
+  if (msg.v_max > 0 && msg.v_min > msg.v_max)
+    throw InvalidArgument("limits.v_min", msg.v_min,
+                          "must be <= limits.v_max = " + number(msg.v_max), msg.v_max);
   StageLimits limits;
   limits.v_max = msg.v_max;
   limits.a_max = msg.a_max;
   limits.j_max = msg.j_max;
+  limits.v_min = msg.v_min;
   if (msg.travel_min == 0.0 && msg.travel_max == 0.0) {
     limits.travel_min = -kInf;
     limits.travel_max = kInf;

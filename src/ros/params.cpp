@@ -113,6 +113,32 @@ int get_int_in_range(const ros::NodeHandle& nh, const std::string& name, int def
   return value;
 }
 
+std::vector<double> get_positive_list(const ros::NodeHandle& nh, const std::string& name,
+                                      const std::vector<double>& default_value) {
+  XmlRpc::XmlRpcValue v;
+  const std::string full = nh.resolveName(name);
+  if (!lookup(nh, name, v)) {
+    for (std::size_t i = 0; i < default_value.size(); ++i)
+      require_positive(full + "[" + std::to_string(i) + "]", default_value[i]);
+    nh.setParam(name, default_value);
+    return default_value;
+  }
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray)
+    throw InvalidArgument(full, shown(v), "must be a list of numbers");
+  std::vector<double> out;
+  for (int i = 0; i < v.size(); ++i) {
+    const std::string item = full + "[" + std::to_string(i) + "]";
+    if (v[i].getType() == XmlRpc::XmlRpcValue::TypeDouble)
+      out.push_back(static_cast<double>(v[i]));
+    else if (v[i].getType() == XmlRpc::XmlRpcValue::TypeInt)
+      out.push_back(static_cast<int>(v[i]));
+    else
+      throw InvalidArgument(item, shown(v[i]), "must be a number");
+    require_positive(item, out.back());
+  }
+  return out;
+}
+
 bool get_bool(const ros::NodeHandle& nh, const std::string& name, bool default_value) {
   XmlRpc::XmlRpcValue v;
   if (!lookup(nh, name, v)) {
@@ -178,6 +204,10 @@ StageLimits load_stage_limits(const ros::NodeHandle& nh) {
   l.v_max = params::get_non_negative(nh, "v_max", d.v_max);
   l.a_max = params::get_non_negative(nh, "a_max", d.a_max);
   l.j_max = params::get_non_negative(nh, "j_max", d.j_max);
+  l.v_min = params::get_non_negative(nh, "v_min", d.v_min);
+  if (l.v_max > 0 && l.v_min > l.v_max)
+    throw InvalidArgument(nh.resolveName("v_min"), l.v_min,
+                          "must be <= " + nh.resolveName("v_max") + " = " + number(l.v_max));
   return l;
 }
 

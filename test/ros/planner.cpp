@@ -89,7 +89,7 @@ class PlannerTest : public ::testing::Test {
     r.spec.tau = 0.5;
     r.spec.gamma = 3;
     r.spec.entry_speed = 50;
-    if (profile == "table") {
+    if (profile == "table" || profile == "optimal") {  // optimal with samples: as designed
       r.spec.rtd_table_y = {-3, -1.5, 0, 1.5, 3};
       r.spec.rtd_table_value = {1, 2, 3, 2, 1};
     }
@@ -247,6 +247,54 @@ TEST_F(PlannerTest, EveryProfileMatchesTheCoreAndTheTopicsAgree) {
   }
   std::cout << "planned " << planned << " of " << profile_names().size() << " profiles\n";
   EXPECT_GE(planned, 3) << "most profiles should plan at Table I with v_e = 50 mm/s";
+}
+
+// ---- profile: recommend and profile: optimal (no samples) are designed, and say so ----
+TEST_F(PlannerTest, DesignedProfilesSayWhatTheyChoseWithinTheLimits) {
+  PlanCapture::Request req = full_request("recommend");
+  req.override_limits = true;
+  req.limits.a_max = 300;
+  req.limits.v_max = 250;
+  PlanCapture::Response res = call(req);
+  ASSERT_TRUE(res.success) << res.message;
+  EXPECT_NE(res.message.find(": recommend chose "), std::string::npos) << res.message;
+  EXPECT_NE(res.message.find("predicted MSE"), std::string::npos) << res.message;
+  const StageTrajectory& got = res.trajectory;
+  EXPECT_NE(got.spec.profile, "recommend");
+  EXPECT_NE(res.message.find("chose " + got.spec.profile), std::string::npos) << res.message;
+  EXPECT_LE(got.peak_accel, 300 * (1 + 1e-9));
+  // The message alone rebuilds the chosen plan (what the stage driver does).
+  const CapturePlan rebuilt = plan_capture(to_request(got));
+  EXPECT_DOUBLE_EQ(rebuilt.t_final, got.t_final);
+  EXPECT_DOUBLE_EQ(got.limits.a_max, 300);
+
+  req = full_request("optimal");
+  req.spec.rtd_table_y.clear();
+  req.spec.rtd_table_value.clear();
+  req.spec.entry_speed = 20;
+  req.override_limits = true;
+  req.limits.a_max = 300;
+  res = call(req);
+  ASSERT_TRUE(res.success) << res.message;
+  EXPECT_NE(res.message.find("optimal at 20 mm/s"), std::string::npos) << res.message;
+  EXPECT_EQ(res.trajectory.spec.profile, "optimal");
+  EXPECT_FALSE(res.trajectory.spec.rtd_table_y.empty());
+  EXPECT_LE(res.trajectory.peak_accel, 300 * (1 + 1e-9));
+  EXPECT_DOUBLE_EQ(plan_capture(to_request(res.trajectory)).t_final, res.trajectory.t_final);
+
+  // Infeasible: the usual error, naming the limit and the nearest feasible value.
+  req.spec.entry_speed = 50;
+  res = call(req);
+  EXPECT_FALSE(res.success);
+  EXPECT_NE(res.message.find("a_max = 300"), std::string::npos) << res.message;
+  EXPECT_NE(res.message.find("largest feasible entry_speed"), std::string::npos) << res.message;
+  // v_min travels in the limits message: dwell stops at x_eps.
+  req = full_request("dwell");
+  req.override_limits = true;
+  req.limits.v_min = 5;
+  res = call(req);
+  EXPECT_FALSE(res.success);
+  EXPECT_NE(res.message.find("v_min = 5"), std::string::npos) << res.message;
 }
 
 // ---- fields left 0 / empty take the configured defaults (config/planner.yaml) ----

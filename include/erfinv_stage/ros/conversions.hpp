@@ -31,9 +31,10 @@ constexpr double kMetresPerMm = 1e-3;
 // Travel: the message cannot carry "no limit" comfortably from YAML or the command line, so
 // travel_min == travel_max == 0 means "no travel limit" (core: -inf, +inf). Infinite values are
 // also accepted as they are. A core limit with both ends infinite becomes (0, 0); an end that is
-// infinite alone is sent as +-inf. v_max, a_max, j_max: 0 = no limit in both.
+// infinite alone is sent as +-inf. v_max, a_max, j_max, v_min: 0 = no limit in both.
 StageLimitsMsg to_msg(const StageLimits& limits);
-// Throws InvalidArgument on NaN, negative v/a/j limits, or travel_min >= travel_max.
+// Throws InvalidArgument on NaN, negative v/a/j/v_min limits, v_min > v_max, or
+// travel_min >= travel_max.
 StageLimits from_msg(const StageLimitsMsg& msg);
 
 // ---- CaptureSpec <-> CaptureRequest / ProfileSpec ----

@@ -31,6 +31,9 @@ double get_double_or_inf(const ros::NodeHandle& nh, const std::string& name, dou
 int get_int_in_range(const ros::NodeHandle& nh, const std::string& name, int default_value, int lo,
                      int hi);
 bool get_bool(const ros::NodeHandle& nh, const std::string& name, bool default_value);
+// A list of numbers > 0 (may be empty).
+std::vector<double> get_positive_list(const ros::NodeHandle& nh, const std::string& name,
+                                      const std::vector<double>& default_value);
 // Non-empty string.
 std::string get_string(const ros::NodeHandle& nh, const std::string& name,
                        const std::string& default_value);
@@ -42,6 +45,7 @@ std::string get_one_of(const ros::NodeHandle& nh, const std::string& name,
 // config/stage.yaml, read from nh (the namespace the file was loaded into):
 //   travel_min, travel_max [mm] (both 0: no travel limit; travel_min < travel_max otherwise),
 //   v_max [mm/s], a_max [mm/s^2], j_max [mm/s^3] (>= 0; 0: no limit),
+//   v_min [mm/s] (the lowest speed during the exposure, <= v_max; 0: no limit),
 //   axis_direction (+1 or -1), frame_stage_base, frame_carriage, frame_camera.
 struct StageFrames {
   std::string stage_base = "stage_base";
@@ -58,7 +62,7 @@ struct StageConfig {
   StageFrames frames;
 };
 
-// Defaults: the lab stage, 0..120 mm, v_max 250 mm/s, a_max 20000 mm/s^2, j_max 0.
+// Defaults: the lab stage, 0..120 mm, v_max 250 mm/s, a_max 20000 mm/s^2, j_max 0, v_min 0.
 StageConfig default_stage_config();
 StageLimits load_stage_limits(const ros::NodeHandle& nh);
 StageConfig load_stage_config(const ros::NodeHandle& nh);
