@@ -84,7 +84,7 @@ RestorationErrorPredictor::RestorationErrorPredictor(RestorationModel model)
   }
 }
 
-ErrorPrediction RestorationErrorPredictor::predict(const cv::Mat& psf_in) const {
+ErrorPrediction RestorationErrorPredictor::predict(const cv::Mat& psf_in, int interior_border) const {
   validate_psf(psf_in);
   if (psf_in.rows != 1 || psf_in.cols % 2 == 0)
     throw InvalidArgument("psf rows", psf_in.rows,
@@ -92,6 +92,7 @@ ErrorPrediction RestorationErrorPredictor::predict(const cv::Mat& psf_in) const 
                           "got " + std::to_string(psf_in.rows) + " x " +
                               std::to_string(psf_in.cols));
   const int w = model_.frame.width, h = model_.frame.height;
+  require_in_range("interior border", interior_border, 0, (w - 1) / 2);
   if (psf_in.cols > w)
     throw InvalidArgument("psf width", psf_in.cols,
                           "must not exceed the frame width " + std::to_string(w) + " px", w);
@@ -123,6 +124,7 @@ ErrorPrediction RestorationErrorPredictor::predict(const cv::Mat& psf_in) const 
   }
   e.spectral = total / pixels;
 
+  double interior_border_term = 0;
   if (model_.boundary != RlBoundary::Symmetric) {
     const double mean = model_.scene.mean;
     cv::Mat flat(1, w, CV_32F, cv::Scalar(mean));
@@ -134,10 +136,14 @@ ErrorPrediction RestorationErrorPredictor::predict(const cv::Mat& psf_in) const 
     cv::min(cv::max(restored, 0.0), 1.0, restored);
     cv::Mat diff;
     cv::subtract(restored, flat, diff, cv::noArray(), CV_64F);
-    const double flat_mse = cv::sum(diff.mul(diff))[0] / w;
-    e.border = flat_mse * model_.scene.mean_square / (mean * mean);
+    diff = diff.mul(diff);
+    const double scale = model_.scene.mean_square / (mean * mean);
+    e.border = cv::sum(diff)[0] / w * scale;
+    const cv::Mat inner = diff.colRange(interior_border, w - interior_border);
+    interior_border_term = cv::sum(inner)[0] / inner.cols * scale;
   }
   e.mse = e.spectral + e.border;
+  e.interior = e.spectral + interior_border_term;
   return e;
 }
 

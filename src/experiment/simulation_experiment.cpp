@@ -249,7 +249,6 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
           }
         }
         if (o.feasible) p.border = std::max(p.border, (kernel.cols - 1) / 2);
-        p.predicted[b].push_back(o.feasible ? predictors[b].predict(kernel) : ErrorPrediction{});
         p.outcomes[b].push_back(o);
         kernels[b].push_back(kernel);
       }
@@ -265,6 +264,12 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
                        " px SSIM window";
           }
     }
+    // Predictions, with the row's interior (its widest kernel's half-length dropped).
+    for (std::size_t b = 0; b < n_bounds; ++b)
+      for (std::size_t k = 0; k < kernels[b].size(); ++k)
+        p.predicted[b].push_back(p.outcomes[b][k].feasible
+                                     ? predictors[b].predict(kernels[b][k], p.border)
+                                     : ErrorPrediction{});
     p.case_index.assign(n_bounds, {});
     for (std::size_t b = 0; b < n_bounds; ++b) {
       for (std::size_t k = 0; k < kernels[b].size(); ++k) {
@@ -341,7 +346,7 @@ ExperimentResult run_experiment(const ExperimentConfig& config,
         for (std::size_t k = 0; k < p.outcomes[b].size(); ++k) {
           ProfileOutcome o = p.outcomes[b][k];
           if (o.feasible) {
-            o.predicted_mse = interior ? p.predicted[b][k].spectral : p.predicted[b][k].mse;
+            o.predicted_mse = interior ? p.predicted[b][k].interior : p.predicted[b][k].mse;
             const Case& cs = cases[p.case_index[b][k]];
             for (int i = 0; i < n_images; ++i) {
               const RegionQuality& r = cs.restored[b][i];

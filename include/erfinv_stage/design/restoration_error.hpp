@@ -59,8 +59,11 @@ void validate(const RestorationModel& model);
 
 struct ErrorPrediction {
   double mse = 0;       // spectral + border: the whole frame
-  double spectral = 0;  // the frequency-domain part: also the interior's error
+  double spectral = 0;  // the frequency-domain part
   double border = 0;    // the boundary model's part (0 for symmetric RL)
+  // The interior (interior_border columns dropped at each side): spectral + the border term
+  // over the interior columns (zero-padding artefacts reach past half a kernel).
+  double interior = 0;
 };
 
 class RestorationErrorPredictor {
@@ -69,8 +72,8 @@ class RestorationErrorPredictor {
   explicit RestorationErrorPredictor(RestorationModel model);
   const RestorationModel& model() const { return model_; }
   // `psf`: a 1 x N kernel (N odd, along the rows, psf.hpp at 0 degrees), finite, >= 0, summing
-  // to 1, no wider than the frame. Throws InvalidArgument otherwise.
-  ErrorPrediction predict(const cv::Mat& psf) const;
+  // to 1, no wider than the frame; interior_border in [0, W/2). Throws InvalidArgument otherwise.
+  ErrorPrediction predict(const cv::Mat& psf, int interior_border = 0) const;
   double noise_variance() const { return noise_variance_; }
 
  private:

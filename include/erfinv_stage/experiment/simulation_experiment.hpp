@@ -38,8 +38,9 @@ struct ProfileOutcome {
   int kernel_taps = 0;
   double delta = 0;           // Gaussian-RTD parameter, mm (0 where it does not apply)
   double control_effort = 0;  // E of the exposure window (eq. 15), mm s^-1.5
-  // The restoration-error model's prediction for this row's RL boundary and region (full: the
-  // whole error; interior: its spectral part), restoration_error.hpp. NaN when infeasible.
+  // The restoration-error model's prediction for this row's RL boundary and region
+  // (restoration_error.hpp: mse for the full frame, interior for the interior). NaN when
+  // infeasible.
   double predicted_mse = NAN;
   // Per image, in the order of the images: the restored image against L ...
   std::vector<double> mse, psnr, ssim;

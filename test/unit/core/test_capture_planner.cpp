@@ -347,16 +347,25 @@ TEST(CapturePlanner, WindowAccelerationReportsLargestEntrySpeed) {
   }
 }
 
+// The error a plan throws (an empty one, and a test failure, when it throws none).
+InvalidArgument plan_error(const CaptureRequest& r) {
+  try {
+    plan_capture(r);
+  } catch (const InvalidArgument& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no error";
+  return InvalidArgument("", 0.0, "");
+}
+
 // v_min: the window's minimum speed must reach it; the error names the nearest feasible knob.
 TEST(CapturePlanner, MinimumSpeedReportsTheNearestFeasibleValue) {
   // erfinv's minimum speed 1/A rises as v_e falls (7.28 mm/s at 50, 8.88 at 25).
   CaptureRequest r = table_one("erfinv", 3, 50);
   r.limits.v_min = 8;
   double best = 0;
-  try {
-    plan_capture(r);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  {
+    const InvalidArgument e = plan_error(r);
     EXPECT_EQ(e.parameter(), "entry_speed");
     EXPECT_NE(std::string(e.what()).find("below v_min = 8 mm/s"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("largest feasible entry_speed"), std::string::npos);
@@ -370,10 +379,8 @@ TEST(CapturePlanner, MinimumSpeedReportsTheNearestFeasibleValue) {
   EXPECT_TRUE(check_plan(plan));
   // Above 2 gamma / tau = 12 mm/s no erfinv fits (its minimum is below the linear speed).
   r.limits.v_min = 20;
-  try {
-    plan_capture(r);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  {
+    const InvalidArgument e = plan_error(r);
     EXPECT_NE(std::string(e.what()).find("no value of entry_speed fits"), std::string::npos)
         << e.what();
     EXPECT_TRUE(std::isnan(e.nearest_feasible()));
@@ -381,10 +388,8 @@ TEST(CapturePlanner, MinimumSpeedReportsTheNearestFeasibleValue) {
   // linear (12 mm/s) reports the largest tau: 2 gamma / tau >= 20 -> tau <= 0.3 s.
   r = table_one("linear", 3, 50);
   r.limits.v_min = 20;
-  try {
-    plan_capture(r);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  {
+    const InvalidArgument e = plan_error(r);
     EXPECT_EQ(e.parameter(), "tau");
     EXPECT_NEAR(e.nearest_feasible(), 0.3, 1e-9);
     EXPECT_NE(std::string(e.what()).find("largest feasible tau"), std::string::npos) << e.what();
@@ -406,10 +411,8 @@ TEST(CapturePlanner, MinimumSpeedReportsTheNearestFeasibleValue) {
   EXPECT_THROW(plan_capture(r), InvalidArgument);
   r.limits.v_min = 30;
   r.limits.v_max = 20;
-  try {
-    plan_capture(r);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  {
+    const InvalidArgument e = plan_error(r);
     EXPECT_EQ(e.parameter(), "v_min");
     EXPECT_NE(std::string(e.what()).find("must be <= v_max = 20"), std::string::npos) << e.what();
   }

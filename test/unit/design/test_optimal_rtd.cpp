@@ -56,6 +56,17 @@ double predicted(const OptimalRtdRequest& r, const std::string& name) {
   return ::testing::AssertionSuccess();
 }
 
+// The error a design throws (an empty one, and a test failure, when it throws none).
+InvalidArgument design_error(const OptimalRtdRequest& r) {
+  try {
+    design_optimal_rtd(r);
+  } catch (const InvalidArgument& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no error";
+  return InvalidArgument("", 0.0, "");
+}
+
 }  // namespace
 
 TEST(OptimalRtd, RespectsEveryLimit) {
@@ -146,10 +157,8 @@ TEST(OptimalRtd, InfeasibleLimitsNameTheBindingLimitAndTheNearestValue) {
   // a_max 300 cannot slow a 50 mm/s entry down to last tau: it can stop from sqrt(2 a gamma).
   OptimalRtdRequest r = request(50);
   r.capture.limits.a_max = 300;
-  try {
-    design_optimal_rtd(r);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  {
+    const InvalidArgument e = design_error(r);
     EXPECT_EQ(e.parameter(), "entry_speed");
     EXPECT_NE(std::string(e.what()).find("a_max = 300"), std::string::npos) << e.what();
     EXPECT_NEAR(e.nearest_feasible(), std::sqrt(2 * 300.0 * 3), 0.01);  // less the crawl
@@ -161,10 +170,8 @@ TEST(OptimalRtd, InfeasibleLimitsNameTheBindingLimitAndTheNearestValue) {
   r = request(25);
   r.capture.limits.a_max = 1000;
   r.capture.limits.v_min = 20;
-  try {
-    design_optimal_rtd(r);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  {
+    const InvalidArgument e = design_error(r);
     EXPECT_EQ(e.parameter(), "v_min");
     EXPECT_GT(e.nearest_feasible(), 0);
     EXPECT_LE(e.nearest_feasible(), 12 + 1e-9);
@@ -175,10 +182,8 @@ TEST(OptimalRtd, InfeasibleLimitsNameTheBindingLimitAndTheNearestValue) {
   r = request(10);
   r.capture.limits.v_max = 10;
   r.capture.limits.a_max = 1000;
-  try {
-    design_optimal_rtd(r);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  {
+    const InvalidArgument e = design_error(r);
     EXPECT_EQ(e.parameter(), "v_max");
     EXPECT_DOUBLE_EQ(e.nearest_feasible(), 12);
   }
@@ -197,10 +202,8 @@ TEST(OptimalRtd, InfeasibleLimitsNameTheBindingLimitAndTheNearestValue) {
   EXPECT_THROW(design_optimal_rtd(r), InvalidArgument);
   r = request(40);
   r.t_final_max = 1.0;
-  try {
-    design_optimal_rtd(r);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  {
+    const InvalidArgument e = design_error(r);
     EXPECT_EQ(e.parameter(), "t_final");
   }
   r = request(NAN);

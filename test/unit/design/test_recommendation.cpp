@@ -40,7 +40,9 @@ TEST(Recommendation, OneRowPerCandidateAndSpeedThePickIsTheLowest) {
   EXPECT_DOUBLE_EQ(r.candidates[0].entry_speed, 12);  // its own: 2 gamma / tau
   ASSERT_GE(r.pick, 0);
   for (const auto& c : r.candidates)
-    if (c.feasible) EXPECT_GE(c.predicted.mse, r.candidates[r.pick].predicted.mse * (1 - 1e-3));
+    if (c.feasible) {
+      EXPECT_GE(c.predicted.mse, r.candidates[r.pick].predicted.mse * (1 - 1e-3));
+    }
   // a_max 300 rules out erfinv, dwell and optimal at 50 mm/s, naming a_max and the nearest
   // feasible entry speed; dwell at 20 mm/s is outside its own range (v_e >= 4 gamma / tau).
   for (const char* name : {"erfinv", "dwell", "optimal", "parabolic_rtd"}) {
@@ -75,7 +77,9 @@ TEST(Recommendation, KeepsMovingUnderVMin) {
   const Recommendation r = recommend(q);
   ASSERT_GE(r.pick, 0);
   for (const auto& c : r.candidates)
-    if (c.feasible) EXPECT_GE(c.min_speed, 20 * (1 - 1e-9)) << c.profile;
+    if (c.feasible) {
+      EXPECT_GE(c.min_speed, 20 * (1 - 1e-9)) << c.profile;
+    }
   EXPECT_EQ(find(r, "dwell", 25)->feasible, false);
   EXPECT_EQ(find(r, "parabolic", 0)->binding, "v_min");
 }

@@ -209,6 +209,12 @@ TEST(RestorationError, ZeroPaddingAddsABorderTerm) {
   EXPECT_EQ(s.predict(lin).border, 0.0);
   EXPECT_DOUBLE_EQ(z.predict(lin).spectral, s.predict(lin).spectral);
   EXPECT_DOUBLE_EQ(z.predict(lin).mse, z.predict(lin).spectral + z.predict(lin).border);
+  // The interior (a kernel half-length dropped) keeps part of the border error, less of it.
+  const ErrorPrediction in = z.predict(lin, 24);
+  EXPECT_GT(in.interior, in.spectral);
+  EXPECT_LT(in.interior, in.mse);
+  EXPECT_DOUBLE_EQ(s.predict(lin, 24).interior, s.predict(lin).spectral);
+  EXPECT_THROW(z.predict(lin, 128), InvalidArgument);
 }
 
 TEST(RestorationError, BadInput) {
