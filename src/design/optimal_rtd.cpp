@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/profile_factory.hpp"
 #include "erfinv_stage/core/psf.hpp"
 #include "knot_window.hpp"
 #include "window_feasibility.hpp"
@@ -25,6 +26,7 @@ struct Problem {
   double tau, gamma, v_e, a, px_per_mm;
   const RestorationErrorPredictor* predictor;
   mutable KnotWindow window;
+  double objective_step = 1e-6;  // forward-difference step of the objective
   mutable int evaluations = 0;
 
   std::vector<double> unscaled(const double* z) const {
@@ -60,12 +62,13 @@ struct Problem {
   int constraint_count() const { return 2 * window.segments() + 1; }
 };
 
-// Forward differences into grad (n values) around z (n values); f0 = f(z).
+// Forward differences into grad (n values) around z (n values); f0 = f(z). `step` relative:
+// 1e-6 for the closed-form model, 1e-4 when the border term (a float RL run) is in it.
 template <class F>
-void forward_gradient(F f, const double* z, unsigned n, double f0, double* grad) {
+void forward_gradient(F f, const double* z, unsigned n, double f0, double* grad, double step) {
   std::vector<double> zz(z, z + n);
   for (unsigned j = 0; j < n; ++j) {
-    const double h = 1e-6 * std::max(1.0, std::fabs(z[j]));
+    const double h = step * std::max(1.0, std::fabs(z[j]));
     zz[j] = z[j] + h;
     grad[j] = (f(zz.data()) - f0) / h;
     zz[j] = z[j];
@@ -75,14 +78,16 @@ void forward_gradient(F f, const double* z, unsigned n, double f0, double* grad)
 double objective_cb(unsigned n, const double* z, double* grad, void* data) {
   const auto* p = static_cast<const Problem*>(data);
   const double f = p->objective(z);
-  if (grad) forward_gradient([&](const double* x) { return p->objective(x); }, z, n, f, grad);
+  if (grad)
+    forward_gradient([&](const double* x) { return p->objective(x); }, z, n, f, grad,
+                     p->objective_step);
   return f;
 }
 
 double duration_cb(unsigned n, const double* z, double* grad, void* data) {
   const auto* p = static_cast<const Problem*>(data);
   const double f = p->duration(z);
-  if (grad) forward_gradient([&](const double* x) { return p->duration(x); }, z, n, f, grad);
+  if (grad) forward_gradient([&](const double* x) { return p->duration(x); }, z, n, f, grad, 1e-7);
   return f;
 }
 
@@ -120,9 +125,11 @@ std::vector<double> ramp(const Problem& p, double v0, double crawl_time) {
   return z;
 }
 
-// Two starting shapes: a constant deceleration to the slowest allowed speed with a crawl
-// filling tau (or to the speed that fills tau without one), and a late stop at the
-// acceleration bound (cruise at v_e, brake at a, crawl) when that fits.
+// Starting shapes: a constant deceleration to the slowest allowed speed with a crawl filling
+// tau (or to the speed that fills tau without one); a late stop at the acceleration bound
+// (cruise at v_e, brake at a, crawl) when that fits; a box core (ramp at the bound to one
+// constant speed); and erfinv's and parabolic_rtd's own speeds where they exist at v_e (so the
+// optimum is never worse than theirs).
 std::vector<std::vector<double>> starts(const Problem& p, double v_lo) {
   std::vector<std::vector<double>> out;
   const double half = p.tau / 2, g = p.gamma, v_e = p.v_e;
@@ -146,7 +153,60 @@ std::vector<std::vector<double>> starts(const Problem& p, double v_lo) {
     }
     out.push_back(z);
   }
+  // A box core: change speed at the bound from v_e to the one constant speed v_c that fills
+  // tau with the rest of the window (the shape v_min asks for, and linear's at small v_e).
+  const auto half_time = [&](double vc) {
+    const double d = std::fabs(v_e * v_e - vc * vc) / (2 * p.a);
+    return d >= g ? NAN : std::fabs(v_e - vc) / p.a + (g - d) / vc;
+  };
+  double lo = v_lo, hi = v_e;  // half_time falls as v_c rises: bracket half
+  while (!(half_time(hi) < half) && hi < 1e3 * v_e) hi *= 1.5;
+  if (half_time(lo) > half && half_time(hi) < half) {
+    for (int k = 0; k < 100; ++k) ((half_time(0.5 * (lo + hi)) > half) ? lo : hi) = 0.5 * (lo + hi);
+    const double vc = hi, d = std::fabs(v_e * v_e - vc * vc) / (2 * p.a);
+    const int n = p.window.segments();
+    std::vector<double> z(n + 1, vc / v_e);
+    z[0] = 0;
+    for (int i = 0; i < n; ++i) {
+      const double y = g * double(i) / n, into = y - (g - d);  // distance into the ramp
+      if (into > 0) z[1 + i] = std::sqrt(vc * vc + (v_e * v_e - vc * vc) * into / d) / v_e;
+    }
+    out.push_back(z);
+  }
+  // The fixed profiles that follow the entry speed, where they exist: their speeds at the knots.
+  for (const char* name : {"erfinv", "parabolic_rtd"}) {
+    ProfileSpec spec;
+    spec.name = name;
+    spec.tau = p.tau;
+    spec.gamma = g;
+    spec.entry_speed = v_e;
+    try {
+      const auto profile = make_profile(spec);
+      const int n = p.window.segments();
+      std::vector<double> z(n + 1, 0.0);
+      for (int i = 0; i < n; ++i)
+        z[1 + i] = 1.0 / (profile->residence_density(g * double(i) / n) * v_e);
+      out.push_back(z);
+    } catch (const InvalidArgument&) {  // not at this entry speed
+    }
+  }
   return out;
+}
+
+// Scales a start's free speeds (within their bounds) so that the window lasts tau, when a
+// factor in [1/4, 4] does: a start that is feasible then competes as it is.
+void fit_duration(const Problem& p, std::vector<double>& z, const std::vector<double>& lower,
+                  const std::vector<double>& upper) {
+  const auto scaled = [&](double k) {
+    std::vector<double> x = z;
+    for (std::size_t i = 1; i < x.size(); ++i) x[i] = std::clamp(z[i] * k, lower[i], upper[i]);
+    return x;
+  };
+  const auto d = [&](double k) { return p.duration(scaled(k).data()); };  // falls as k rises
+  double lo = 0.25, hi = 4;
+  if (!(d(lo) >= 0 && d(hi) <= 0)) return;
+  for (int it = 0; it < 80; ++it) ((d(0.5 * (lo + hi)) > 0) ? lo : hi) = 0.5 * (lo + hi);
+  z = scaled(0.5 * (lo + hi));
 }
 
 std::string active_limits(const Problem& p, const StageLimits& l, double v_lo) {
@@ -194,6 +254,7 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
   const double v_lo = std::max(lim.v_min * (1 + kMargin), crawl);
   const double v_hi = lim.v_max > 0 ? lim.v_max * (1 - kMargin) : HUGE_VAL;
   Problem p{tau, gamma, v_e, a, req.px_per_mm, &predictor, KnotWindow(gamma, v_e, n)};
+  if (req.model.boundary != RlBoundary::Symmetric) p.objective_step = 1e-4;
 
   std::vector<double> lower(n + 1), upper(n + 1);
   lower[0] = 0;
@@ -202,8 +263,14 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
 
   std::vector<double> best;
   double best_f = std::numeric_limits<double>::infinity();
-  for (std::vector<double> z : starts(p, v_lo)) {
+  std::vector<std::vector<double>> points = starts(p, v_lo);
+  // Every start, then once more from the best point reached (SLSQP stops early on a rough
+  // objective: the PSF is pixel-sampled).
+  for (std::size_t k = 0; k <= points.size(); ++k) {
+    if (k == points.size() && best.empty()) break;
+    std::vector<double> z = k < points.size() ? points[k] : best;
     for (int i = 0; i <= n; ++i) z[i] = std::clamp(z[i], lower[i], upper[i]);
+    fit_duration(p, z, lower, upper);
     nlopt::opt opt(nlopt::LD_SLSQP, n + 1);
     opt.set_lower_bounds(lower);
     opt.set_upper_bounds(upper);

@@ -5,8 +5,9 @@
 // near-rest at x_eps when v_0 is tiny: a stop), then n + 1 knots y_i = c + (gamma - c) i / n
 // with speeds v_i (v_n = the entry speed), joined at constant acceleration (v^2 linear in y):
 // positive linear-B-spline coefficients of v^2 over the window. Variables T and v_0 .. v_{n-1};
-// NLopt's SLSQP with forward-difference gradients, from two starting shapes (a constant
-// deceleration, and a late stop at the acceleration bound).
+// NLopt's SLSQP with forward-difference gradients, from several starting shapes (a constant
+// deceleration; a late stop at the acceleration bound; a box core; erfinv's and parabolic_rtd's
+// own speeds, so the optimum is never worse than theirs), then once more from the best.
 // Constraints: the window lasts tau (equality); |acceleration| <= a on every segment (a_max, or
 // without one the stop-and-go profiles' own v_e^2 / (2 gamma), at least parabolic's
 // 8 gamma / tau^2 - so that with nothing binding the optimum is dwell wherever dwell exists);

@@ -128,15 +128,24 @@ TEST(OptimalRtd, ReproducesDwellWhenNothingBinds) {
   }
 }
 
-// Never worse than a fixed profile that fits the same limits at the same entry speed.
+// Never worse than a fixed profile that fits the same limits at the same entry speed, for the
+// prior and for a steeper scene (the held-out photographs' fit, exponent 2.71), both RL models.
 TEST(OptimalRtd, BeatsTheFixedProfilesItCompetesWith) {
-  struct Case { double v_e, a_max, v_min; };
-  for (const Case& c : {Case{20, 300, 0}, Case{25, 1000, 0}, Case{15, 0, 0}, Case{20, 0, 0},
-                        Case{50, 5000, 0}, Case{25, 1000, 5}}) {
-    SCOPED_TRACE(testing::Message() << "v_e " << c.v_e << " a_max " << c.a_max);
-    OptimalRtdRequest r = request(c.v_e);
+  struct Case { double v_e, a_max, v_min, gamma; bool steep; RlBoundary boundary; };
+  const auto Z = RlBoundary::Zero, S = RlBoundary::Symmetric;
+  for (const Case& c : {Case{20, 300, 0, 3, false, S}, Case{25, 1000, 0, 3, false, S},
+                        Case{15, 0, 0, 3, false, S}, Case{20, 0, 0, 3, false, S},
+                        Case{50, 5000, 0, 3, false, S}, Case{25, 1000, 5, 3, false, S},
+                        Case{15, 0, 0, 3, true, S}, Case{20, 0, 0, 3, true, Z},
+                        Case{25, 0, 20, 6, true, Z}, Case{50, 0, 20, 8, true, S}}) {
+    SCOPED_TRACE(testing::Message() << "v_e " << c.v_e << " a_max " << c.a_max << " v_min "
+                                    << c.v_min << " gamma " << c.gamma << " steep " << c.steep
+                                    << " zero " << (c.boundary == Z));
+    OptimalRtdRequest r = request(c.v_e, c.gamma);
     r.capture.limits.a_max = c.a_max;
     r.capture.limits.v_min = c.v_min;
+    r.model.boundary = c.boundary;
+    if (c.steep) r.model.scene.exponent = 2.71, r.model.scene.amplitude = 1.34e-4;
     const OptimalRtd o = design_optimal_rtd(r);
     int compared = 0;
     for (const char* name : {"erfinv", "parabolic_rtd", "dwell", "gaussian"}) {

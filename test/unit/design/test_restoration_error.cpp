@@ -179,6 +179,18 @@ TEST(RestorationError, DiracKeepsOnlyTheNoise) {
               1e-4 + m.scene.mean / 500, 1e-15);
 }
 
+// The amplified noise is clipped with the restored image: a dark scene loses about half of it.
+TEST(RestorationError, ClipsTheNoiseOverTheScenesHistogram) {
+  cv::Mat dirac = cv::Mat::ones(1, 1, CV_32F);
+  RestorationModel m = unclipped(0.1);
+  m.scene.histogram.assign(32, 0.0);
+  m.scene.histogram[0] = 1;  // every pixel near black
+  const double clipped = RestorationErrorPredictor(m).predict(dirac).mse;
+  EXPECT_NEAR(clipped, clipped_error(m.scene, 0.01), 1e-15);
+  EXPECT_LT(clipped, 0.6 * 0.01);
+  EXPECT_GT(clipped, 0.4 * 0.01);
+}
+
 TEST(RestorationError, OrdersBlurNoiseAndIterations) {
   const RestorationErrorPredictor low(unclipped(0.002)), high(unclipped(0.05));
   const cv::Mat lin3 = kernel_of("linear", 50, 3), lin5 = kernel_of("linear", 50, 5);
