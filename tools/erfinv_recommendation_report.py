@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Summarises erfinv_experiment runs for the recommendation study (docs/recommendation.md).
 
-  erfinv_recommendation_report.py [--markdown] [--tolerance 0.05] NAME=RESULTS.json ...
+  erfinv_recommendation_report.py [--markdown] [--tolerance 0.05] [--picks-only NAME]
+                                  NAME=RESULTS.json ...
 
 For every run (a limit set) and RL boundary, over the full-frame rows:
   - the predictor's Spearman rank correlation with the measured mean MSE (the run's own figure);
@@ -10,7 +11,8 @@ For every run (a limit set) and RL boundary, over the full-frame rows:
   - where dwell is infeasible: the paired t-tests of optimal against erfinv and linear;
   - the limit-set table: predicted and measured mean MSE of every candidate.
 Exit status 1 when a pick misses the tolerance or optimal fails to beat erfinv or linear
-(mean difference < 0 and p < 0.05) where dwell is infeasible; 0 otherwise.
+(mean difference < 0 and p < 0.05) where dwell is infeasible (not counted for the runs named
+by --picks-only); 0 otherwise.
 """
 import argparse
 import json
@@ -37,6 +39,8 @@ def main():
     ap.add_argument("runs", nargs="+", help="NAME=RESULTS.json (erfinv_experiment --json)")
     ap.add_argument("--tolerance", type=float, default=0.05)
     ap.add_argument("--markdown", action="store_true", help="print the limit-set tables as markdown")
+    ap.add_argument("--picks-only", action="append", default=[],
+                    help="a run whose t-tests are printed but do not fail the report")
     a = ap.parse_args()
     failures = []
     for spec in a.runs:
@@ -91,7 +95,7 @@ def main():
                         print(f"   {boundary:9s} {config_label(r)}: dwell infeasible; optimal - {other} "
                               f"= {diff:.3e} (n {t['n']}, t {t['t'] if t['a'] == 'optimal' else -t['t']:.3g}, "
                               f"p {t['p_two_sided']:.3g}) {'beats' if beats else 'DOES NOT BEAT'}")
-                        if not beats:
+                        if not beats and name not in a.picks_only:
                             failures.append(f"{name} {boundary} {config_label(r)}: optimal does not beat {other}")
             print(f"   {boundary:9s}: recommend within {100 * a.tolerance:g} % of the best feasible "
                   f"candidate in {within} of {total} configurations")
