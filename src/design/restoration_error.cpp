@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/deconvolution/richardson_lucy.hpp"
@@ -36,16 +37,15 @@ double amplified_noise(double x, int k) {
   return one_minus_q * one_minus_q / x;
 }
 
+constexpr EnumName<ErrorPredictor> kPredictors[] = {{ErrorPredictor::RichardsonLucy, "rl"},
+                                                     {ErrorPredictor::Wiener, "wiener"}};
+
 }  // namespace
 
-std::string to_string(ErrorPredictor p) {
-  return p == ErrorPredictor::Wiener ? "wiener" : "rl";
-}
+std::string to_string(ErrorPredictor p) { return name_of(kPredictors, p); }
 
 ErrorPredictor parse_error_predictor(const std::string& name) {
-  if (name == "rl") return ErrorPredictor::RichardsonLucy;
-  if (name == "wiener") return ErrorPredictor::Wiener;
-  throw InvalidArgument("predictor", "'" + name + "'", "must be rl or wiener");
+  return value_of(kPredictors, "predictor", name);
 }
 
 void validate(const RestorationModel& m) {

@@ -111,7 +111,7 @@ void validate(const ExperimentConfig& c) {
     m.scene = c.scene;
     validate(m);
   }
-  // The experiment compares the two boundary models of MATH.md's "known traps".
+  // The experiment compares the two boundary models of docs/MATH.md §13.
   require_known("boundary", c.boundaries,
                 {to_string(RlBoundary::Zero), to_string(RlBoundary::Symmetric)});
   require_known("tables", c.tables, table_names());
