@@ -2,15 +2,19 @@
 """Summarises erfinv_experiment runs for the recommendation study (docs/recommendation.md).
 
   erfinv_recommendation_report.py [--markdown] [--tolerance 0.05] [--picks-only NAME]
-                                  NAME=RESULTS.json ...
+                                  [--validation NAME=RESULTS.json ...] NAME=RESULTS.json ...
 
+For every --validation run (erfinv_experiment's default configurations, no limits): the
+predictor's Spearman rank correlation with the measured mean MSE per RL boundary and region,
+failing below --min-spearman (default 0.9) on the full frame for the rl predictor (others,
+e.g. wiener, are printed for comparison).
 For every run (a limit set) and RL boundary, over the full-frame rows:
   - the predictor's Spearman rank correlation with the measured mean MSE (the run's own figure);
   - per configuration: the best feasible candidate's measured mean MSE, the recommended
     profile's, and whether the pick is within the tolerance (default 5 %);
   - where dwell is infeasible: the paired t-tests of optimal against erfinv and linear;
   - the limit-set table: predicted and measured mean MSE of every candidate.
-Exit status 1 when a pick misses the tolerance or optimal fails to beat erfinv or linear
+Exit status 1 when a validation rho is below the bound, a pick misses the tolerance or optimal fails to beat erfinv or linear
 (mean difference < 0 and p < 0.05) where dwell is infeasible (not counted for the runs named
 by --picks-only); 0 otherwise.
 """
@@ -34,6 +38,14 @@ def config_label(row):
     return f"IV sigma {row['sigma']:g}"
 
 
+def load(spec):
+    name, _, path = spec.partition("=")
+    if not path:
+        sys.exit(f"erfinv_recommendation_report: '{spec}' is not NAME=FILE")
+    with open(path) as f:
+        return name, json.load(f)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="NAME=RESULTS.json (erfinv_experiment --json)")
@@ -41,14 +53,34 @@ def main():
     ap.add_argument("--markdown", action="store_true", help="print the limit-set tables as markdown")
     ap.add_argument("--picks-only", action="append", default=[],
                     help="a run whose t-tests are printed but do not fail the report")
+    ap.add_argument("--validation", action="append", default=[], metavar="NAME=RESULTS.json",
+                    help="a run whose Spearman rank correlations are tabulated and checked")
+    ap.add_argument("--min-spearman", type=float, default=0.9)
     a = ap.parse_args()
     failures = []
-    for spec in a.runs:
-        name, _, path = spec.partition("=")
-        if not path:
-            sys.exit(f"erfinv_recommendation_report: '{spec}' is not NAME=FILE")
-        with open(path) as f:
-            res = json.load(f)
+    if a.validation:
+        print("== predictor validation: Spearman rank correlation of the predicted error with the "
+              "measured mean RL MSE over every feasible configuration")
+        if a.markdown:
+            print()
+            print("| run | images | predictor | RL boundary | region | configurations | Spearman rho |")
+            print("|---|---|---|---|---|---|---|")
+        for name, res in (load(spec) for spec in a.validation):
+            model = res["predictor"]["model"]
+            for ag in res["predictor"]["agreement"]:
+                rho = ag["spearman"]
+                if a.markdown:
+                    print(f"| {name} | {len(res['images'])} | {model} | {ag['boundary']} | {ag['region']} | "
+                          f"{ag['n']} | {'-' if rho is None else f'{rho:.4f}'} |")
+                else:
+                    print(f"   {name:24s} {model:6s} {ag['boundary']:9s} {ag['region']:8s} n {ag['n']:3d}  "
+                          f"rho {'n/a' if rho is None else f'{rho:.4f}'}")
+                # The bound is the project's predictor's (rl); others are shown for comparison.
+                if model == "rl" and ag["region"] == "full" and (rho is None or rho < a.min_spearman):
+                    failures.append(f"{name} {ag['boundary']}: Spearman {rho} < {a.min_spearman}")
+        if a.markdown:
+            print()
+    for name, res in (load(spec) for spec in a.runs):
         cfg = res["config"]
         print(f"== {name}: a_max {cfg['a_max_mm_s2']:g}, v_max {cfg['v_max_mm_s']:g}, "
               f"v_min {cfg['v_min_mm_s']:g} (0 = none); {len(res['images'])} images; "
