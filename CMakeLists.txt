@@ -24,6 +24,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 # GenICam cameras (GigE Vision, USB3 Vision); aravis-0.8.pc also needs libusb-1.0's .pc
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 
 # ---- messages, services, actions, dynamic_reconfigure (all globbed from their folders) ----
 add_message_files(DIRECTORY msg)
@@ -42,7 +43,9 @@ endif()
 # components it declares (DEPS): its include root is a folder of links in the build tree holding
 # just those, so a wrong-way include (core including timing, say) fails to compile.
 #   core <- timing, imaging, deconvolution, motion, camera; experiment <- ros <- nodelets, nodes, tools
-set(ERFINV_COMPONENTS core timing imaging deconvolution motion camera experiment ros)
+#   core, deconvolution <- design (restoration-error model, RTD optimiser, recommendation; NLopt)
+#   <- experiment
+set(ERFINV_COMPONENTS core timing imaging deconvolution motion camera design experiment ros)
 set(ERFINV_ALL_LIBS "")
 foreach(c ${ERFINV_COMPONENTS})
   list(APPEND ERFINV_ALL_LIBS erfinv_stage_${c})
@@ -78,7 +81,10 @@ erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
 target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
 # GenICam cameras through Aravis: opening, configuration, stream, stamps (ROS-free).
 erfinv_component(camera DEPS erfinv_stage_core PkgConfig::ARAVIS Threads::Threads)
-erfinv_component(experiment DEPS erfinv_stage_core erfinv_stage_deconvolution erfinv_stage_imaging)
+# Choosing a trajectory: NLopt stays out of core (which every component links).
+erfinv_component(design DEPS erfinv_stage_core erfinv_stage_deconvolution PkgConfig::NLOPT)
+erfinv_component(experiment DEPS erfinv_stage_core erfinv_stage_deconvolution erfinv_stage_imaging
+  erfinv_stage_design)
 # The ROS layer: message conversions, parameters, markers (ROS types, no nodelet).
 erfinv_component(ros DEPS erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
   erfinv_stage_camera ${catkin_LIBRARIES})

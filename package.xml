@@ -40,6 +40,7 @@
   <depend>visp</depend>
   <depend>libgpiod-dev</depend>
   <depend>libaravis-dev</depend>
+  <depend>libnlopt-cxx-dev</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
