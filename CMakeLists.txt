@@ -19,6 +19,7 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(VISP REQUIRED COMPONENTS visp_core visp_tt visp_klt visp_vision visp_io)
 find_package(Threads REQUIRED)
+find_package(Qt5 REQUIRED COMPONENTS Widgets Charts)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 
@@ -39,7 +40,8 @@ endif()
 # components it declares (DEPS): its include root is a folder of links in the build tree holding
 # just those, so a wrong-way include (core including timing, say) fails to compile.
 #   core <- timing, imaging, deconvolution, motion <- experiment <- ros <- nodelets, nodes, tools
-set(ERFINV_COMPONENTS core timing imaging deconvolution motion experiment ros)
+#   core, timing <- monitor (the Capture Monitor's data) <- monitor_view (its Qt plots), ros
+set(ERFINV_COMPONENTS core timing imaging deconvolution motion monitor monitor_view experiment ros)
 set(ERFINV_ALL_LIBS "")
 foreach(c ${ERFINV_COMPONENTS})
   list(APPEND ERFINV_ALL_LIBS erfinv_stage_${c})
@@ -74,9 +76,12 @@ erfinv_component(imaging DEPS erfinv_stage_core ${OpenCV_LIBS})
 erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
 target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
 erfinv_component(experiment DEPS erfinv_stage_core erfinv_stage_deconvolution erfinv_stage_imaging)
+# The Capture Monitor: its data model (ROS-free, Qt-free) and its plots (Qt Charts, no ROS).
+erfinv_component(monitor DEPS erfinv_stage_core erfinv_stage_timing)
+erfinv_component(monitor_view DEPS erfinv_stage_monitor Qt5::Widgets Qt5::Charts)
 # The ROS layer: message conversions, parameters, markers (ROS types, no nodelet).
 erfinv_component(ros DEPS erfinv_stage_experiment erfinv_stage_timing erfinv_stage_motion
-  ${catkin_LIBRARIES})
+  erfinv_stage_monitor ${catkin_LIBRARIES})
 target_include_directories(erfinv_stage_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS}
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 add_dependencies(erfinv_stage_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
@@ -88,6 +93,16 @@ endif()
 file(GLOB NODELET_SRCS CONFIGURE_DEPENDS src/nodelets/*.cpp)
 add_library(erfinv_stage_nodelets ${NODELET_SRCS})
 target_link_libraries(erfinv_stage_nodelets erfinv_stage_ros)
+
+# ---- the rviz Capture Monitor panel (rviz_plugins.xml): a plugin library of its own, the only
+# target with Qt's moc (AUTOMOC: its Q_OBJECT panel). rviz is found apart from catkin's
+# components so that nothing else builds against it.
+find_package(rviz REQUIRED)
+file(GLOB RVIZ_PANEL_SRCS CONFIGURE_DEPENDS src/rviz/*.cpp)
+add_library(erfinv_stage_rviz ${RVIZ_PANEL_SRCS})
+set_target_properties(erfinv_stage_rviz PROPERTIES AUTOMOC ON)
+target_include_directories(erfinv_stage_rviz SYSTEM PRIVATE ${rviz_INCLUDE_DIRS})
+target_link_libraries(erfinv_stage_rviz erfinv_stage_ros erfinv_stage_monitor_view ${rviz_LIBRARIES})
 
 # One executable per source, linked to the libraries given, in devel/lib/erfinv_stage/ (where
 # rosrun finds it); the target names go into `list_var`.
@@ -112,7 +127,8 @@ erfinv_executables(ERFINV_NODES "${NODE_SRCS}" erfinv_stage_ros)
 set(ROS_TOOL_SRCS ${PROJECT_SOURCE_DIR}/tools/erfinv_capture.cpp)
 file(GLOB TOOL_SRCS CONFIGURE_DEPENDS tools/*.cpp)
 list(REMOVE_ITEM TOOL_SRCS ${ROS_TOOL_SRCS})
-erfinv_executables(ERFINV_ROS_TOOLS "${ROS_TOOL_SRCS}" erfinv_stage_ros Boost::program_options)
+erfinv_executables(ERFINV_ROS_TOOLS "${ROS_TOOL_SRCS}" erfinv_stage_ros erfinv_stage_monitor_view
+  Boost::program_options)
 erfinv_executables(ERFINV_TOOLS "${TOOL_SRCS}" erfinv_stage_experiment erfinv_stage_timing
   erfinv_stage_motion Boost::program_options)
 
@@ -138,12 +154,12 @@ foreach(name ${ERFINV_BENCHES})
   endif()
 endforeach()
 
-# ---- install: libraries, nodes, tools, benchmarks, plugin XML, headers, launch/config/cfg/rviz ----
+# ---- install: libraries, nodes, tools, benchmarks, plugin XMLs, headers, launch/config/cfg/rviz ----
 # (generate_messages and generate_dynamic_reconfigure_options install the message headers and
 # Python modules.) test/checks/install_space.sh installs into build/.install and runs a capture
 # from there. catkin writes the prefix into setup.sh and the CMake config at configure time, so
 # scripts/setup sets it (ERFINV_INSTALL_PREFIX); `cmake --install --prefix` cannot move it.
-install(TARGETS ${ERFINV_ALL_LIBS} erfinv_stage_nodelets
+install(TARGETS ${ERFINV_ALL_LIBS} erfinv_stage_nodelets erfinv_stage_rviz
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -152,7 +168,7 @@ install(TARGETS ${ERFINV_NODES} ${ERFINV_TOOLS} ${ERFINV_ROS_TOOLS} ${ERFINV_BEN
 catkin_install_python(PROGRAMS ${TOOL_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config cfg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml rviz_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---- tests ----
 # test/unit/<component>/*.cpp: one gtest binary per component, with the shared main.

@@ -39,14 +39,20 @@
   <depend>visp</depend>
   <depend>libgpiod-dev</depend>
 
+  <!-- The rviz Capture Monitor panel: rviz (Debian: librviz-dev to build against), Qt 5 Widgets
+       and Qt Charts (Debian: qtbase5-dev, libqt5charts5-dev). -->
+  <depend>rviz</depend>
+  <depend>qtbase5-dev</depend>
+  <depend>libqt5charts5-dev</depend>
+
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
-  <exec_depend>rviz</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+    <rviz plugin="${prefix}/rviz_plugins.xml"/>
   </export>
 </package>

@@ -67,6 +67,9 @@ joint_state_rate: 50.0
 joint_name: carriage
 # Sample interval of ~executed (dense executed trajectory), s (1e-5 .. 0.1).
 executed_sample_dt: 0.001
+# Points of ~lateness (per-edge lateness of each capture, for plots), 2 .. 1e6; beyond it runs
+# of consecutive edges are shown by their latest edge.
+lateness_max_points: 2000
 # A goal's samples must agree with the plan rebuilt from its spec within this, mm.
 sample_tolerance: 1.0e-6
 # Static tf carriage -> camera: translation (m) and roll/pitch/yaw (rad).

@@ -45,6 +45,7 @@ enable_on_start: false       # enable explicitly with ~enable once the stage is 
 joint_state_rate: 50.0       # Hz
 joint_name: carriage
 executed_sample_dt: 0.001    # s
+lateness_max_points: 2000    # points of ~lateness per capture (2 .. 1e6; beyond: each run's latest edge)
 sample_tolerance: 1.0e-6     # mm
 camera_x: 0.0                # static tf carriage -> camera, m and rad
 camera_y: 0.0

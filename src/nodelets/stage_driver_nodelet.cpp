@@ -21,6 +21,8 @@
 //   ~exposure                ExposureEvent: actual trigger edges, same clock mapping
 //   ~executed, ~executed_path  StageTrajectory KIND_EXECUTED (mock: ground truth; gpiod: the
 //                            commanded steps at their actual edge times) and its nav_msgs/Path
+//   ~lateness                EdgeLateness: per-edge lateness of each capture on plan time
+//                            (at most ~lateness_max_points), its statistics and the abort bound
 //   /diagnostics             backend, homing, timing statistics, drive-rule violations, faults
 // Time: CLOCK_MONOTONIC is mapped to ROS time once at the start of each execution; every stamp
 // of that execution uses the mapping. Parameters: config/stage.yaml (limits, frames, axis
@@ -90,6 +92,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     exposure_pub_ = pnh.advertise<ExposureEvent>("exposure", 10);
     executed_pub_ = pnh.advertise<StageTrajectory>("executed", 2, true);
     executed_path_pub_ = pnh.advertise<nav_msgs::Path>("executed_path", 2, true);
+    lateness_pub_ = pnh.advertise<EdgeLateness>("lateness", 2, true);
     publish_static_camera();
 
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
@@ -182,6 +185,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
       if (rep.execution.valid) exposure_pub_.publish(res.exposure);  // an aborted exposure is void
     }
     executed_pub_.publish(res.executed);
+    lateness_pub_.publish(to_lateness_msg(rep, res.executed, p_.lateness_max_points, p_.executor.abort_lateness_us));
     try {
       executed_path_pub_.publish(to_path(res.executed.t, res.executed.x, p_.stage.frames.stage_base, c.t_zero));
     } catch (const std::exception& e) {
@@ -311,7 +315,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
   GoalHandle active_goal_;
   StageDriver::Ticket active_ticket_ = 0;
 
-  ros::Publisher joint_pub_, commanded_pub_, exposure_pub_, executed_pub_, executed_path_pub_;
+  ros::Publisher joint_pub_, commanded_pub_, exposure_pub_, executed_pub_, executed_path_pub_, lateness_pub_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;

@@ -212,6 +212,17 @@ TimingStats to_msg(const LatenessStats& stats, bool realtime) {
   return t;
 }
 
+LatenessStats from_msg(const TimingStats& msg) {
+  LatenessStats s;
+  s.edges = msg.edges;
+  s.p50_us = msg.p50_us;
+  s.p99_us = msg.p99_us;
+  s.max_us = msg.max_us;
+  s.threshold_us = msg.threshold_us;
+  s.over_threshold = msg.over_threshold;
+  return s;
+}
+
 ExecuteTrajectoryResult to_msg(const JobReport& report) {
   ExecuteTrajectoryResult res;
   res.success = report.success;
@@ -230,6 +241,40 @@ ExecuteTrajectoryFeedback to_msg(const ExecutorProgress& progress) {
   fb.position = progress.position;
   fb.lateness_us = progress.lateness_us;
   return fb;
+}
+
+EdgeLateness to_msg(const LatenessSeries& series, bool realtime) {
+  EdgeLateness msg;
+  msg.t = series.t;
+  msg.lateness_us.assign(series.lateness_us.begin(), series.lateness_us.end());
+  msg.edges_per_point = static_cast<uint32_t>(series.edges_per_point);
+  msg.timing = to_msg(series.stats, realtime);
+  msg.abort_lateness_us = series.abort_lateness_us;
+  return msg;
+}
+
+EdgeLateness to_lateness_msg(const JobReport& report, const StageTrajectory& executed,
+                             std::size_t max_points, double abort_lateness_us) {
+  EdgeLateness msg = to_msg(lateness_series(report.execution, report.clock, max_points, abort_lateness_us),
+                            report.execution.realtime.realtime());
+  msg.header = executed.header;
+  msg.trajectory_id = executed.trajectory_id;
+  return msg;
+}
+
+LatenessSeries from_msg(const EdgeLateness& msg) {
+  if (msg.lateness_us.size() != msg.t.size())
+    throw InvalidArgument("lateness.lateness_us size", static_cast<double>(msg.lateness_us.size()),
+                          "must equal the size of t (" + std::to_string(msg.t.size()) + ")");
+  if (msg.edges_per_point < 1)
+    throw InvalidArgument("lateness.edges_per_point", msg.edges_per_point, "must be >= 1");
+  LatenessSeries s;
+  s.t = msg.t;
+  s.lateness_us.assign(msg.lateness_us.begin(), msg.lateness_us.end());
+  s.edges_per_point = msg.edges_per_point;
+  s.stats = from_msg(msg.timing);
+  s.abort_lateness_us = msg.abort_lateness_us;
+  return s;
 }
 
 // ---- PSF ----
@@ -288,6 +333,66 @@ Psf from_msg(const PSF& msg) {
                    .clone();
   validate_psf(psf.kernel);
   return psf;
+}
+
+// ---- the Capture Monitor's inputs ----
+
+MonitorTrajectory to_monitor(const StageTrajectory& msg) {
+  MonitorTrajectory t;
+  t.id = msg.trajectory_id;
+  t.samples = samples_from_msg(msg);
+  if (msg.exposure_start != 0.0 || msg.exposure_end != 0.0) {
+    t.exposure_start = msg.exposure_start;
+    t.exposure_end = msg.exposure_end;
+  }
+  if (!msg.header.stamp.isZero()) t.t_zero = msg.header.stamp.toSec();
+  t.x_eps = msg.spec.x_eps;
+  if (msg.kind == StageTrajectory::KIND_PLANNED) {
+    try {
+      t.exact = std::make_shared<const Trajectory>(plan_from_msg(msg).move);
+    } catch (const std::exception&) {  // a plan its spec does not rebuild: its samples still plot
+    }
+  }
+  return t;
+}
+
+CaptureMonitor::Kind monitor_kind(const StageTrajectory& msg) {
+  switch (msg.kind) {
+    case StageTrajectory::KIND_PLANNED: return CaptureMonitor::Kind::kPlanned;
+    case StageTrajectory::KIND_EXECUTED: return CaptureMonitor::Kind::kExecuted;
+    case StageTrajectory::KIND_MEASURED: return CaptureMonitor::Kind::kMeasured;
+    default:
+      throw InvalidArgument("trajectory.kind", msg.kind,
+                            "must be KIND_PLANNED (0), KIND_EXECUTED (1) or KIND_MEASURED (2)");
+  }
+}
+
+MonitorExposure to_monitor(const ExposureEvent& msg) {
+  return {msg.trajectory_id, msg.start.toSec(), msg.end.toSec()};
+}
+
+MonitorPsf to_monitor(const PSF& msg) {
+  MonitorPsf p;
+  p.id = msg.trajectory_id;
+  p.psf = from_msg(msg);
+  p.fallback = msg.fallback;
+  p.fallback_reason = msg.fallback_reason;
+  return p;
+}
+
+MonitorReport to_monitor(const CaptureReport& msg) {
+  MonitorReport r;
+  r.id = msg.trajectory_id;
+  r.success = msg.success;
+  r.message = msg.message;
+  r.profile = msg.profile;
+  r.t_final = msg.t_final;
+  r.control_effort = msg.control_effort;
+  r.mse_blurred = msg.mse_blurred;
+  r.mse_restored_expected = msg.mse_restored_expected;
+  r.mse_restored_refined = msg.mse_restored_refined;
+  r.psf_sources = msg.psf_sources;
+  return r;
 }
 
 // ---- nav_msgs/Path ----

@@ -12,6 +12,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <vector>
@@ -29,12 +30,14 @@ struct Recorder {
   std::vector<sensor_msgs::JointState> joints;
   std::vector<ExposureEvent> exposures;
   std::vector<StageTrajectory> commanded, executed;
+  std::vector<EdgeLateness> lateness;
   void clear() {
     std::lock_guard<std::mutex> l(m);
     joints.clear();
     exposures.clear();
     commanded.clear();
     executed.clear();
+    lateness.clear();
   }
 };
 
@@ -55,6 +58,11 @@ void on_commanded(const StageTrajectory::ConstPtr& m) {
 void on_executed(const StageTrajectory::ConstPtr& m) {
   std::lock_guard<std::mutex> l(rec.m);
   rec.executed.push_back(*m);
+}
+
+void on_lateness(const EdgeLateness::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.lateness.push_back(*m);
 }
 
 CaptureRequest request(double x0, double length, double v_e = 40, double gamma = 3) {
@@ -94,6 +102,7 @@ class StageDriverTest : public ::testing::Test {
     subs_.push_back(nh_->subscribe("stage_driver/exposure", 10, &on_exposure));
     subs_.push_back(nh_->subscribe("stage_driver/commanded", 10, &on_commanded));
     subs_.push_back(nh_->subscribe("stage_driver/executed", 10, &on_executed));
+    subs_.push_back(nh_->subscribe("stage_driver/lateness", 10, &on_lateness));
     a_ = new Client("stage_driver/execute", true);
     b_ = new Client("stage_driver/execute", true);
     ASSERT_TRUE(a_->waitForServer(ros::Duration(30)));
@@ -207,6 +216,22 @@ TEST_F(StageDriverTest, PlanExecutesAndStatesMatchThePlan) {
   EXPECT_NEAR(ex.x.back(), 20.0, 1e-6);
   for (std::size_t i = 0; i < ex.t.size(); i += 25)
     EXPECT_NEAR(ex.x[i], plan.move.state(ex.t[i]).x, 0.5) << "t = " << ex.t[i];
+  // Per-edge lateness: the goal's statistics, decimated to ~lateness_max_points on plan time.
+  ASSERT_EQ(rec.lateness.size(), 1u);
+  const EdgeLateness& late = rec.lateness[0];
+  EXPECT_EQ(late.trajectory_id, "rostest-1");
+  EXPECT_EQ(late.header.stamp, t_zero);
+  EXPECT_EQ(late.timing.edges, res->timing.edges);
+  EXPECT_DOUBLE_EQ(late.timing.max_us, res->timing.max_us);
+  EXPECT_DOUBLE_EQ(late.abort_lateness_us, 0.0);  // test/stage_driver.test: never abort
+  ASSERT_EQ(late.t.size(), late.lateness_us.size());
+  EXPECT_LE(late.t.size(), 2000u);
+  EXPECT_GE(late.t.size(), 1000u);
+  EXPECT_EQ(late.edges_per_point, (late.timing.edges + 1999) / 2000);
+  EXPECT_GE(late.t.front(), plan.move.t_begin());
+  EXPECT_LE(late.t.back(), plan.move.t_end() + 1e-6);
+  EXPECT_NEAR(*std::max_element(late.lateness_us.begin(), late.lateness_us.end()),
+              late.timing.max_us, 1e-3 * late.timing.max_us + 1e-3);
 }
 
 // 2. A second goal while one runs is rejected; the first completes.

@@ -23,7 +23,9 @@
 #include "erfinv_stage/core/profile_factory.hpp"
 #include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/core/trajectory.hpp"
+#include "erfinv_stage/monitor/capture_monitor.hpp"
 #include "erfinv_stage/timing/executed_motion.hpp"
+#include "erfinv_stage/timing/lateness_series.hpp"
 #include "erfinv_stage/timing/lateness_stats.hpp"
 #include "erfinv_stage/timing/stage_driver.hpp"
 
@@ -81,10 +83,19 @@ ExposureEvent to_exposure_event(const ExecutedCapture& executed, const ros::Time
 
 // ---- the stage driver's job reports ----
 TimingStats to_msg(const LatenessStats& stats, bool realtime);
+LatenessStats from_msg(const TimingStats& msg);  // (realtime is not part of LatenessStats)
 // success, message (the summary), final_position, timing, faults, drive_rule_violations;
 // executed and exposure are left to the caller.
 ExecuteTrajectoryResult to_msg(const JobReport& report);
 ExecuteTrajectoryFeedback to_msg(const ExecutorProgress& progress);
+// header and trajectory_id are left to the caller.
+EdgeLateness to_msg(const LatenessSeries& series, bool realtime);
+// A capture's ~lateness: lateness_series() of its execution, stamped and named as its
+// executed trajectory (header, trajectory_id).
+EdgeLateness to_lateness_msg(const JobReport& report, const StageTrajectory& executed,
+                             std::size_t max_points, double abort_lateness_us);
+// Throws InvalidArgument unless lateness_us is the size of t and edges_per_point >= 1.
+LatenessSeries from_msg(const EdgeLateness& msg);
 
 // ---- Psf <-> PSF ----
 // header and trajectory_id are left to the caller (the message's stamp and id).
@@ -94,6 +105,16 @@ PSF to_msg(const Psf& psf);
 Psf from_msg(const PSF& msg);
 PsfSource psf_source_from_msg(uint8_t source);
 uint8_t to_msg(PsfSource source);
+
+// ---- the Capture Monitor's inputs (monitor/capture_monitor.hpp) ----
+// Trajectory samples (samples_from_msg, its size checks), the exposure window (NaN when both
+// ends are 0: none), t_zero = header.stamp (NaN when 0: a plan not yet flown), x_eps, and for
+// a plan its exact move (plan_from_msg; none when the spec does not rebuild it).
+MonitorTrajectory to_monitor(const StageTrajectory& msg);
+CaptureMonitor::Kind monitor_kind(const StageTrajectory& msg);  // by msg.kind; throws when unknown
+MonitorExposure to_monitor(const ExposureEvent& msg);
+MonitorPsf to_monitor(const PSF& msg);  // from_msg(PSF)'s checks
+MonitorReport to_monitor(const CaptureReport& msg);
 
 // ---- nav_msgs/Path ----
 // Positions x (mm) at times t (s, relative to stamp) -> poses along +x of `frame`, in metres,

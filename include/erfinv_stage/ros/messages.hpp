@@ -6,6 +6,7 @@
 #include <erfinv_stage/CaptureAction.h>
 #include <erfinv_stage/CaptureReport.h>
 #include <erfinv_stage/CaptureSpec.h>
+#include <erfinv_stage/EdgeLateness.h>
 #include <erfinv_stage/ExecuteTrajectoryAction.h>
 #include <erfinv_stage/ExposureEvent.h>
 #include <erfinv_stage/PSF.h>

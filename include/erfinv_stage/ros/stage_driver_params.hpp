@@ -33,6 +33,7 @@ struct StageDriverParams {
   double joint_state_rate = 50;    // Hz
   std::string joint_name = "carriage";
   double executed_sample_dt = 0.001;     // s
+  int lateness_max_points = 2000;        // points of ~lateness per capture (decimated beyond)
   std::array<double, 3> camera_xyz{{0, 0, 0.05}};  // m, carriage -> camera
   std::array<double, 3> camera_rpy{{0, 0, 0}};     // rad
 };
