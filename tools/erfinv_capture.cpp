@@ -1,25 +1,38 @@
 // erfinv_capture: asks the capture coordinator for one capture per profile, prints one table
 // and writes a JSON report. The client behind scripts/demo; usable against the lab stack too.
+// --plots DIR also listens to the capture's topics, as the rviz Capture Monitor panel does, and
+// writes its four plots of each capture as PNG (<profile>_position.png, _speed, _lateness,
+// _psf), drawn by the panel's own code off screen: a capture can be looked at without rviz.
 //
 //   rosrun erfinv_stage erfinv_capture --profiles linear,parabolic,erfinv,dwell --out out
+//   rosrun erfinv_stage erfinv_capture --profiles erfinv --plots plots
 #include "erfinv_stage/ros/messages.hpp"
 
 #include <actionlib/client/simple_action_client.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
+
+#include <QApplication>
 
 #include <boost/algorithm/string.hpp>
 #include <boost/program_options.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "erfinv_stage/monitor/capture_monitor.hpp"
+#include "erfinv_stage/monitor_view/plot_export.hpp"
+#include "erfinv_stage/ros/capture_monitor_feed.hpp"
+#include "erfinv_stage/ros/conversions.hpp"
 #include "tool_main.hpp"
 
 namespace po = boost::program_options;
@@ -40,7 +53,7 @@ std::string cell(double v, int precision = 4) {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "erfinv_capture", ros::init_options::AnonymousName);
-  std::string profiles, out, action, boundary;
+  std::string profiles, out, action, boundary, plots;
   double entry_speed, gamma, tau, x0, xf, x_eps, timeout;
   int iterations;
   bool no_refine = false;
@@ -58,6 +71,8 @@ int main(int argc, char** argv) {
       "boundary", po::value(&boundary)->default_value(""), "RL boundary (default: coordinator's)")(
       "no-refine", po::bool_switch(&no_refine), "restore with the expected PSF only")(
       "out", po::value(&out)->default_value(""), "folder for report.json and images")(
+      "plots", po::value(&plots)->default_value(""),
+      "folder for the Capture Monitor's plots of each capture (PNG)")(
       "action", po::value(&action)->default_value("coordinator/capture"), "capture action")(
       "timeout", po::value(&timeout)->default_value(120.0), "seconds per capture");
   return erfinv_stage::tool::main("erfinv_capture", [&] {
@@ -65,6 +80,29 @@ int main(int argc, char** argv) {
     if (!erfinv_stage::tool::parse(argc, argv, opts, vm)) return 0;
     std::vector<std::string> names;
     boost::split(names, profiles, boost::is_any_of(","), boost::token_compress_on);
+
+    // --plots: the panel's model fed from the topics on a queue of our own, pumped while waiting.
+    std::unique_ptr<QApplication> app;
+    ros::CallbackQueue monitor_queue;
+    erfinv_stage::CaptureMonitor monitor;
+    std::unique_ptr<erfinv_stage::CaptureMonitorFeed> feed;
+    if (!plots.empty()) {
+      setenv("QT_QPA_PLATFORM", "offscreen", 0);  // no display needed (a given one is kept)
+      app = std::make_unique<QApplication>(argc, argv);
+      ros::NodeHandle nh;
+      nh.setCallbackQueue(&monitor_queue);
+      feed = std::make_unique<erfinv_stage::CaptureMonitorFeed>(nh, erfinv_stage::CaptureMonitorTopics(),
+                                                                 monitor);
+    }
+    const auto wait_for_result = [&](Client& c, double seconds) {
+      if (!feed) return c.waitForResult(ros::Duration(seconds));
+      const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+      while (ros::ok() && ros::WallTime::now() < end) {
+        if (c.waitForResult(ros::Duration(0.02))) return true;
+        monitor_queue.callAvailable(ros::WallDuration(0.02));
+      }
+      return false;
+    };
 
     Client client(action, true);
     if (!client.waitForServer(ros::Duration(30.0))) {
@@ -88,7 +126,7 @@ int main(int argc, char** argv) {
       goal.boundary = boundary;
       if (!out.empty()) goal.save_dir = (std::filesystem::path(out) / name).string();
       client.sendGoal(goal);
-      if (!client.waitForResult(ros::Duration(timeout))) {
+      if (!wait_for_result(client, timeout)) {
         client.cancelGoal();
         client.waitForResult(ros::Duration(10.0));
         std::cerr << "erfinv_capture: " << name << " did not finish within " << timeout << " s\n";
@@ -101,6 +139,16 @@ int main(int argc, char** argv) {
         std::cerr << "erfinv_capture: " << name << " failed: " << report.message << "\n";
       }
       reports.push_back(report);
+      if (feed) {
+        // The last messages (latched report, late PSF) may still be on their way.
+        for (int i = 0; i < 25; ++i) monitor_queue.callAvailable(ros::WallDuration(0.02));
+        if (!report.trajectory_id.empty()) monitor.set_report(erfinv_stage::to_monitor(report));
+        if (feed->messages() == 0 || monitor.capture_id() != report.trajectory_id)
+          std::cerr << "erfinv_capture: " << name << ": the plots may miss messages (capture "
+                    << monitor.capture_id() << " on the topics, " << feed->messages() << " taken)\n";
+        for (const std::string& path : erfinv_stage::write_plot_pngs(monitor.plots(), plots, name + "_"))
+          std::printf("plot: %s\n", path.c_str());
+      }
     }
 
     std::printf("\n%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", "profile", "delta_mm", "t_f_s",

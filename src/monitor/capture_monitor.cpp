@@ -190,8 +190,8 @@ MonitorPlots CaptureMonitor::plots() const {
     late.max_us = lateness_->stats.max_us;
     late.edge_count = lateness_->stats.edges;
     late.abort_us = lateness_->abort_lateness_us > 0 ? lateness_->abort_lateness_us : NAN;
-    late.legend = std::to_string(late.edge_count) + " edges (p50 " + us_text(late.p50_us) +
-                  ", p99 " + us_text(late.p99_us) + ", max " + us_text(late.max_us) + ")";
+    late.legend = std::to_string(late.edge_count) + " edges: p50 " + number_text(late.p50_us) +
+                  ", p99 " + number_text(late.p99_us) + ", max " + us_text(late.max_us);
     late.abort_legend =
         std::isfinite(late.abort_us) ? "abort bound " + us_text(late.abort_us) : "no abort bound";
     widen(p.t_range, late.edges);

@@ -28,6 +28,8 @@ CaptureMonitorView::CaptureMonitorView(QWidget* parent)
   grid->addWidget(report_, 2, 0, 1, 2);
   grid->setRowStretch(0, 4);
   grid->setRowStretch(1, 3);
+  grid->setColumnStretch(0, 1);
+  grid->setColumnStretch(1, 1);
   show_plots(MonitorPlots{});
 }
 

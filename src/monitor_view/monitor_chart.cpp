@@ -64,7 +64,9 @@ MonitorChart::MonitorChart(const QString& title, const QString& x_title, const Q
   chart_->addAxis(x_axis_, Qt::AlignBottom);
   chart_->addAxis(y_axis_, Qt::AlignLeft);
   setChart(chart_);
-  setRenderHint(QPainter::Antialiasing, true);
+  // No antialiasing: curves keep their exact colours (the rviz check counts them) and a redraw
+  // is cheaper.
+  setRenderHint(QPainter::Antialiasing, false);
   setBackgroundBrush(monitor_colours::background());
   setFrameShape(QFrame::NoFrame);
   setMinimumSize(160, 120);
@@ -119,6 +121,8 @@ QAreaSeries* MonitorChart::add_fill(const QString& name, const QColor& colour) {
   return fill;
 }
 
+void MonitorChart::set_legend_alignment(Qt::Alignment a) { chart_->legend()->setAlignment(a); }
+
 void MonitorChart::set_title(const QString& title) { chart_->setTitle(title); }
 
 void MonitorChart::show_legend(QAbstractSeries* series, bool visible) {
@@ -162,6 +166,10 @@ void MonitorChart::set_ranges(const Interval& x, const Interval& y) {
   y_ = y.valid() && y.end > y.begin ? y : Interval{log_y_ ? 1.0 : 0.0, log_y_ ? 10.0 : 1.0};
   if (log_y_) y_.begin = std::max(y_.begin, y_floor());
   x_axis_->setRange(x_.begin, x_.end);
+  if (auto* x_axis = qobject_cast<QValueAxis*>(x_axis_)) {  // round ticks; marker lines span them
+    x_axis->applyNiceNumbers();
+    x_ = {x_axis->min(), x_axis->max()};
+  }
   y_axis_->setRange(y_.begin, y_.end);
   refit();
 }

@@ -34,6 +34,7 @@ class MonitorChart : public QtCharts::QChartView {
   QtCharts::QAreaSeries* add_fill(const QString& name, const QColor& colour);
 
   void set_title(const QString& title);
+  void set_legend_alignment(Qt::Alignment a);  // bottom by default; right: one entry a line
   // Sets the axes' ranges (invalid: 0 .. 1) and refits the bands and marker lines to them.
   void set_ranges(const Interval& x, const Interval& y);
   const Interval& y_range() const { return y_; }

@@ -96,7 +96,7 @@ void SpeedPlotView::show_plots(const MonitorPlots& p) {
 // ---------------------------------------------------------------- 3. lateness
 LatenessPlotView::LatenessPlotView(QWidget* parent)
     : MonitorChart("step lateness per edge", "t [s]", "lateness [us] (log; < 1 us at 1)", true, parent) {
-  edges_ = add_points("edges", colours::executed(), 3);
+  edges_ = add_points("edges", colours::lateness(), 3);
   abort_ = add_line("abort bound", colours::abort_bound(), 2, Qt::DashLine);
 }
 
@@ -124,6 +124,7 @@ PsfPlotView::PsfPlotView(QWidget* parent)
     s.line = add_line("", c, width);
     return s;
   };
+  set_legend_alignment(Qt::AlignRight);  // long entries (the L1 distances): one a line
   // Fills first: every line stays on top of every fill.
   planned_ = source(colours::planned(), kPlannedWidth);
   executed_ = source(colours::executed(), kExecutedWidth);

@@ -14,6 +14,8 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 # shellcheck disable=SC1091
 source "$here/lib/rviz_check.sh"
 rviz_check_init rviz_capture "${1:?usage: rviz_capture.sh BUILD_DIR}"
+# The paths in the 3-D view: outside the Capture Monitor panel (its curves share the colours).
+rviz_check_region="--outside 181a21"
 budget=${ERFINV_RVIZ_CHECK_SECONDS:-110}
 planned="00ff00:${ERFINV_RVIZ_MIN_PATH_PX:-300}"
 executed="00ffff:${ERFINV_RVIZ_MIN_PATH_PX:-300}:25"

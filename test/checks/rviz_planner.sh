@@ -13,6 +13,8 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 # shellcheck disable=SC1091
 source "$here/lib/rviz_check.sh"
 rviz_check_init rviz_planner "${1:?usage: rviz_planner.sh BUILD_DIR}"
+# The paths in the 3-D view: outside the Capture Monitor panel (its curves share the colours).
+rviz_check_region="--outside 181a21"
 budget=${ERFINV_RVIZ_CHECK_SECONDS:-80}
 min_path_px=${ERFINV_RVIZ_MIN_PATH_PX:-300}
 min_window_px=${ERFINV_RVIZ_MIN_WINDOW_PX:-100}

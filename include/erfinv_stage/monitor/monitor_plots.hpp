@@ -45,7 +45,7 @@ struct LatenessPlot {
   double p50_us = NAN, p99_us = NAN, max_us = NAN;
   double abort_us = NAN;          // NaN: no bound (the driver never aborts)
   std::size_t edge_count = 0;     // edges played (before decimation)
-  std::string legend;             // "edges (p50 3 us, p99 41 us, max 120 us)"
+  std::string legend;             // "38405 edges: p50 36, p99 1420, max 2400 us"
   std::string abort_legend;       // "abort bound 20000 us" or "no abort bound"
 };
 

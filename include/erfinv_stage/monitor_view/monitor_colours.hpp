@@ -13,6 +13,9 @@ inline QColor planned() { return QColor(0, 255, 0); }
 inline QColor executed() { return QColor(0, 255, 255); }
 inline QColor measured() { return QColor(255, 128, 192); }
 inline QColor exposure() { return QColor(255, 0, 255); }
+// The executed edges' lateness: a blue of its own, so that the check tells the executed
+// trajectory's curves (cyan) from the lateness points.
+inline QColor lateness() { return QColor(0, 150, 255); }
 inline QColor abort_bound() { return QColor(255, 170, 0); }
 inline QColor background() { return QColor(24, 26, 33); }  // #181a21, the plots' background
 inline QColor text() { return QColor(215, 215, 220); }

@@ -37,7 +37,8 @@ rviz_check_init() {
 
 # Screenshots of the whole (virtual) screen into $shot until every colour RRGGBB:MIN[:TOL] has
 # at least MIN pixels, or the wall clock passes DEADLINE ($SECONDS). Sets $counts; returns 0
-# when all were seen.
+# when all were seen. $rviz_check_region, if set, limits the counts (count_colours.py's
+# "--inside BG" / "--outside BG": inside or outside the Capture Monitor panel).
 rviz_check_screenshot_until() {
   local deadline=$1
   shift
@@ -52,7 +53,9 @@ rviz_check_screenshot_until() {
       local ok=1 i c
       counts=""
       for i in "${!hex[@]}"; do
-        c=$(/usr/bin/python3 "$rviz_check_here/count_colours.py" "$shot" "${hex[$i]}" --tolerance "${tols[$i]}")
+        # shellcheck disable=SC2086
+        c=$(/usr/bin/python3 "$rviz_check_here/count_colours.py" "$shot" "${hex[$i]}" \
+          --tolerance "${tols[$i]}" ${rviz_check_region:-})
         counts+="${hex[$i]}=$c "
         [ "${c:-0}" -ge "${mins[$i]}" ] || ok=0
       done
@@ -83,7 +86,8 @@ rviz_check_outer() {
   trap rviz_check_cleanup EXIT
   trap 'exit 130' INT TERM
   local start=$SECONDS rc=124
-  setsid xvfb-run -a -s "-screen 0 1280x800x24" bash "$script" "$build" --inner "$rviz_check_pidfile" &
+  # The screen fits config/erfinv_stage.rviz's window (1680 x 1050).
+  setsid xvfb-run -a -s "-screen 0 ${ERFINV_RVIZ_SCREEN:-1680x1050x24}" bash "$script" "$build" --inner "$rviz_check_pidfile" &
   rviz_check_group=$!
   while kill -0 "$rviz_check_group" 2> /dev/null; do
     if [ $((SECONDS - start)) -ge "$budget" ]; then

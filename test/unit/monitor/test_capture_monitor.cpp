@@ -139,8 +139,8 @@ TEST(CaptureMonitor, LatenessLegendsAndAbortBound) {
   ASSERT_TRUE(m.set_lateness("c1", l));
   const LatenessPlot p = m.plots().lateness;
   EXPECT_EQ(p.edges.y, l.lateness_us);
-  EXPECT_EQ(p.legend, "5000 edges (p50 8.5 us, p99 41 us, max 3.4e+03 us)");
-  EXPECT_EQ(p.abort_legend, "abort bound 2e+04 us");
+  EXPECT_EQ(p.legend, "5000 edges: p50 8.5, p99 41, max 3400 us");
+  EXPECT_EQ(p.abort_legend, "abort bound 20000 us");
   EXPECT_DOUBLE_EQ(p.abort_us, 20000);
   l.abort_lateness_us = 0;
   ASSERT_TRUE(m.set_lateness("c1", l));

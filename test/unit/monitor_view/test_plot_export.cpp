@@ -114,7 +114,7 @@ TEST(PlotExport, FourPngsWithEveryCurveInItsColour) {
   EXPECT_GT(count(position, c::exposure()), 50) << "trigger edges";
   EXPECT_GT(count(speed, c::planned()), 300);
   EXPECT_GT(count(speed, c::executed()), 200);
-  EXPECT_GT(count(lateness, c::executed()), 100) << "edge points";
+  EXPECT_GT(count(lateness, c::lateness()), 100) << "edge points";
   EXPECT_GT(count(lateness, c::abort_bound()), 100) << "abort bound line";
   EXPECT_GT(count(psf, c::planned()), 200);
   EXPECT_GT(count(psf, c::measured()), 100);
