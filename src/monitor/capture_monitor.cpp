@@ -213,13 +213,14 @@ MonitorPlots CaptureMonitor::plots() const {
     }
   }
   const std::optional<PsfSource> used = report_ ? psf_used(*report_) : std::nullopt;
+  const int used_index = used ? static_cast<int>(*used) : -1;
   for (PsfSource s : kSources) {
     const auto it = psfs.find(s);
     if (it == psfs.end()) continue;
     PsfCurve c;
     c.source = s;
     c.profile = psf_axis_profile(it->second);
-    c.used = used.has_value() && *used == s;
+    c.used = static_cast<int>(s) == used_index;
     c.legend = psf_source_label(s) + (s == PsfSource::Executed && executed_derived ? " (from x(t))" : "") +
                (c.used ? " (used)" : "");
     std::string distances;

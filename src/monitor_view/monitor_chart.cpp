@@ -2,6 +2,7 @@
 
 #include <QtCharts/QLegend>
 #include <QtCharts/QLegendMarker>
+#include <QGraphicsLayout>
 
 #include <algorithm>
 #include <cmath>
@@ -126,7 +127,15 @@ void MonitorChart::set_legend_alignment(Qt::Alignment a) { chart_->legend()->set
 void MonitorChart::set_title(const QString& title) { chart_->setTitle(title); }
 
 void MonitorChart::show_legend(QAbstractSeries* series, bool visible) {
-  for (QLegendMarker* m : chart_->legend()->markers(series)) m->setVisible(visible);
+  bool changed = false;
+  for (QLegendMarker* m : chart_->legend()->markers(series))
+    if (m->isVisible() != visible) {
+      m->setVisible(visible);
+      changed = true;
+    }
+  // The legend does not lay itself out again when a marker comes back: a marker hidden at the
+  // start stayed hidden in the panel (not in a fresh export).
+  if (changed && chart_->legend()->layout()) chart_->legend()->layout()->invalidate();
 }
 
 void MonitorChart::set_curve(QXYSeries* series, const Curve& c, double floor) {
@@ -166,10 +175,6 @@ void MonitorChart::set_ranges(const Interval& x, const Interval& y) {
   y_ = y.valid() && y.end > y.begin ? y : Interval{log_y_ ? 1.0 : 0.0, log_y_ ? 10.0 : 1.0};
   if (log_y_) y_.begin = std::max(y_.begin, y_floor());
   x_axis_->setRange(x_.begin, x_.end);
-  if (auto* x_axis = qobject_cast<QValueAxis*>(x_axis_)) {  // round ticks; marker lines span them
-    x_axis->applyNiceNumbers();
-    x_ = {x_axis->min(), x_axis->max()};
-  }
   y_axis_->setRange(y_.begin, y_.end);
   refit();
 }

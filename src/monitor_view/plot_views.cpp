@@ -15,7 +15,7 @@ namespace erfinv_stage {
 namespace {
 
 // Overlapping curves stay visible: the plan widest below, the measurement thinnest on top.
-constexpr double kPlannedWidth = 5, kExecutedWidth = 3, kMeasuredWidth = 1.5;
+constexpr double kPlannedWidth = 5, kExecutedWidth = 3, kMeasuredWidth = 2;
 
 QColor alpha(QColor c, int a) {
   c.setAlpha(a);

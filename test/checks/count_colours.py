@@ -7,8 +7,9 @@ Prints one count per colour on one line: pixels whose every channel is within N 
 of that colour. --inside / --outside BG counts only inside / outside the box filled by the
 background colour BG (exactly, +-2): the Capture Monitor panel's plots (#181a21), so that the
 panel's curves and the 3-D view's paths, drawn in the same colours, are counted apart. The box
-is the longest run of columns, then of rows, in which at least a fifth of the pixels are BG
-(stray BG-coloured pixels of the 3-D view do not move it); no such run: an empty box. The image is read through ImageMagick's `convert` as a binary PPM, so any
+is the longest run of columns, then of rows, in which at least a fifth of the pixels are BG,
+gaps of a few (grid lines) bridged (stray BG-coloured pixels of the 3-D view do not move it);
+no such run: an empty box. The image is read through ImageMagick's `convert` as a binary PPM, so any
 format it knows works and nothing beyond numpy is needed.
 """
 import re
@@ -32,10 +33,23 @@ def read_rgb(path):
     return data.reshape(h, w, 3).astype(np.int16)
 
 
-def longest_run(mask):
-    """[begin, end) of the longest run of True in a 1-D mask; (0, 0) when none."""
+def longest_run(mask, gap=4):
+    """[begin, end) of the longest run of True in a 1-D mask, gaps of up to `gap` False
+    bridged (a grid line across the plots); (0, 0) when none."""
+    mask = list(mask)
+    i = 0
+    while i < len(mask):  # bridge short gaps between two True
+        if not mask[i] and i > 0 and mask[i - 1]:
+            j = i
+            while j < len(mask) and not mask[j]:
+                j += 1
+            if j < len(mask) and j - i <= gap:
+                mask[i:j] = [True] * (j - i)
+            i = j
+        else:
+            i += 1
     best, start = (0, 0), None
-    for i, v in enumerate(list(mask) + [False]):
+    for i, v in enumerate(mask + [False]):
         if v and start is None:
             start = i
         elif not v and start is not None:

@@ -32,6 +32,6 @@ TEST(PositionDifference, ExactOnACubicBetweenCoarseSamples) {
 
 TEST(PositionDifference, EmptyInAndBadTimes) {
   EXPECT_TRUE(position_difference({}, {cubic(0), cubic(1)}, 1).empty());
-  EXPECT_TRUE(position_difference({cubic(0)}, {}, 1).empty());
+  EXPECT_TRUE(position_difference({cubic(0)}, std::vector<TrajectoryState>{}, 1).empty());
   EXPECT_THROW(position_difference({cubic(0)}, {cubic(1), cubic(1)}, 1), InvalidArgument);
 }
