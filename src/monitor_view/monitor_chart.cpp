@@ -127,15 +127,18 @@ void MonitorChart::set_legend_alignment(Qt::Alignment a) { chart_->legend()->set
 void MonitorChart::set_title(const QString& title) { chart_->setTitle(title); }
 
 void MonitorChart::show_legend(QAbstractSeries* series, bool visible) {
-  bool changed = false;
-  for (QLegendMarker* m : chart_->legend()->markers(series))
-    if (m->isVisible() != visible) {
-      m->setVisible(visible);
-      changed = true;
-    }
-  // The legend does not lay itself out again when a marker comes back: a marker hidden at the
-  // start stayed hidden in the panel (not in a fresh export).
-  if (changed && chart_->legend()->layout()) chart_->legend()->layout()->invalidate();
+  const auto it = std::find_if(legend_.begin(), legend_.end(), [&](const auto& l) { return l.first == series; });
+  if (it == legend_.end()) legend_.emplace_back(series, visible);
+  else it->second = visible;
+  apply_legend();
+}
+
+void MonitorChart::apply_legend() {
+  // Every marker's wish again, then a new layout: once the legend was laid out, a marker shown
+  // later stayed hidden, and a relayout alone brought back the hidden helpers' markers.
+  for (const auto& [series, visible] : legend_)
+    for (QLegendMarker* m : chart_->legend()->markers(series)) m->setVisible(visible);
+  if (chart_->legend()->layout()) chart_->legend()->layout()->invalidate();
 }
 
 void MonitorChart::set_curve(QXYSeries* series, const Curve& c, double floor) {
@@ -180,6 +183,7 @@ void MonitorChart::set_ranges(const Interval& x, const Interval& y) {
 }
 
 void MonitorChart::refit() {
+  apply_legend();
   for (const Marker& m : markers_) {
     QVector<QPointF> pts;
     if (std::isfinite(m.at)) {

@@ -12,6 +12,7 @@
 #include <QtCharts/QScatterSeries>
 #include <QtCharts/QValueAxis>
 
+#include <utility>
 #include <vector>
 
 #include "erfinv_stage/monitor/monitor_plots.hpp"
@@ -54,6 +55,8 @@ class MonitorChart : public QtCharts::QChartView {
  private:
   void attach(QtCharts::QAbstractSeries* s);
   void refit();
+  void apply_legend();
+  std::vector<std::pair<QtCharts::QAbstractSeries*, bool>> legend_;  // each series' marker shown?
 
   QtCharts::QChart* chart_;
   QtCharts::QAbstractAxis* x_axis_;
