@@ -12,7 +12,9 @@
 # Screenshot: BUILD_DIR/test_results/erfinv_stage/rviz_monitor.png (+ counts in
 # rviz_monitor.txt, plots in rviz_monitor_plots/). ERFINV_RVIZ_MONITOR_SENSOR=WxH sets the mock
 # camera's sensor (default 320x240; 1936x1216: the full sensor), ERFINV_RVIZ_CONFIG another
-# .rviz file (the mutation check: a panel listening to a wrong executed topic must fail).
+# .rviz file (the mutation check: a panel listening to a wrong executed topic must fail),
+# ERFINV_RVIZ_LAUNCH_ARGS more launch arguments and ERFINV_RVIZ_CAPTURE_SECONDS the client's
+# timeout (image_timeout:=240 and 300 s for the full sensor on a loaded machine).
 # rviz may die under Xvfb now and then: the launch respawns it (the topics are latched, so the
 # new panel gets the capture again) and the check reports each respawn; a failed capture is
 # tried once more (reported as RETRY). Without xvfb-run /
@@ -31,6 +33,7 @@ curves=("00ff00:$min_px" "00ffff:$((2 * min_px))" "ff80c0:$((min_px / 2))" "ff00
   "0096ff:$min_px:30")
 names=(planned executed measured trigger-edges lateness)
 plots_dir="$out/rviz_monitor_plots"
+capture_s=${ERFINV_RVIZ_CAPTURE_SECONDS:-90}  # per capture attempt
 
 if [ "${2:-}" = "--inner" ]; then
   # ---- inside xvfb-run: DISPLAY is set ----
@@ -41,7 +44,7 @@ if [ "${2:-}" = "--inner" ]; then
   # aborts the capture at the lab's 20 ms; this check is about the panel, not the timing.
   erfinv_launch_start "$launch_log" mock_capture.launch rviz:=true rviz_respawn:=true \
     sensor_width:="${sensor%x*}" sensor_height:="${sensor#*x}" scene_scale:=$scale \
-    abort_lateness_us:=500000 \
+    abort_lateness_us:=500000 ${ERFINV_RVIZ_LAUNCH_ARGS:-} \
     ${ERFINV_RVIZ_CONFIG:+rviz_config:="$ERFINV_RVIZ_CONFIG"}
   echo "$ERFINV_LAUNCH_PID" > "$3"
   erfinv_wait_for_action /coordinator/capture 60 "$launch_log" || { echo "FAIL: no coordinator"; exit 1; }
@@ -53,8 +56,8 @@ if [ "${2:-}" = "--inner" ]; then
   done
   # One capture; a failed one (the loaded machine) is tried once more, and said so.
   for attempt in 1 2; do
-    if timeout 100 "$build/devel/lib/erfinv_stage/erfinv_capture" --profiles erfinv \
-        --x0 0 --xf 120 --x-eps 60 --timeout 90 --plots "$plots_dir" > "$out/rviz_monitor_client.log" 2>&1; then
+    if timeout $((capture_s + 10)) "$build/devel/lib/erfinv_stage/erfinv_capture" --profiles erfinv \
+        --x0 0 --xf 120 --x-eps 60 --timeout "$capture_s" --plots "$plots_dir" > "$out/rviz_monitor_client.log" 2>&1; then
       break
     fi
     if [ $attempt -eq 2 ]; then
