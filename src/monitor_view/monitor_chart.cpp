@@ -149,21 +149,17 @@ void MonitorChart::set_curve(QXYSeries* series, const Curve& c, double floor) {
   series->replace(pts);
 }
 
-void MonitorChart::set_vline(QLineSeries* series, double x) {
+void MonitorChart::set_marker(QLineSeries* series, double at, bool vertical) {
   auto it = std::find_if(markers_.begin(), markers_.end(), [&](const Marker& m) { return m.series == series; });
-  if (it == markers_.end()) it = markers_.insert(markers_.end(), {series, x, true});
-  it->at = x;
-  it->vertical = true;
+  if (it == markers_.end()) it = markers_.insert(markers_.end(), {series, at, vertical});
+  it->at = at;
+  it->vertical = vertical;
   refit();
 }
 
-void MonitorChart::set_hline(QLineSeries* series, double y) {
-  auto it = std::find_if(markers_.begin(), markers_.end(), [&](const Marker& m) { return m.series == series; });
-  if (it == markers_.end()) it = markers_.insert(markers_.end(), {series, y, false});
-  it->at = y;
-  it->vertical = false;
-  refit();
-}
+void MonitorChart::set_vline(QLineSeries* series, double x) { set_marker(series, x, true); }
+
+void MonitorChart::set_hline(QLineSeries* series, double y) { set_marker(series, y, false); }
 
 void MonitorChart::set_band(QAreaSeries* band, const Interval& x) {
   for (Band& b : bands_)

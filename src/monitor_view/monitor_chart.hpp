@@ -54,6 +54,7 @@ class MonitorChart : public QtCharts::QChartView {
 
  private:
   void attach(QtCharts::QAbstractSeries* s);
+  void set_marker(QtCharts::QLineSeries* series, double at, bool vertical);
   void refit();
   void apply_legend();
   std::vector<std::pair<QtCharts::QAbstractSeries*, bool>> legend_;  // each series' marker shown?
