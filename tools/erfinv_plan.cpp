@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/image_io.hpp"
 #include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/timing/servo_samples.hpp"
 #include "erfinv_stage/timing/step_schedule.hpp"
 #include "erfinv_stage/timing/step_times_csv.hpp"
 #include "tool_main.hpp"
@@ -43,6 +45,15 @@ struct Options {
   std::string psf_file;
   double steps_per_mm = 0;    // --steps-per-mm (needed by --step-times)
   std::string step_times_csv;  // --step-times
+  ServoSampling servo;         // --servo-period, --servo-lead-periods, --max-interpolation-error-px
+  double servo_lead_periods = kStepgenLagPeriods;
+  std::string hal_samples_csv;  // --hal-samples
+};
+
+// The servo stream of a plan (--servo-period): where the ticks fall and the samples.
+struct ServoPlan {
+  ServoTimeline timeline;
+  double interpolation_error = 0;  // mm, a T^2 / 8 at the plan's peak acceleration
 };
 
 void add_capture_options(po::options_description& d, Options& o) {
@@ -81,6 +92,17 @@ void add_output_options(po::options_description& d, Options& o) {
       ("step-times", po::value(&o.step_times_csv),
        "write the exact step schedule to FILE.csv: index,t_s,x_mm,dir (t_s from t0, when the "
        "carriage reaches x_mm, its position after the step)")
+      ("servo-period", po::value(&o.servo.period),
+       "servo period T of a HAL stream, s: checks the interpolation error a T^2/8 and adds the "
+       "tick-aligned exposure to --json")
+      ("servo-lead-periods", po::value(&o.servo_lead_periods)->default_value(o.servo_lead_periods),
+       "positions lead the plan by this many periods (the stepgen's lag; the driver's hal/position_lead_periods)")
+      ("max-interpolation-error-px", po::value(&o.servo.max_interpolation_error_px)
+           ->default_value(o.servo.max_interpolation_error_px),
+       "bound on a T^2/8, px (at --px-per-mm)")
+      ("hal-samples", po::value(&o.hal_samples_csv),
+       "write the samples the HAL backend streams to FILE.csv: tick,t_s,x_mm,trigger (needs "
+       "--servo-period; t_s = tick x T from t0)")
       ("px-per-mm", po::value(&o.px_per_mm)->default_value(o.px_per_mm), "magnification, px/mm")
       ("angle-deg", po::value(&o.angle_deg)->default_value(o.angle_deg),
        "motion direction in the image, degrees")
@@ -93,7 +115,8 @@ void add_output_options(po::options_description& d, Options& o) {
        "write the PSF: CSV (one kernel row per line), or 32-bit float TIFF for .tif/.tiff");
 }
 
-void print_json(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
+void print_json(std::ostream& os, const CapturePlan& plan, const Psf& psf,
+                const std::optional<ServoPlan>& servo, const ServoSampling& sampling) {
   const ExposureProfile& p = *plan.profile;
   std::vector<std::pair<std::string, std::string>> kv = {
       {"profile", json_string(p.name())},
@@ -122,13 +145,30 @@ void print_json(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
       {"angle_deg", json_number(psf.angle_deg)},
       {"segments", std::to_string(plan.move.segments().size())},
   };
+  if (servo) {
+    const ServoTimeline& tl = servo->timeline;
+    const std::vector<std::pair<std::string, std::string>> more = {
+        {"servo_period_s", json_number(tl.period)},
+        {"servo_shift_s", json_number(tl.shift)},
+        {"servo_ticks", std::to_string(tl.ticks)},
+        {"servo_exposure_start_s", json_number(tl.exposure_start())},
+        {"servo_exposure_end_s", json_number(tl.exposure_end())},
+        {"servo_exposure_ticks", std::to_string(tl.trigger_end - tl.trigger_begin)},
+        {"interpolation_error_mm", json_number(servo->interpolation_error)},
+        {"interpolation_error_px", json_number(servo->interpolation_error * sampling.px_per_mm)},
+        {"interpolation_bound_mm", json_number(sampling.max_interpolation_error())},
+        {"interpolation_bound_px", json_number(sampling.max_interpolation_error_px)},
+    };
+    kv.insert(kv.end(), more.begin(), more.end());
+  }
   os << "{";
   for (std::size_t i = 0; i < kv.size(); ++i)
     os << (i ? ", " : "") << json_string(kv[i].first) << ": " << kv[i].second;
   os << "}\n";
 }
 
-void print_summary(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
+void print_summary(std::ostream& os, const CapturePlan& plan, const Psf& psf,
+                   const std::optional<ServoPlan>& servo, const ServoSampling& sampling) {
   const ExposureProfile& p = *plan.profile;
   os << std::setprecision(6);
   os << "profile " << p.name() << (plan.request.paper_timing ? " (paper timing: constant v_e "
@@ -152,6 +192,14 @@ void print_summary(std::ostream& os, const CapturePlan& plan, const Psf& psf) {
      << " px/mm, " << psf.angle_deg << " deg\n";
   os << "  move        " << plan.move.segments().size() << " segments"
      << (plan.executable ? "" : ", not executable") << "\n";
+  if (servo) {
+    const ServoTimeline& tl = servo->timeline;
+    os << "  servo       T " << tl.period << " s, " << tl.ticks << " ticks, plan shifted "
+       << tl.shift << " s: exposure " << tl.exposure_start() << " .. " << tl.exposure_end()
+       << " s; interpolation error " << servo->interpolation_error << " mm ("
+       << servo->interpolation_error * sampling.px_per_mm << " px, bound "
+       << sampling.max_interpolation_error_px << " px)\n";
+  }
 }
 
 void write_trajectory_csv(const std::string& path, const Trajectory& move, double dt) {
@@ -245,10 +293,29 @@ int run(int argc, char** argv) {
     drive.steps_per_mm = o.steps_per_mm;
     write_step_times_csv(o.step_times_csv, build_step_schedule(plan, drive), plan.request.t0);
   }
+  std::optional<ServoPlan> servo;
+  if (vm.count("servo-period")) {
+    o.servo.px_per_mm = o.px_per_mm;
+    require_in_range("servo_lead_periods", o.servo_lead_periods, 0.0, 100.0);
+    o.servo.position_lead = o.servo_lead_periods * o.servo.period;
+    if (!plan.executable)
+      throw InvalidArgument("paper_timing", 1, "cannot be streamed (it starts and ends at speed v_e)");
+    check_interpolation_error(plan.peak_accel, o.servo);  // checks the period too
+    ServoPlan sp;
+    sp.timeline = servo_timeline(plan.move, o.servo,
+                                 ExposureWindow{plan.exposure_start, plan.exposure_end, plan.request.x_eps});
+    sp.interpolation_error = interpolation_error_bound(plan.peak_accel, o.servo.period);
+    if (!o.hal_samples_csv.empty())
+      write_servo_samples_csv(o.hal_samples_csv, servo_samples(plan.move, sp.timeline, o.servo),
+                              o.servo.period);
+    servo = sp;
+  } else if (!o.hal_samples_csv.empty()) {
+    throw InvalidArgument("servo_period", NAN, "--hal-samples needs --servo-period");
+  }
   if (o.json)
-    print_json(std::cout, plan, psf);
+    print_json(std::cout, plan, psf, servo, o.servo);
   else
-    print_summary(std::cout, plan, psf);
+    print_summary(std::cout, plan, psf, servo, o.servo);
   return 0;
 }
 

@@ -295,7 +295,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& st) {
-    const DriverStatus s = driver_status(*driver_, *backend_, p_.setup.drive, mock_);
+    const DriverStatus s = driver_status(*driver_, p_.setup.drive, mock_);
     for (const auto& [key, value] : s.values) st.add(key, value);
     st.summary(static_cast<int>(s.level), s.summary);  // OK, WARN, ERROR are 0, 1, 2 in both
   }

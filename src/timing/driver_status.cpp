@@ -7,8 +7,7 @@
 
 namespace erfinv_stage {
 
-DriverStatus driver_status(const StageDriver& driver, const DriveBackend& backend,
-                           const DriveConfig& drive, const MockDrive* mock) {
+DriverStatus driver_status(const StageDriver& driver, const DriveConfig& drive, const MockDrive* mock) {
   using Level = DriverStatus::Level;
   DriverStatus s;
   const auto add = [&](const std::string& key, const std::string& value) { s.values.emplace_back(key, value); };
@@ -21,14 +20,16 @@ DriverStatus driver_status(const StageDriver& driver, const DriveBackend& backen
   };
   const bool enabled = driver.enabled(), moving = driver.playing();
   const double x = driver.position();
-  add("backend", backend.name());
+  const MotionExecutor& executor = driver.executor();
+  add("backend", executor.name());
   add("enabled", flag(enabled));
   add("moving", flag(moving));
   add("position_mm", number(x));
   add("home_position_mm", number(driver.carriage().home_position()));
   add("steps_per_mm", number(drive.steps_per_mm));
   add("max_speed_mm_s", number(drive.max_speed()));
-  add("drive_rule_violations", std::to_string(backend.rule_violations()));
+  add("drive_rule_violations", std::to_string(executor.rule_violations()));
+  for (const auto& kv : executor.status()) add(kv.first, kv.second);
   s.summary = enabled ? "ready" : "disabled";
   if (mock) {
     const double truth = mock->position();

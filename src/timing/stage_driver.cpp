@@ -4,14 +4,23 @@
 #include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
-#include "erfinv_stage/timing/executed_motion.hpp"
+#include "erfinv_stage/timing/edge_motion_executor.hpp"
 
 namespace erfinv_stage {
 
 StageDriver::StageDriver(DriveBackend& backend, Clock& clock, ExecutorConfig executor, StepGrid home,
                          StageDriverConfig config, Log warn)
-    : backend_(backend), clock_(clock), executor_(backend, clock, executor), carriage_(home),
-      config_(config), warn_(std::move(warn)) {
+    : StageDriver(std::make_unique<EdgeMotionExecutor>(backend, clock, executor), nullptr, clock,
+                  home, config, std::move(warn)) {}
+
+StageDriver::StageDriver(MotionExecutor& executor, Clock& clock, StepGrid home,
+                         StageDriverConfig config, Log warn)
+    : StageDriver(nullptr, &executor, clock, home, config, std::move(warn)) {}
+
+StageDriver::StageDriver(std::unique_ptr<MotionExecutor> owned, MotionExecutor* executor,
+                         Clock& clock, StepGrid home, StageDriverConfig config, Log warn)
+    : owned_executor_(std::move(owned)), executor_(executor ? *executor : *owned_executor_),
+      clock_(clock), carriage_(home), config_(config), warn_(std::move(warn)) {
   require_in_range("lead_time", config_.lead_time, 0.0, 60.0);
   require_positive("progress_period", config_.progress_period);
   worker_ = std::thread([this] { work(); });
@@ -37,6 +46,7 @@ StageDriver::Submission StageDriver::submit(const JobFactory& make, Callbacks ca
   if (!enabled_) return {0, Refusal::kDisabled};
   std::shared_ptr<const StageJob> job = make(carriage_);  // at rest: nothing plays
   if (!job) return {};
+  executor_.check(*job);
   const Ticket ticket = next_ticket_++;
   if (callbacks.accepted) callbacks.accepted(ticket);  // if it throws, nothing is queued
   busy_ = true;
@@ -78,7 +88,7 @@ bool StageDriver::wait_idle(double timeout_s) {
 bool StageDriver::set_enabled(bool on) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (busy_) return on;  // enabled already (a job runs only when enabled); never disable mid-move
-  backend_.write(DriveLine::kEnable, on, clock_.now_ns());
+  executor_.set_enabled(on, clock_.now_ns());
   enabled_ = on;
   return true;
 }
@@ -124,11 +134,12 @@ void StageDriver::work() {
 void StageDriver::run(const Active& active) {
   const StageJob& job = *active.job;
   const Callbacks& cb = active.callbacks;
-  backend_.clear_history();
+  executor_.clear_history();
   JobReport rep;
   rep.id = job.id();
-  rep.clock = PlanClock{clock_.now_ns() + static_cast<std::int64_t>(config_.lead_time * 1e9),
-                        job.schedule()->t_begin};
+  rep.clock = PlanClock{
+      executor_.start_time(job, clock_.now_ns() + static_cast<std::int64_t>(config_.lead_time * 1e9)),
+      job.schedule()->t_begin};
   ExecutionResult& r = rep.execution;
   r.final_count = carriage_.count();
   try {
@@ -140,7 +151,7 @@ void StageDriver::run(const Active& active) {
         r.stopped = true;
         r.reason = "stop requested: " + stop_reason_;
       } else {
-        executor_.start(job.schedule(), rep.clock.start_ns);
+        executor_.start(active.job, rep.clock.start_ns);
         playing_.store(true);
         started_ = true;
       }
@@ -156,7 +167,10 @@ void StageDriver::run(const Active& active) {
       }
       std::this_thread::sleep_for(period);
     }
-    if (playing_.load()) r = executor_.wait();
+    if (playing_.load()) {
+      r = executor_.wait();
+      rep.clock.start_ns = r.start_ns;  // where t_begin did play (a servo stream: on a tick)
+    }
   } catch (const std::exception& e) {
     rep.error = e.what();
     if (executor_.busy() || playing_.load()) {
@@ -174,16 +188,17 @@ void StageDriver::run(const Active& active) {
   playing_.store(false);
 
   rep.final_position = carriage_.position();
-  rep.faults = backend_.faults();
+  rep.faults = executor_.faults();
   if (!r.reason.empty()) rep.faults.insert(rep.faults.begin(), r.reason);
   if (!rep.error.empty()) rep.faults.insert(rep.faults.begin(), rep.error);
-  rep.drive_rule_violations = backend_.rule_violations();
+  rep.drive_rule_violations = executor_.rule_violations();
   rep.success = r.valid && rep.drive_rule_violations == 0 && rep.error.empty();
-  rep.motion = executed_motion(*job.schedule(), r, backend_);
+  rep.motion = executor_.executed_motion(job, r);
   std::ostringstream msg;
   msg << (rep.success ? "executed " : "failed ") << rep.id << ": " << r.steps_played << " steps (+"
       << r.ramp_steps << " stop-ramp), final " << rep.final_position << " mm, lateness p50 "
       << r.stats.p50_us << " p99 " << r.stats.p99_us << " max " << r.stats.max_us << " us";
+  if (!r.detail.empty()) msg << "; " << r.detail;
   if (!rep.faults.empty()) msg << "; " << rep.faults.front();
   rep.summary = msg.str();
 

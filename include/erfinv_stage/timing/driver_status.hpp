@@ -24,8 +24,8 @@ struct DriverStatus {
   std::vector<std::pair<std::string, std::string>> values;
 };
 
-// mock: the backend when it is the mock (it knows the true carriage), else null.
-DriverStatus driver_status(const StageDriver& driver, const DriveBackend& backend,
-                           const DriveConfig& drive, const MockDrive* mock);
+// mock: the backend when it is the mock (it knows the true carriage), else null. The executor's
+// own values (MotionExecutor::status, e.g. HAL's servo period and FIFO) are added as they are.
+DriverStatus driver_status(const StageDriver& driver, const DriveConfig& drive, const MockDrive* mock);
 
 }  // namespace erfinv_stage

@@ -1,6 +1,6 @@
-// The stage driver without ROS: plays one StageJob at a time on a StepExecutor, on a worker
-// thread of its own, and keeps what the drive is doing (the carriage's motor count, the ENABLE
-// line, the last job's report). The StageDriverNodelet translates messages to jobs and reports
+// The stage driver without ROS: plays one StageJob at a time on a MotionExecutor (edges on a
+// drive backend, or servo samples into LinuxCNC HAL), on a worker thread of its own, and keeps
+// what the drive is doing (the carriage's motor count, the ENABLE line, the last job's report). The StageDriverNodelet translates messages to jobs and reports
 // to messages; everything that decides is here.
 //
 // Stop: stop() ends whatever job runs, capture or positioning, queued or playing: a playing
@@ -28,6 +28,7 @@
 #include "erfinv_stage/timing/carriage_position.hpp"
 #include "erfinv_stage/timing/clock.hpp"
 #include "erfinv_stage/timing/drive_backend.hpp"
+#include "erfinv_stage/timing/motion_executor.hpp"
 #include "erfinv_stage/timing/plan_clock.hpp"
 #include "erfinv_stage/timing/stage_job.hpp"
 #include "erfinv_stage/timing/step_executor.hpp"
@@ -75,16 +76,21 @@ class StageDriver {
   };
   using Log = std::function<void(const std::string&)>;
 
-  // `home`: the carriage's grid, count 0 at the home position (homed). The backend and clock
-  // must outlive the driver. Throws InvalidArgument for a bad config.
+  // `home`: the carriage's grid, count 0 at the home position (homed). The backend (or
+  // executor) and clock must outlive the driver. Throws InvalidArgument for a bad config.
+  // Edges on a drive backend (an EdgeMotionExecutor of its own):
   StageDriver(DriveBackend& backend, Clock& clock, ExecutorConfig executor, StepGrid home,
               StageDriverConfig config, Log warn = nullptr);
+  // Any executor (the servo stream into HAL, say):
+  StageDriver(MotionExecutor& executor, Clock& clock, StepGrid home, StageDriverConfig config,
+              Log warn = nullptr);
   ~StageDriver();  // stops a running job and joins the worker
   StageDriver(const StageDriver&) = delete;
   StageDriver& operator=(const StageDriver&) = delete;
 
   // Under one lock: refused while a job runs or the drive is disabled; else the factory builds
-  // the job from the carriage at rest (its InvalidArgument propagates) and it is queued.
+  // the job from the carriage at rest, the executor checks it (an InvalidArgument of either
+  // propagates) and it is queued.
   Submission submit(const JobFactory& make, Callbacks callbacks);
   bool stop(const std::string& reason);                  // any job; false when idle
   bool cancel(Ticket ticket, const std::string& reason);  // that job only; false otherwise
@@ -101,6 +107,7 @@ class StageDriver {
   bool playing() const { return playing_.load(); }
   ExecutorProgress progress() const { return executor_.progress(); }
   const CarriagePosition& carriage() const { return carriage_; }
+  const MotionExecutor& executor() const { return executor_; }
   // The last finished job's report without its edges and motion; none before the first.
   std::optional<JobReport> last_report() const;
 
@@ -110,14 +117,16 @@ class StageDriver {
     std::shared_ptr<const StageJob> job;
     Callbacks callbacks;
   };
+  StageDriver(std::unique_ptr<MotionExecutor> owned, MotionExecutor* executor, Clock& clock,
+              StepGrid home, StageDriverConfig config, Log warn);
   void work();
   void run(const Active& active);
   void request_stop_locked(const std::string& reason);
   void warn(const std::string& what) const;
 
-  DriveBackend& backend_;
+  std::unique_ptr<MotionExecutor> owned_executor_;  // the edge executor of the first constructor
+  MotionExecutor& executor_;
   Clock& clock_;
-  StepExecutor executor_;
   CarriagePosition carriage_;
   StageDriverConfig config_;
   Log warn_;

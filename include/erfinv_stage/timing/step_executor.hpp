@@ -62,6 +62,7 @@ struct ExecutionResult {
   double final_position = 0;    // mm, commanded (motor count)
   std::int64_t trigger_rise_ns = -1, trigger_fall_ns = -1;  // actual; -1 = did not happen
   double trigger_rise_x = 0, trigger_fall_x = 0;            // mm, commanded position then
+  std::string detail;  // what else the executor reports, one line (a servo stream's shift, ticks)
 };
 
 struct ExecutorProgress {

@@ -233,25 +233,25 @@ TEST(DriverStatus, LevelsFromReadyToDisconnected) {
       if (k == key) return v;
     return std::string("?");
   };
-  DriverStatus s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
+  DriverStatus s = driver_status(rig.driver, rig.setup.drive, &rig.mock);
   EXPECT_EQ(s.level, DriverStatus::Level::kOk);
   EXPECT_EQ(s.summary, "ready");
   EXPECT_EQ(value(s, "steps_per_mm"), "800");
   ASSERT_TRUE(rig.run(rig.positioning(2.0)).success);
   // The simulated clock never runs real-time: a warning, once a move has run.
-  s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
+  s = driver_status(rig.driver, rig.setup.drive, &rig.mock);
   EXPECT_EQ(value(s, "position_mm"), "2");
   EXPECT_EQ(value(s, "last_move_valid"), "true");
   // A carriage that moved behind the driver's back is "position lost".
   rig.mock.home();
-  s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
+  s = driver_status(rig.driver, rig.setup.drive, &rig.mock);
   EXPECT_EQ(s.level, DriverStatus::Level::kWarn);
   EXPECT_NE(s.summary.find("position lost: mock carriage at 0 mm, commanded 2 mm"), std::string::npos) << s.summary;
   MockFaults f;
   f.disconnect_after_edges = 0;
   rig.mock.set_faults(f);
   EXPECT_FALSE(rig.run(rig.positioning(3.0)).success);
-  s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
+  s = driver_status(rig.driver, rig.setup.drive, &rig.mock);
   EXPECT_EQ(s.level, DriverStatus::Level::kError);
   EXPECT_EQ(s.summary, "drive disconnected");
 }
