@@ -21,6 +21,9 @@ find_package(VISP REQUIRED COMPONENTS visp_core visp_tt visp_klt visp_vision vis
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+# LinuxCNC HAL (linuxcnc-uspace-dev): the hal backend is a HAL userspace component.
+find_library(LINUXCNC_HAL_LIBRARY linuxcnchal REQUIRED)
+find_path(LINUXCNC_INCLUDE_DIR linuxcnc/hal.h REQUIRED)
 
 # ---- messages, services, actions, dynamic_reconfigure (all globbed from their folders) ----
 add_message_files(DIRECTORY msg)
@@ -68,7 +71,8 @@ function(erfinv_component name)
 endfunction()
 
 erfinv_component(core DEPS Eigen3::Eigen Boost::boost ${OpenCV_LIBS})
-erfinv_component(timing DEPS erfinv_stage_core PkgConfig::GPIOD Threads::Threads)
+erfinv_component(timing DEPS erfinv_stage_core PkgConfig::GPIOD Threads::Threads ${LINUXCNC_HAL_LIBRARY})
+target_include_directories(erfinv_stage_timing PRIVATE ${LINUXCNC_INCLUDE_DIR}/linuxcnc)
 erfinv_component(deconvolution DEPS erfinv_stage_core ${OpenCV_LIBS} Threads::Threads)
 erfinv_component(imaging DEPS erfinv_stage_core ${OpenCV_LIBS})
 erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
@@ -168,7 +172,7 @@ if(CATKIN_ENABLE_TESTING)
       target_link_libraries(test_${c} erfinv_stage_${c})
       target_include_directories(test_${c} PRIVATE ${PROJECT_SOURCE_DIR}/src/${c})
       target_compile_definitions(test_${c} PRIVATE
-        ERFINV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data")
+        ERFINV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data" ERFINV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     endif()
   endforeach()
 

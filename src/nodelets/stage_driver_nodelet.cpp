@@ -1,5 +1,5 @@
-// erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4 or
-// libgpiod lines) with hard timing, fires the camera trigger on the same clock, and reports.
+// erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4,
+// libgpiod lines, or a LinuxCNC HAL stepgen fed one sample per servo tick: backend hal), fires the camera trigger on the same clock, and reports.
 // It translates: jobs, checks, stop and bookkeeping are timing/ (stage_driver.hpp, capture_job,
 // positioning_job, executed_motion, driver_status). Private (~) interface (README, nodelet table):
 //   action  ~execute         erfinv_stage/ExecuteTrajectory: a CaptureJob. A goal is REJECTED
@@ -55,6 +55,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
  public:
   ~StageDriverNodelet() override {
     driver_.reset();  // stops a move and joins the worker, which may still report to the server
+    hal_.reset();
     server_.reset();
   }
 
@@ -77,9 +78,14 @@ class StageDriverNodelet : public nodelet::Nodelet {
       clock_ = std::make_unique<MonotonicClock>(static_cast<std::int64_t>(p_.spin_us * 1e3));
       backend_ = make_drive_backend(p_);
       mock_ = dynamic_cast<MockDrive*>(backend_.get());
-      driver_ = std::make_unique<StageDriver>(*backend_, *clock_, p_.executor,
-                                              p_.setup.drive.grid(p_.home_position), p_.driver,
-                                              [this](const std::string& w) { NODELET_WARN_STREAM(w); });
+      const auto warn = [this](const std::string& w) { NODELET_WARN_STREAM(w); };
+      const StepGrid home = p_.setup.drive.grid(p_.home_position);
+      if (backend_) {
+        driver_ = std::make_unique<StageDriver>(*backend_, *clock_, p_.executor, home, p_.driver, warn);
+      } else {  // hal: the stream into LinuxCNC HAL
+        hal_ = std::make_unique<HalServoExecutor>(*clock_, p_.hal);
+        driver_ = std::make_unique<StageDriver>(*hal_, *clock_, home, p_.driver, warn);
+      }
       if (p_.enable_on_start) driver_->set_enabled(true);
     } catch (const std::exception& e) {
       NODELET_FATAL_STREAM("stage driver cannot start: " << e.what());
@@ -93,7 +99,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     publish_static_camera();
 
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
-    updater_->setHardwareID("STR4 (" + backend_->name() + ")");
+    updater_->setHardwareID("STR4 (" + driver_->executor().name() + ")");
     updater_->add("stage driver", this, &StageDriverNodelet::diagnose);
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
     joint_timer_ = nh.createTimer(ros::Duration(1.0 / p_.joint_state_rate),
@@ -107,7 +113,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
                                        [this](GoalHandle gh) { on_cancel(gh); }, false);
     server_->start();
     const DriveConfig& d = p_.setup.drive;
-    NODELET_INFO_STREAM("stage driver ready: backend " << backend_->name() << ", " << d.steps_per_mm
+    NODELET_INFO_STREAM("stage driver ready: backend " << driver_->executor().name() << ", " << d.steps_per_mm
                         << " steps/mm, max " << d.max_speed() << " mm/s, home " << p_.home_position
                         << " mm, travel [" << p_.setup.limits.travel_min << ", "
                         << p_.setup.limits.travel_max << "] mm");
@@ -305,6 +311,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
   std::unique_ptr<Clock> clock_;
   std::unique_ptr<DriveBackend> backend_;
   MockDrive* mock_ = nullptr;
+  std::unique_ptr<HalServoExecutor> hal_;  // backend hal (then backend_ is null)
   std::unique_ptr<StageDriver> driver_;
 
   std::mutex goal_mutex_;  // the goal that cancel may stop

@@ -1,5 +1,6 @@
 #include "erfinv_stage/ros/stage_driver_params.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace erfinv_stage {
@@ -10,7 +11,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
   StageDriverParams p;
   p.stage = load_stage_config(pnh);
   const StageLimits& L = p.stage.limits;
-  p.backend = get_one_of(pnh, "backend", "mock", {"mock", "gpiod"});
+  p.backend = get_one_of(pnh, "backend", "mock", {"mock", "gpiod", "hal"});
 
   DriveConfig& d = p.setup.drive;
   d.steps_per_mm = get_positive(pnh, "steps_per_mm", 160.0);
@@ -81,6 +82,28 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
     f.disconnect_after_edges = get_int_in_range(pnh, "mock/disconnect_after_edges", -1, -1, 1 << 30);
     p.mock.drive = d;
     p.mock.home_position = p.home_position;
+  } else if (p.backend == "hal") {
+    HalServoConfig& h = p.hal;
+    h.component = get_string(pnh, "hal/component", "erfinv_stage");
+    h.streamer = get_int_in_range(pnh, "hal/streamer", 0, 0, 7);
+    h.sampler = get_int_in_range(pnh, "hal/sampler", 0, 0, 7);
+    h.stepgen = get_string(pnh, "hal/stepgen", "stepgen.0");
+    h.servo_thread = get_string(pnh, "hal/servo_thread", "servo");
+    h.sampling.period = get_in_range(pnh, "hal/servo_period", 0.001, 1e-5, 0.1);
+    h.sampling.position_lead =
+        get_in_range(pnh, "hal/position_lead_periods", kStepgenLagPeriods, 0.0, 100.0) * h.sampling.period;
+    h.sampling.max_interpolation_error_px = get_positive(pnh, "hal/max_interpolation_error_px", 0.05);
+    h.sampling.px_per_mm = get_positive(pnh, "hal/px_per_mm", 8.0);
+    h.lead_time = get_in_range(pnh, "hal/lead_time", 0.05, 2 * h.sampling.period, 0.9);
+    h.settle_time = get_in_range(pnh, "hal/settle_time", 0.1, 0.0, 10.0);
+    h.stall_at_tick = get_int_in_range(pnh, "hal/stall_at_tick", -1, -1, 1 << 30);
+    h.stall_time = get_in_range(pnh, "hal/stall_time", 0.3, 0.0, 60.0);
+    h.stop_deceleration = x.stop_deceleration;
+    h.max_speed = L.v_max > 0 ? std::min(L.v_max, d.max_speed()) : d.max_speed();
+    h.max_accel = L.a_max > 0 ? L.a_max : x.stop_deceleration;
+    h.drive = d;
+    h.home_position = p.home_position;
+    h.realtime = x.realtime;
   } else {
     p.gpiod.chip = get_string(pnh, "gpiod/chip", "gpiochip0");
     p.gpiod.consumer = get_string(pnh, "gpiod/consumer", "erfinv_stage");
@@ -97,6 +120,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
 
 std::unique_ptr<DriveBackend> make_drive_backend(const StageDriverParams& params) {
   if (params.backend == "mock") return std::make_unique<MockDrive>(params.mock);
+  if (params.backend == "hal") return nullptr;
   return std::make_unique<GpiodDrive>(params.gpiod);
 }
 

@@ -12,6 +12,7 @@
 
 #include "erfinv_stage/ros/params.hpp"
 #include "erfinv_stage/timing/gpiod_drive.hpp"
+#include "erfinv_stage/timing/hal_servo_executor.hpp"
 #include "erfinv_stage/timing/mock_drive.hpp"
 #include "erfinv_stage/timing/stage_driver.hpp"
 #include "erfinv_stage/timing/stage_job.hpp"
@@ -21,12 +22,13 @@ namespace erfinv_stage {
 
 struct StageDriverParams {
   StageConfig stage;               // limits, axis direction, frames
-  std::string backend = "mock";    // mock | gpiod
+  std::string backend = "mock";    // mock | gpiod | hal
   StageSetup setup;                // what jobs are checked against (limits = stage.limits)
   ExecutorConfig executor;
   StageDriverConfig driver;        // lead time
   MockDriveConfig mock;            // backend mock
   GpiodDriveConfig gpiod;          // backend gpiod
+  HalServoConfig hal;              // backend hal (hal/*)
   double spin_us = 0;              // busy-wait before each deadline
   double home_position = 0;        // mm: count 0 of the step grid
   bool enable_on_start = true;
@@ -39,8 +41,8 @@ struct StageDriverParams {
 
 StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh);
 
-// The backend the parameters name (MockDrive or GpiodDrive; throws BackendError when the GPIO
-// lines cannot be opened).
+// The edge backend the parameters name (MockDrive or GpiodDrive; throws BackendError when the
+// GPIO lines cannot be opened). Null for backend hal: it is a HalServoExecutor (params.hal).
 std::unique_ptr<DriveBackend> make_drive_backend(const StageDriverParams& params);
 
 }  // namespace erfinv_stage
