@@ -1,5 +1,7 @@
-<!-- The lab PC: the STR4 drive on GPIO (libgpiod), a real camera driven by the trigger line.
+<!-- The lab PC: the STR4 drive on GPIO (libgpiod) or through LinuxCNC HAL (backend:=hal), a
+     real camera driven by the trigger line.
        roslaunch erfinv_stage capture.launch image:=/xi/image_raw trigger_mode:=width [rviz:=true]
+       roslaunch erfinv_stage capture.launch backend:=hal hal_config:=mesa_7i96s image:=...
      Start the camera driver yourself (hardware-triggered; exposure by trigger width or by the
      camera), and remap its image topic here. Check config/str4_stage.yaml (GPIO chip, line
      offsets, steps_per_mm) against your wiring before the first move.
@@ -12,6 +14,10 @@
   <arg name="trigger_mode" default="width" doc="width: exposure = trigger pulse; edge: camera sets it"/>
   <arg name="stage_config" default="$(find erfinv_stage)/config/stage.yaml"/>
   <arg name="drive_config" default="$(find erfinv_stage)/config/str4_stage.yaml"/>
+  <arg name="backend" default="gpiod" doc="gpiod: soft timing (user-space edges); hal: LinuxCNC HAL, hard timing"/>
+  <arg name="hal_config" default="mesa_7i96s" doc="backend hal: sim | mesa_7i96s | parport | a path to a .hal file"/>
+  <arg name="hal_file" value="$(eval hal_config if '/' in hal_config else find('erfinv_stage') + '/config/hal/' + hal_config + '.hal')"/>
+  <arg name="hal_sim" value="$(eval backend == 'hal' and hal_config == 'sim')"/>
   <arg name="motion_angle_deg" default="0.0"
        doc="direction the scene moves in the image when the carriage moves +x (PSF angle)"/>
   <arg name="rviz" default="false"/>
@@ -31,11 +37,20 @@
     <param name="angle_deg" value="$(arg motion_angle_deg)"/>
   </node>
 
+  <!-- backend hal: HAL first (scripts/erfinv_hal: RTAPI_UID as root, halrun -U on exit); the
+       driver waits for it (hal/connect_timeout). -->
+  <node if="$(eval backend == 'hal')" pkg="erfinv_stage" type="erfinv_hal" name="hal"
+        args="$(arg hal_file)" output="screen" required="true"/>
+
   <node pkg="nodelet" type="nodelet" name="stage_driver" output="screen" required="true"
         args="load erfinv_stage/StageDriverNodelet $(arg manager)">
     <rosparam file="$(arg stage_config)" command="load"/>
     <rosparam file="$(arg drive_config)" command="load"/>
-    <param name="backend" value="gpiod"/>
+    <rosparam if="$(eval backend == 'hal')" file="$(find erfinv_stage)/config/hal_stage.yaml" command="load"/>
+    <rosparam if="$(arg hal_sim)" file="$(find erfinv_stage)/config/hal/sim_drive.yaml" command="load"/>
+    <param if="$(arg hal_sim)" name="hal/lead_time" value="0.2"/>
+    <param if="$(eval hal_config == 'mesa_7i96s')" name="hal/stepgen" value="hm2_7i96s.0.stepgen.00"/>
+    <param name="backend" value="$(arg backend)"/>
     <param name="trigger_mode" value="$(arg trigger_mode)"/>
   </node>
 

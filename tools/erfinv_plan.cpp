@@ -102,7 +102,7 @@ void add_output_options(po::options_description& d, Options& o) {
        "bound on a T^2/8, px (at --px-per-mm)")
       ("hal-samples", po::value(&o.hal_samples_csv),
        "write the samples the HAL backend streams to FILE.csv: tick,t_s,x_mm,trigger (needs "
-       "--servo-period; t_s = tick x T from t0)")
+       "--servo-period; t_s: the sample's plan time from t0, tick x T - shift)")
       ("px-per-mm", po::value(&o.px_per_mm)->default_value(o.px_per_mm), "magnification, px/mm")
       ("angle-deg", po::value(&o.angle_deg)->default_value(o.angle_deg),
        "motion direction in the image, degrees")
@@ -307,7 +307,7 @@ int run(int argc, char** argv) {
     sp.interpolation_error = interpolation_error_bound(plan.peak_accel, o.servo.period);
     if (!o.hal_samples_csv.empty())
       write_servo_samples_csv(o.hal_samples_csv, servo_samples(plan.move, sp.timeline, o.servo),
-                              o.servo.period);
+                              plan.request.t0);
     servo = sp;
   } else if (!o.hal_samples_csv.empty()) {
     throw InvalidArgument("servo_period", NAN, "--hal-samples needs --servo-period");

@@ -1,5 +1,6 @@
 // erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4,
-// libgpiod lines, or a LinuxCNC HAL stepgen fed one sample per servo tick: backend hal), fires the camera trigger on the same clock, and reports.
+// libgpiod lines, or a LinuxCNC HAL stepgen fed one sample per servo tick: backend hal),
+// fires the camera trigger on the same clock, and reports.
 // It translates: jobs, checks, stop and bookkeeping are timing/ (stage_driver.hpp, capture_job,
 // positioning_job, executed_motion, driver_status). Private (~) interface (README, nodelet table):
 //   action  ~execute         erfinv_stage/ExecuteTrajectory: a CaptureJob. A goal is REJECTED
@@ -83,7 +84,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
       if (backend_) {
         driver_ = std::make_unique<StageDriver>(*backend_, *clock_, p_.executor, home, p_.driver, warn);
       } else {  // hal: the stream into LinuxCNC HAL
-        hal_ = std::make_unique<HalServoExecutor>(*clock_, p_.hal);
+        hal_ = connect_hal();
         driver_ = std::make_unique<StageDriver>(*hal_, *clock_, home, p_.driver, warn);
       }
       if (p_.enable_on_start) driver_->set_enabled(true);
@@ -117,6 +118,21 @@ class StageDriverNodelet : public nodelet::Nodelet {
                         << " steps/mm, max " << d.max_speed() << " mm/s, home " << p_.home_position
                         << " mm, travel [" << p_.setup.limits.travel_min << ", "
                         << p_.setup.limits.travel_max << "] mm");
+  }
+
+  // HAL may still be coming up (hal_stage.launch starts both at once): retry until
+  // ~hal/connect_timeout, then fail with the last reason.
+  std::unique_ptr<HalServoExecutor> connect_hal() {
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(p_.hal_connect_timeout);
+    for (;;) {
+      try {
+        return std::make_unique<HalServoExecutor>(*clock_, p_.hal);
+      } catch (const BackendError& e) {
+        if (ros::WallTime::now() > until) throw;
+        NODELET_INFO_STREAM_THROTTLE(2.0, "waiting for HAL: " << e.what());
+        ros::WallDuration(0.25).sleep();
+      }
+    }
   }
 
   std::string refusal(StageDriver::Refusal why) const {  // kBusy or kDisabled

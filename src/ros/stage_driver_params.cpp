@@ -104,6 +104,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
     h.drive = d;
     h.home_position = p.home_position;
     h.realtime = x.realtime;
+    p.hal_connect_timeout = get_in_range(pnh, "hal/connect_timeout", 15.0, 0.0, 300.0);
   } else {
     p.gpiod.chip = get_string(pnh, "gpiod/chip", "gpiochip0");
     p.gpiod.consumer = get_string(pnh, "gpiod/consumer", "erfinv_stage");

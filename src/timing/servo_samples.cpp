@@ -118,22 +118,19 @@ double max_chord_error(const Trajectory& move, const ServoTimeline& tl, const Se
   return worst;
 }
 
-void write_servo_samples_csv(std::ostream& out, const std::vector<ServoSample>& samples,
-                             double period) {
+void write_servo_samples_csv(std::ostream& out, const std::vector<ServoSample>& samples, double t0) {
   out << "tick,t_s,x_mm,trigger\n";
   char line[128];
   for (const ServoSample& s : samples) {
-    std::snprintf(line, sizeof line, "%zu,%.9f,%.9f,%d\n", s.tick,
-                  static_cast<double>(s.tick) * period, s.x, s.trigger ? 1 : 0);
+    std::snprintf(line, sizeof line, "%zu,%.9f,%.9f,%d\n", s.tick, s.t - t0, s.x, s.trigger ? 1 : 0);
     out << line;
   }
 }
 
-void write_servo_samples_csv(const std::string& path, const std::vector<ServoSample>& samples,
-                             double period) {
+void write_servo_samples_csv(const std::string& path, const std::vector<ServoSample>& samples, double t0) {
   std::ofstream f(path);
   if (!f) throw InvalidArgument("hal-samples file '" + path + "'", NAN, "cannot be opened for writing");
-  write_servo_samples_csv(f, samples, period);
+  write_servo_samples_csv(f, samples, t0);
   if (!f) throw InvalidArgument("hal-samples file '" + path + "'", NAN, "could not be written");
 }
 

@@ -29,6 +29,7 @@ struct StageDriverParams {
   MockDriveConfig mock;            // backend mock
   GpiodDriveConfig gpiod;          // backend gpiod
   HalServoConfig hal;              // backend hal (hal/*)
+  double hal_connect_timeout = 15;  // s: wait this long for HAL at start-up
   double spin_us = 0;              // busy-wait before each deadline
   double home_position = 0;        // mm: count 0 of the step grid
   bool enable_on_start = true;

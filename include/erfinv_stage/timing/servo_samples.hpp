@@ -89,11 +89,10 @@ std::vector<ServoSample> servo_samples(const Trajectory& move, const ServoTimeli
 double max_chord_error(const Trajectory& move, const ServoTimeline& timeline,
                        const ServoSampling& sampling, int per_interval = 16);
 
-// erfinv_plan --hal-samples: header `tick,t_s,x_mm,trigger`, t_s = k T relative to the move's
-// t0, one row per tick. Throws InvalidArgument when the file cannot be written.
-void write_servo_samples_csv(std::ostream& out, const std::vector<ServoSample>& samples,
-                             double period);
-void write_servo_samples_csv(const std::string& path, const std::vector<ServoSample>& samples,
-                             double period);
+// erfinv_plan --hal-samples: header `tick,t_s,x_mm,trigger`, t_s = t_k - t0 (the sample's plan
+// time relative to t0: k T - shift when the move starts at t0), one row per tick. Throws
+// InvalidArgument when the file cannot be written.
+void write_servo_samples_csv(std::ostream& out, const std::vector<ServoSample>& samples, double t0);
+void write_servo_samples_csv(const std::string& path, const std::vector<ServoSample>& samples, double t0);
 
 }  // namespace erfinv_stage
