@@ -31,6 +31,19 @@ std::vector<sensor_msgs::JointState> joints;
 std::vector<ExposureEvent> exposures;
 std::vector<StageTrajectory> commanded;
 
+void on_joint(const sensor_msgs::JointState::ConstPtr& j) {
+  std::lock_guard<std::mutex> l(m);
+  joints.push_back(*j);
+}
+void on_exposure(const ExposureEvent::ConstPtr& e) {
+  std::lock_guard<std::mutex> l(m);
+  exposures.push_back(*e);
+}
+void on_commanded(const StageTrajectory::ConstPtr& c) {
+  std::lock_guard<std::mutex> l(m);
+  commanded.push_back(*c);
+}
+
 CaptureRequest request(double x0, double length) {
   CaptureRequest r;
   r.profile.name = "erfinv";
@@ -64,18 +77,9 @@ class HalStageTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     nh_ = new ros::NodeHandle;
-    subs_.push_back(nh_->subscribe<sensor_msgs::JointState>("joint_states", 1000, [](const auto& j) {
-      std::lock_guard<std::mutex> l(m);
-      joints.push_back(*j);
-    }));
-    subs_.push_back(nh_->subscribe<ExposureEvent>("stage_driver/exposure", 10, [](const auto& e) {
-      std::lock_guard<std::mutex> l(m);
-      exposures.push_back(*e);
-    }));
-    subs_.push_back(nh_->subscribe<StageTrajectory>("stage_driver/commanded", 10, [](const auto& c) {
-      std::lock_guard<std::mutex> l(m);
-      commanded.push_back(*c);
-    }));
+    subs_.push_back(nh_->subscribe("joint_states", 1000, &on_joint));
+    subs_.push_back(nh_->subscribe("stage_driver/exposure", 10, &on_exposure));
+    subs_.push_back(nh_->subscribe("stage_driver/commanded", 10, &on_commanded));
     client_ = new Client("stage_driver/execute", true);
     // HAL loads first (several seconds on a loaded machine), then the driver connects.
     ASSERT_TRUE(client_->waitForServer(ros::Duration(90))) << "the HAL stage driver did not come up";
