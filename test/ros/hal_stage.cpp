@@ -1,8 +1,10 @@
 // rostest: the stage driver on LinuxCNC HAL (test/hal_stage.test: config/hal/sim.hal, 160
 // steps/mm, T = 1 ms, POSIX non-realtime HAL on a loaded VM). Tolerances (stated):
-//   executed (the stepgen's counts every tick, resampled): within 0.5 mm of the plan at every
-//     sample, as the mock rostest (a late servo tick lets the stepgen run ahead by v x lateness;
-//     the tick-level bound is test_timing's HalBackend test), and at xf within 1 step;
+//   executed (the stepgen's counts every tick, resampled): mean |error| <= 0.05 mm (a wrong lead,
+//     shift or clock mapping shows here), every sample within 1 mm (a late servo tick lets the
+//     stepgen run ahead by v x lateness: bursts of 10-15 ms were seen on the load-16 CI VM; the
+//     tick-level bound from HAL's measured lateness is test_timing's HalBackend test), and at xf
+//     within 1 step;
 //   exposure: the trigger pin's rise and fall on the driver's clock within 5 ms of the plan's
 //     window (the plan is shifted by < T onto a tick; late ticks add their lateness), the pulse
 //     0.5 s +- (1 tick + 5 ms).
@@ -116,10 +118,11 @@ TEST_F(HalStageTest, ErfinvCaptureFollowsThePlanWithTheTriggerOnItsTick) {
   for (std::size_t i = 0; i < ex.t.size(); ++i) {
     const double e = std::fabs(ex.x[i] - plan.move.state(ex.t[i]).x);
     sum += e;
-    EXPECT_LE(e, 0.5) << "t = " << ex.t[i];
+    EXPECT_LE(e, 1.0) << "t = " << ex.t[i];
   }
   std::printf("executed vs plan: mean |error| %.4f mm over %zu samples; %s\n", sum / ex.t.size(),
               ex.t.size(), res->message.c_str());
+  EXPECT_LE(sum / ex.t.size(), 0.05);
   EXPECT_NEAR(ex.x.back(), 20.0, kStep + 1e-9);
   ros::Duration(0.3).sleep();
   std::lock_guard<std::mutex> l(m);
