@@ -26,6 +26,9 @@ namespace {
 // k-10 .. k, L_j = how much later tick j ran than the earliest-aligned tick before it (from
 // HAL's timedelta). On a well-timed stretch it is 2 steps.
 constexpr int kLateWindowTicks = 10;
+// The stepgen's correction after a burst overshoots too (its loop aims by maxaccel): measured
+// up to 1.4 x v L on a load-19 2-core VM; allowed 2 x.
+constexpr double kLatenessFactor = 2.0;
 
 // 160 steps/mm (200 x 4 / 5 mm): the capture's peak step rate stays well below the software
 // stepgen's 25 kHz on a 20 us base thread.
@@ -136,7 +139,7 @@ TEST_F(HalBackend, CaptureFollowsThePlanAndTriggersOnItsTick) {
       v = std::max(v, std::fabs(plan.move.state(r.ticks[j].t).v));
     }
     const double err = std::fabs(t.x - t.x_plan);
-    const double allowance = 2 * step + v * L;
+    const double allowance = 2 * step + kLatenessFactor * v * L;
     worst = std::max(worst, err);
     if (L < 200e-6) ++on_time, worst_on_time = std::max(worst_on_time, err);
     EXPECT_LE(err, allowance) << "tick " << k << " t " << t.t << " late " << L;
