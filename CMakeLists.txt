@@ -26,6 +26,9 @@ pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 # GenICam cameras (GigE Vision, USB3 Vision); aravis-0.8.pc also needs libusb-1.0's .pc
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
+# LinuxCNC HAL (linuxcnc-uspace-dev): the hal backend is a HAL userspace component.
+find_library(LINUXCNC_HAL_LIBRARY linuxcnchal REQUIRED)
+find_path(LINUXCNC_INCLUDE_DIR linuxcnc/hal.h REQUIRED)
 
 # ---- messages, services, actions, dynamic_reconfigure (all globbed from their folders) ----
 add_message_files(DIRECTORY msg)
@@ -77,7 +80,8 @@ function(erfinv_component name)
 endfunction()
 
 erfinv_component(core DEPS Eigen3::Eigen Boost::boost ${OpenCV_LIBS})
-erfinv_component(timing DEPS erfinv_stage_core PkgConfig::GPIOD Threads::Threads)
+erfinv_component(timing DEPS erfinv_stage_core PkgConfig::GPIOD Threads::Threads ${LINUXCNC_HAL_LIBRARY})
+target_include_directories(erfinv_stage_timing PRIVATE ${LINUXCNC_INCLUDE_DIR}/linuxcnc)
 erfinv_component(deconvolution DEPS erfinv_stage_core ${OpenCV_LIBS} Threads::Threads)
 erfinv_component(imaging DEPS erfinv_stage_core ${OpenCV_LIBS})
 erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
@@ -180,6 +184,7 @@ install(TARGETS ${ERFINV_NODES} ${ERFINV_TOOLS} ${ERFINV_ROS_TOOLS} ${ERFINV_BEN
 catkin_install_python(PROGRAMS ${TOOL_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config cfg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(PROGRAMS scripts/erfinv_hal DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelet_plugins.xml rviz_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---- tests ----
@@ -196,7 +201,7 @@ if(CATKIN_ENABLE_TESTING)
       target_link_libraries(test_${c} erfinv_stage_${c})
       target_include_directories(test_${c} PRIVATE ${PROJECT_SOURCE_DIR}/src/${c})
       target_compile_definitions(test_${c} PRIVATE
-        ERFINV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data")
+        ERFINV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data" ERFINV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     endif()
   endforeach()
 

@@ -1,5 +1,6 @@
-// erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4 or
-// libgpiod lines) with hard timing, fires the camera trigger on the same clock, and reports.
+// erfinv_stage/StageDriverNodelet: executes planned moves on a STEP/DIR drive (mock STR4,
+// libgpiod lines, or a LinuxCNC HAL stepgen fed one sample per servo tick: backend hal),
+// fires the camera trigger on the same clock, and reports.
 // It translates: jobs, checks, stop and bookkeeping are timing/ (stage_driver.hpp, capture_job,
 // positioning_job, executed_motion, driver_status). Private (~) interface (README, nodelet table):
 //   action  ~execute         erfinv_stage/ExecuteTrajectory: a CaptureJob. A goal is REJECTED
@@ -57,6 +58,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
  public:
   ~StageDriverNodelet() override {
     driver_.reset();  // stops a move and joins the worker, which may still report to the server
+    hal_.reset();
     server_.reset();
   }
 
@@ -79,9 +81,14 @@ class StageDriverNodelet : public nodelet::Nodelet {
       clock_ = std::make_unique<MonotonicClock>(static_cast<std::int64_t>(p_.spin_us * 1e3));
       backend_ = make_drive_backend(p_);
       mock_ = dynamic_cast<MockDrive*>(backend_.get());
-      driver_ = std::make_unique<StageDriver>(*backend_, *clock_, p_.executor,
-                                              p_.setup.drive.grid(p_.home_position), p_.driver,
-                                              [this](const std::string& w) { NODELET_WARN_STREAM(w); });
+      const auto warn = [this](const std::string& w) { NODELET_WARN_STREAM(w); };
+      const StepGrid home = p_.setup.drive.grid(p_.home_position);
+      if (backend_) {
+        driver_ = std::make_unique<StageDriver>(*backend_, *clock_, p_.executor, home, p_.driver, warn);
+      } else {  // hal: the stream into LinuxCNC HAL
+        hal_ = connect_hal();
+        driver_ = std::make_unique<StageDriver>(*hal_, *clock_, home, p_.driver, warn);
+      }
       if (p_.enable_on_start) driver_->set_enabled(true);
     } catch (const std::exception& e) {
       NODELET_FATAL_STREAM("stage driver cannot start: " << e.what());
@@ -96,7 +103,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     publish_static_camera();
 
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
-    updater_->setHardwareID("STR4 (" + backend_->name() + ")");
+    updater_->setHardwareID("STR4 (" + driver_->executor().name() + ")");
     updater_->add("stage driver", this, &StageDriverNodelet::diagnose);
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
     joint_timer_ = nh.createTimer(ros::Duration(1.0 / p_.joint_state_rate),
@@ -110,10 +117,25 @@ class StageDriverNodelet : public nodelet::Nodelet {
                                        [this](GoalHandle gh) { on_cancel(gh); }, false);
     server_->start();
     const DriveConfig& d = p_.setup.drive;
-    NODELET_INFO_STREAM("stage driver ready: backend " << backend_->name() << ", " << d.steps_per_mm
+    NODELET_INFO_STREAM("stage driver ready: backend " << driver_->executor().name() << ", " << d.steps_per_mm
                         << " steps/mm, max " << d.max_speed() << " mm/s, home " << p_.home_position
                         << " mm, travel [" << p_.setup.limits.travel_min << ", "
                         << p_.setup.limits.travel_max << "] mm");
+  }
+
+  // HAL may still be coming up (hal_stage.launch starts both at once): retry until
+  // ~hal/connect_timeout, then fail with the last reason.
+  std::unique_ptr<HalServoExecutor> connect_hal() {
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(p_.hal_connect_timeout);
+    for (;;) {
+      try {
+        return std::make_unique<HalServoExecutor>(*clock_, p_.hal);
+      } catch (const BackendError& e) {
+        if (ros::WallTime::now() > until) throw;
+        NODELET_INFO_STREAM_THROTTLE(2.0, "waiting for HAL: " << e.what());
+        ros::WallDuration(0.25).sleep();
+      }
+    }
   }
 
   std::string refusal(StageDriver::Refusal why) const {  // kBusy or kDisabled
@@ -299,7 +321,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& st) {
-    const DriverStatus s = driver_status(*driver_, *backend_, p_.setup.drive, mock_);
+    const DriverStatus s = driver_status(*driver_, p_.setup.drive, mock_);
     for (const auto& [key, value] : s.values) st.add(key, value);
     st.summary(static_cast<int>(s.level), s.summary);  // OK, WARN, ERROR are 0, 1, 2 in both
   }
@@ -309,6 +331,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
   std::unique_ptr<Clock> clock_;
   std::unique_ptr<DriveBackend> backend_;
   MockDrive* mock_ = nullptr;
+  std::unique_ptr<HalServoExecutor> hal_;  // backend hal (then backend_ is null)
   std::unique_ptr<StageDriver> driver_;
 
   std::mutex goal_mutex_;  // the goal that cancel may stop
