@@ -1,5 +1,7 @@
 #include "erfinv_stage/ros/stage_driver_params.hpp"
 
+#include <sched.h>
+
 #include <cmath>
 
 namespace erfinv_stage {
@@ -30,6 +32,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
   x.realtime.enabled = get_bool(pnh, "realtime", true);
   x.realtime.priority = get_int_in_range(pnh, "realtime_priority", 80, 1, 99);
   x.realtime.lock_memory = get_bool(pnh, "lock_memory", true);
+  x.realtime.cpu = get_int_in_range(pnh, "cpu_affinity", -1, -1, CPU_SETSIZE - 1);
   p.spin_us = get_in_range(pnh, "spin_us", 0.0, 0.0, 10000.0);
   x.lateness_threshold_us = get_positive(pnh, "lateness_threshold_us", 100.0);
   x.abort_lateness_us = get_non_negative(pnh, "abort_lateness_us", 5000.0);

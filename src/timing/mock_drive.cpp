@@ -36,7 +36,10 @@ void MockDrive::set_faults(const MockFaults& f) {
 
 void MockDrive::prepare(const StepSchedule& schedule) {
   std::lock_guard<std::mutex> lock(mutex_);
-  motion_.reserve(motion_.size() + schedule.size() + 1024);
+  // Touch the room now (as the executor does with its record): no page fault while stepping.
+  const std::size_t size = motion_.size();
+  motion_.resize(size + schedule.size() + 1024);
+  motion_.resize(size);
 }
 
 void MockDrive::home() {

@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -10,6 +11,28 @@
 #include <mutex>
 
 namespace erfinv_stage {
+
+ThreadUsage ThreadUsage::now() {
+  ThreadUsage u;
+  rusage r{};
+  if (getrusage(RUSAGE_THREAD, &r) == 0) {
+    u.minor_faults = r.ru_minflt;
+    u.major_faults = r.ru_majflt;
+    u.voluntary_switches = r.ru_nvcsw;
+    u.involuntary_switches = r.ru_nivcsw;
+  }
+  u.cpu = sched_getcpu();
+  return u;
+}
+
+ThreadUsage ThreadUsage::since(const ThreadUsage& s) const {
+  ThreadUsage d = *this;
+  d.minor_faults -= s.minor_faults;
+  d.major_faults -= s.major_faults;
+  d.voluntary_switches -= s.voluntary_switches;
+  d.involuntary_switches -= s.involuntary_switches;
+  return d;
+}
 
 bool lock_process_memory(std::string* warning) {
   static std::once_flag once;
@@ -23,11 +46,33 @@ bool lock_process_memory(std::string* warning) {
   return locked;
 }
 
+namespace {
+
+// Touches `bytes` of this thread's stack below the caller's frame, so that the pages are
+// present (and, under mlockall, locked) before the thread has deadlines to keep.
+__attribute__((noinline)) void prefault_stack(std::size_t bytes) {
+  constexpr std::size_t kChunk = 16 * 1024;
+  volatile unsigned char chunk[kChunk];
+  if (bytes > kChunk) prefault_stack(bytes - kChunk);  // first, so it is no tail call
+  for (std::size_t i = 0; i < kChunk; i += 4096) chunk[i] = 0;
+}
+
+}  // namespace
+
 RealtimeStatus make_thread_realtime(const RealtimeConfig& c) {
   RealtimeStatus s;
   if (!c.enabled) {
     s.warnings.push_back("real-time scheduling disabled by configuration");
     return s;
+  }
+  if (c.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(c.cpu, &set);
+    const int err = c.cpu < CPU_SETSIZE ? pthread_setaffinity_np(pthread_self(), sizeof set, &set) : EINVAL;
+    if (err == 0) s.pinned = true;
+    else s.warnings.push_back("cannot pin the thread to CPU " + std::to_string(c.cpu) + " (" +
+                              std::strerror(err) + "); it runs on any CPU");
   }
   sched_param p{};
   p.sched_priority = std::clamp(c.priority, sched_get_priority_min(SCHED_FIFO),
@@ -43,6 +88,7 @@ RealtimeStatus make_thread_realtime(const RealtimeConfig& c) {
   } else {
     s.warnings.push_back("memory locking disabled by configuration");
   }
+  prefault_stack(c.prefault_stack);
   return s;
 }
 

@@ -183,7 +183,10 @@ void StageDriver::run(const Active& active) {
   std::ostringstream msg;
   msg << (rep.success ? "executed " : "failed ") << rep.id << ": " << r.steps_played << " steps (+"
       << r.ramp_steps << " stop-ramp), final " << rep.final_position << " mm, lateness p50 "
-      << r.stats.p50_us << " p99 " << r.stats.p99_us << " max " << r.stats.max_us << " us";
+      << r.stats.p50_us << " p99 " << r.stats.p99_us << " max " << r.stats.max_us << " us; step thread "
+      << r.usage.minor_faults << " minor + " << r.usage.major_faults << " major page faults, "
+      << r.usage.involuntary_switches << " preemptions, " << r.usage.voluntary_switches
+      << " sleeps, cpu " << r.usage.cpu;
   if (!rep.faults.empty()) msg << "; " << rep.faults.front();
   rep.summary = msg.str();
 

@@ -1,5 +1,7 @@
 #include "erfinv_stage/timing/step_executor.hpp"
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -106,6 +108,7 @@ void StepExecutor::start(std::shared_ptr<const StepSchedule> schedule, std::int6
   position_.store(schedule->position_begin());
   velocity_.store(0);
   thread_ = std::thread([this, s = std::move(schedule), start_ns]() {
+    pthread_setname_np(pthread_self(), "erfinv_step");  // to find it in top -H, perf, /proc
     RealtimeStatus rt;
     if (!clock_.simulated()) rt = make_thread_realtime(config_.realtime);
     try {
@@ -136,6 +139,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
   const StepGrid grid = s.grid();
 
   ExecutionResult r;
+  const ThreadUsage usage_start = ThreadUsage::now();
   r.start_ns = start_ns;
   const std::vector<LineEdge> edges = s.edges();
   // Room for the plan and a stop ramp from top speed: no allocation while playing.
@@ -143,7 +147,10 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
   if (config_.stop_deceleration > 0)
     ramp_reserve += static_cast<std::size_t>(std::min(
         1e6, d.max_speed() * d.max_speed() / (2 * config_.stop_deceleration) * d.steps_per_mm * 2));
-  r.edges.reserve(edges.size() + ramp_reserve);
+  // Touched now (resize, then clear keeps the capacity), within the lead time: a page fault
+  // mid-move waits for the process's memory-map lock, which another thread may hold.
+  r.edges.resize(edges.size() + ramp_reserve);
+  r.edges.clear();
   edges_total_.store(static_cast<std::int64_t>(edges.size()));
   edges_done_.store(0);
   plan_time_.store(s.t_begin);
@@ -321,6 +328,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
   r.valid = r.completed && !r.aborted && !r.stopped && !r.backend_failed;
   r.final_count = st.count;
   r.final_position = grid.position(st.count);
+  r.usage = ThreadUsage::now().since(usage_start);
   std::vector<std::int64_t> late;
   late.reserve(r.edges.size());
   for (const EdgeRecord& e : r.edges) late.push_back(e.actual_ns - e.scheduled_ns);

@@ -2,6 +2,7 @@
 // not permit them the caller gets the reason and carries on (timing is then only measured).
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -11,10 +12,24 @@ struct RealtimeConfig {
   bool enabled = true;  // try SCHED_FIFO + mlockall at all
   int priority = 80;    // SCHED_FIFO priority (1..99)
   bool lock_memory = true;
+  int cpu = -1;         // pin the thread to this CPU (-1: any); keep other work off it (isolcpus)
+  // Stack the thread touches at start (locked by mlockall's MCL_FUTURE, faulted in now, not at
+  // the first deep call inside a move), bytes.
+  std::size_t prefault_stack = 256 * 1024;
+};
+
+// Scheduling events of one thread (getrusage RUSAGE_THREAD), for the lateness diagnosis: page
+// faults and involuntary context switches (preemption) while a move plays.
+struct ThreadUsage {
+  long minor_faults = 0, major_faults = 0;
+  long voluntary_switches = 0, involuntary_switches = 0;
+  int cpu = -1;  // the CPU it ran on last
+  static ThreadUsage now();
+  ThreadUsage since(const ThreadUsage& start) const;
 };
 
 struct RealtimeStatus {
-  bool fifo = false, locked = false;
+  bool fifo = false, locked = false, pinned = false;
   std::vector<std::string> warnings;
   bool realtime() const { return fifo && locked; }
 };

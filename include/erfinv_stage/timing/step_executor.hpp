@@ -54,6 +54,7 @@ struct ExecutionResult {
   bool backend_failed = false;  // the backend threw BackendError
   std::string reason;           // why it did not complete
   RealtimeStatus realtime;
+  ThreadUsage usage;            // of the playing thread over the play: faults, preemptions
   std::int64_t start_ns = 0;    // clock time of the schedule's t_begin
   std::vector<EdgeRecord> edges;
   LatenessStats stats;          // over every edge played (plan and stop ramp)
