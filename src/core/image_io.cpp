@@ -3,6 +3,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <stdlib.h>
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -10,7 +12,10 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <mutex>
 #include <vector>
+
+#include "erfinv_stage/core/resource_limits.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -43,14 +48,33 @@ std::string depth_name(int depth) {
 }
 
 // cv::imread(IMREAD_UNCHANGED) that fails naming the file; `what` is "image" or "PSF TIFF".
+// The image caps go to OpenCV's decoders, which check a file's header before they allocate
+// (they read these variables once, at the first decode; a value the user set is kept).
+void cap_decoders() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    setenv("CV_IO_MAX_IMAGE_PIXELS", std::to_string(limits::kImagePixels).c_str(), 0);
+    setenv("CV_IO_MAX_IMAGE_WIDTH", std::to_string(limits::kImageSide).c_str(), 0);
+    setenv("CV_IO_MAX_IMAGE_HEIGHT", std::to_string(limits::kImageSide).c_str(), 0);
+  });
+}
+
+const std::string kImageCap = "images are capped at " + number(double(limits::kImagePixels)) +
+                              " pixels and " + std::to_string(limits::kImageSide) + " per side";
+
 cv::Mat checked_imread(const std::string& path, const std::string& what) {
+  cap_decoders();
   cv::Mat raw;
   try {
     raw = cv::imread(path, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
-    fail(path, "cannot read " + what + ": " + e.what());
+    fail(path, "cannot read " + what + ": " + e.what() + " (" + kImageCap + ")");
   }
-  if (raw.empty()) fail(path, "cannot read " + what + " (missing file or unsupported format)");
+  if (raw.empty())
+    fail(path, "cannot read " + what + " (missing file, unsupported format, or " + kImageCap + ")");
+  if (raw.total() > limits::kImagePixels || raw.cols > limits::kImageSide || raw.rows > limits::kImageSide)
+    fail(path, what + " of " + std::to_string(raw.cols) + " x " + std::to_string(raw.rows) +
+                   " pixels is too large: " + kImageCap);
   return raw;
 }
 
@@ -141,6 +165,9 @@ cv::Mat read_kernel(const std::string& path) {
       fail(path, "PSF TIFF has " + std::to_string(raw.channels()) + " channels, expected 1");
     if (raw.depth() != CV_32F && raw.depth() != CV_64F)
       fail(path, "PSF TIFF is " + depth_name(raw.depth()) + ", expected 32-bit float");
+    if (raw.total() > limits::kPsfTaps)
+      fail(path, "PSF TIFF has " + std::to_string(raw.total()) + " taps; PSFs are capped at " +
+                     number(double(limits::kPsfTaps)));
     raw.convertTo(kernel, CV_32F);
     return kernel;
   }
@@ -150,6 +177,7 @@ cv::Mat read_kernel(const std::string& path) {
   std::vector<std::vector<float>> rows;
   std::string line;
   int line_no = 0;
+  std::size_t taps = 0;
   while (std::getline(in, line)) {
     ++line_no;
     const std::string t = trim(line);
@@ -170,6 +198,9 @@ cv::Mat read_kernel(const std::string& path) {
       if (f.empty() || res.ec != std::errc() || res.ptr != last)
         fail(path, "line " + std::to_string(line_no) + ", column " + std::to_string(col) +
                        ": '" + f + "' is not a number");
+      if (++taps > limits::kPsfTaps)
+        fail(path, "line " + std::to_string(line_no) + ": more than " +
+                       number(double(limits::kPsfTaps)) + " values; PSFs are capped at that many taps");
       row.push_back(static_cast<float>(v));
     }
     if (!t.empty() && t.back() == ',')

@@ -4,6 +4,7 @@
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/core/resource_limits.hpp"
 #include "psf_raster.hpp"
 
 namespace erfinv_stage {
@@ -56,6 +57,10 @@ cv::Mat rasterize_line_measure(const std::function<double(double)>& cdf, double 
   double c, s;
   direction(angle_deg, c, s);
   const double reach = std::max(std::fabs(y_lo), std::fabs(y_hi)) * px_per_mm;
+  // Before any int cast or allocation: the kernel's size, and the crossings kept per pixel.
+  require_within_cap("PSF taps",
+                     (2 * std::ceil(reach * std::fabs(c)) + 1) * (2 * std::ceil(reach * std::fabs(s)) + 1),
+                     limits::kPsfTaps, "lower px_per_mm or the window's length");
   const int hx = half_size(reach * std::fabs(c)), hy = half_size(reach * std::fabs(s));
   cv::Mat k = cv::Mat::zeros(2 * hy + 1, 2 * hx + 1, CV_64F);
   // Pixel (row, col) covers [col - 1/2, col + 1/2] x [row - 1/2, row + 1/2]; y = 0 is (hy, hx).

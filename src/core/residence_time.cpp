@@ -6,11 +6,12 @@
 #include <string>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/resource_limits.hpp"
 
 namespace erfinv_stage {
 
 namespace {
-constexpr double kMaxBins = 1e8;  // beyond this the bin width is surely a unit mistake
+constexpr double kMaxBins = static_cast<double>(limits::kResidenceBins);
 }
 
 double ResidenceTime::total() const { return std::accumulate(time.begin(), time.end(), 0.0); }
@@ -48,7 +49,7 @@ ResidenceTime residence_time(const std::vector<double>& t, const std::vector<dou
                             data_min);
   }
   const double span_bins = std::ceil((data_max - x_min) / bin_width);
-  if (span_bins > kMaxBins)
+  if (!(span_bins <= kMaxBins))
     throw InvalidArgument("bin_width", bin_width,
                           "gives " + number(span_bins) + " bins over [" + number(x_min) + ", " +
                               number(data_max) + "] mm; at most " + number(kMaxBins),

@@ -6,6 +6,7 @@
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/resource_limits.hpp"
 
 namespace erfinv_stage {
 
@@ -48,10 +49,11 @@ std::vector<TrajectoryState> Trajectory::sample(double dt) const {
   if (segments_.empty()) throw InvalidArgument("trajectory segments", 0, "must not be empty");
   const double t0 = t_begin(), t1 = t_end();
   const double n_intervals = std::ceil((t1 - t0) / dt - 1e-9);
-  constexpr double kMaxSamples = 1e8;  // ~3 GB of states: a request this dense is a mistake
-  if (n_intervals + 1 > kMaxSamples)
+  constexpr double kMaxSamples = static_cast<double>(limits::kTrajectorySamples);
+  if (!(n_intervals + 1 <= kMaxSamples))
     throw InvalidArgument("dt", dt,
-                          "gives more than 1e8 samples over " + number(t1 - t0) + " s; must be >= " +
+                          "gives more than " + number(kMaxSamples) + " samples over " +
+                              number(t1 - t0) + " s (the cap on one request); must be >= " +
                               number((t1 - t0) / (kMaxSamples - 1)),
                           (t1 - t0) / (kMaxSamples - 1));
   const std::size_t n = static_cast<std::size_t>(std::max(0.0, n_intervals));

@@ -2,6 +2,7 @@
 
 #include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/resource_limits.hpp"
 
 namespace erfinv_stage {
 
@@ -19,7 +20,7 @@ RlBoundary parse_rl_boundary(const std::string& name) {
 }
 
 void validate(const RlOptions& o) {
-  require_in_range("iterations", o.iterations, 0, 1000000);
+  require_in_range("iterations", o.iterations, 0, limits::kIterations);
   if (o.init == RlInit::Constant) require_positive("init_value", o.init_value);
   require_non_negative("damping", o.damping);
   require_non_negative("readout", o.readout);

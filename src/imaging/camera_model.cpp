@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/resource_limits.hpp"
 
 namespace erfinv_stage {
 
@@ -31,8 +32,10 @@ cv::Point2d CameraModel::image_motion_direction() const {
 
 void CameraModel::validate() const {
   px_per_mm();
-  require_at_least("sensor_width", sensor_width, 1);
-  require_at_least("sensor_height", sensor_height, 1);
+  require_in_range("sensor_width", sensor_width, 1, limits::kImageSide);
+  require_in_range("sensor_height", sensor_height, 1, limits::kImageSide);
+  require_within_cap("sensor pixels", double(sensor_width) * sensor_height, limits::kImagePixels,
+                     "a smaller sensor or ROI");
   require_finite("motion_angle_deg", motion_angle_deg);
   max_digital_number(bit_depth);
   if (!roi.empty()) {

@@ -7,6 +7,7 @@
 #include <boost/math/tools/roots.hpp>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/resource_limits.hpp"
 
 namespace erfinv_stage {
 
@@ -15,7 +16,6 @@ namespace {
 constexpr double kCertificate = 10e-9;   // s: the guaranteed bound on every step time
 constexpr double kSolveTolerance = 1e-9;  // s: the fallback solve's bracket width
 constexpr double kGridSlack = StepGrid::kRounding;  // mm: a grid point this close to a segment end is reached
-constexpr std::size_t kMaxSteps = 100000000;
 
 // True when the planned position 10 ns either side of t brackets x (in the segment's direction),
 // i.e. the true crossing lies within 10 ns of t.
@@ -143,20 +143,37 @@ StepSchedule build_step_schedule(const Trajectory& move, const DriveConfig& driv
                               " mm) of the carriage's step position " +
                               number(s.position_begin()) + " mm");
 
+  // The step count before any allocation (segments are monotone): the cap, then one reserve.
+  double distance = 0;
+  for (const auto& segp : move.segments()) {
+    const double x_begin = segp->state(segp->t_begin()).x, x_end = segp->state(segp->t_end()).x;
+    require_finite("segment end position", x_end);
+    distance += std::fabs(x_end - x_begin);
+  }
+  const double steps = distance * drive.steps_per_mm;
+  require_within_cap("step count", steps, limits::kSteps,
+                     number(distance) + " mm of travel at " + number(drive.steps_per_mm) +
+                         " steps/mm; lower steps_per_mm or the distance");
+  const std::size_t room = static_cast<std::size_t>(steps) + move.segments().size() + 1;
+  s.t.reserve(room);
+  s.dir.reserve(room);
+  s.v.reserve(room);
+  s.count.reserve(room);
+
   std::int64_t n = count_begin;
   for (const auto& segp : move.segments()) {
     const TrajectorySegment& seg = *segp;
     const int d = seg.direction();
     if (d == 0) continue;
     const double x_end = seg.state(seg.t_end()).x;
-    require_finite("segment end position", x_end);
     for (;;) {
       const std::int64_t next = n + d;
       const double x = grid.position(next);
       if (d > 0 ? x > x_end + kGridSlack : x < x_end - kGridSlack) break;
-      if (s.t.size() >= kMaxSteps)
+      if (s.t.size() >= room)  // rounding at the ends cannot add this many; a guard, not a cap
         throw InvalidArgument("step count", static_cast<double>(s.t.size()),
-                              "must be <= " + number(kMaxSteps) + " per move");
+                              "exceeds the " + number(static_cast<double>(room)) +
+                                  " steps the move's distance allows");
       const double t = step_time(seg, x, d, &s.numeric_fallbacks);
       s.t.push_back(t);
       s.dir.push_back(static_cast<std::int8_t>(d));
@@ -181,6 +198,8 @@ StepSchedule step_schedule_from_times(const DriveConfig& drive, double x_origin,
                                       std::int64_t count_begin, double t_begin, double t_end,
                                       std::vector<double> t, std::vector<std::int8_t> dir) {
   drive.validate();
+  require_within_cap("step count", static_cast<double>(t.size()), limits::kSteps,
+                     "split the move");
   if (t.size() != dir.size())
     throw InvalidArgument("step directions", static_cast<double>(dir.size()),
                           "must have one per step time (" + std::to_string(t.size()) + ")");

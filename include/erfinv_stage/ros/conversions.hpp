@@ -22,6 +22,7 @@
 #include "erfinv_stage/core/exposure_profile.hpp"
 #include "erfinv_stage/core/profile_factory.hpp"
 #include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/core/resource_limits.hpp"
 #include "erfinv_stage/core/trajectory.hpp"
 #include "erfinv_stage/timing/executed_motion.hpp"
 #include "erfinv_stage/timing/lateness_stats.hpp"
@@ -53,7 +54,7 @@ CaptureSpec to_msg(const CaptureRequest& request);
 // and the spec and limits it was planned from. header is left default (stamp 0 = not yet
 // executed; the stage driver re-stamps it) except header.frame_id, left to the caller.
 // Throws InvalidArgument when sample_dt is not positive or would give more than kMaxSamples.
-constexpr std::size_t kMaxTrajectorySamples = 2000000;
+constexpr std::size_t kMaxTrajectorySamples = limits::kMessageSamples;
 StageTrajectory to_msg(const CapturePlan& plan, double sample_dt, const std::string& trajectory_id);
 // The request a StageTrajectory was planned from (its spec + limits).
 CaptureRequest to_request(const StageTrajectory& msg);
