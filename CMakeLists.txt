@@ -8,6 +8,26 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
+# scripts/test --sanitize: AddressSanitizer + UndefinedBehaviorSanitizer, in a build folder of
+# its own (build-sanitize/). Any UB report fails the run (no recovery).
+option(ERFINV_SANITIZE "build with ASan and UBSan" OFF)
+if(ERFINV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# scripts/fuzz: libFuzzer targets (fuzz/*.cpp) with clang, in build-fuzz/. The libraries get
+# coverage instrumentation and ASan + UBSan; nothing else changes.
+option(ERFINV_FUZZ "build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(ERFINV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ERFINV_FUZZ needs clang (scripts/fuzz configures clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(ROS_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
   visualization_msgs diagnostic_msgs diagnostic_updater actionlib actionlib_msgs tf2 tf2_ros
@@ -137,6 +157,28 @@ foreach(name ${ERFINV_BENCHES})
     target_link_libraries(${name} benchmark::benchmark)
   endif()
 endforeach()
+
+# ---- fuzz targets (ERFINV_FUZZ): fuzz/<name>.cpp, one libFuzzer binary each, in build-fuzz/fuzz/ ----
+if(ERFINV_FUZZ)
+  file(GLOB FUZZ_SRCS CONFIGURE_DEPENDS fuzz/*.cpp)
+  foreach(src ${FUZZ_SRCS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    # fuzz_ros_*: the ROS layer; the others need only core and timing (a quicker build).
+    if(name MATCHES "^fuzz_ros_")
+      target_link_libraries(${name} erfinv_stage_ros)
+    else()
+      target_link_libraries(${name} erfinv_stage_timing)
+    endif()
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    foreach(c ${ERFINV_COMPONENTS})
+      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/${c})
+    endforeach()
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+    list(APPEND ERFINV_FUZZERS ${name})
+  endforeach()
+  add_custom_target(fuzzers DEPENDS ${ERFINV_FUZZERS})
+endif()
 
 # ---- install: libraries, nodes, tools, benchmarks, plugin XML, headers, launch/config/cfg/rviz ----
 # (generate_messages and generate_dynamic_reconfigure_options install the message headers and
