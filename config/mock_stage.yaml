@@ -29,6 +29,12 @@ realtime: true
 realtime_priority: 80
 # mlockall(MCL_CURRENT | MCL_FUTURE): no page faults while stepping.
 lock_memory: true
+# Pin the step thread to this CPU (-1: any). Keep other work off that CPU (taskset the other
+# processes, or isolcpus=N on the kernel command line); launch/mock_capture.launch: step_cpu.
+cpu_affinity: -1
+# Heap touched at start-up and kept, MB (0..4096; 0: none). Process-wide (malloc stops trimming
+# and mmap-ing): set it only where the stage driver has a process of its own.
+prefault_heap_mb: 0
 # Busy-wait the last N us before each deadline (0: sleep only; costs a core while moving).
 spin_us: 0.0
 # Edges later than this are counted in the timing statistics, us (> 0).
@@ -91,3 +97,8 @@ mock:
   stall_after_steps: -1
   # The drive disconnects after N edges (-1: off).
   disconnect_after_edges: -1
+  # A load hiccup: the step thread is held hiccup_us (0..1e6; 0: off) at edge hiccup_after_edges
+  # (>= 1) of the first hiccup_moves moves that reach it; beyond abort_lateness_us it aborts the move.
+  hiccup_us: 0.0
+  hiccup_after_edges: 200
+  hiccup_moves: 1

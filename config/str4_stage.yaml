@@ -25,6 +25,8 @@ dir_hold_us: 5.0
 realtime: true            # SCHED_FIFO + mlockall (warn and carry on when not permitted)
 realtime_priority: 80     # SCHED_FIFO priority, 1..99
 lock_memory: true         # mlockall(MCL_CURRENT | MCL_FUTURE)
+cpu_affinity: -1          # pin the step thread to this CPU (-1: any); isolcpus= that CPU
+prefault_heap_mb: 32      # heap touched at start-up and kept, MB (0..4096; own process only)
 spin_us: 20.0             # busy-wait the last N us before each deadline (less jitter, one core)
 lateness_threshold_us: 50.0  # edges later than this are counted, us
 abort_lateness_us: 2000.0    # an edge later than this aborts the move (stop ramp), us; 0: never

@@ -18,10 +18,17 @@
   <arg name="rviz_config" default="$(find erfinv_stage)/config/erfinv_stage.rviz"/>
   <arg name="record" default="false"/>
   <arg name="manager" default="erfinv_manager"/>
+  <arg name="stage_manager" default="stage_manager"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
         required="true">
     <param name="num_worker_threads" value="8"/>
+  </node>
+  <!-- The stage driver in a process of its own: its step thread shares no memory-map lock with
+       the image nodelets, and it locks and pre-faults its memory at start-up. -->
+  <node pkg="nodelet" type="nodelet" name="$(arg stage_manager)" args="manager" output="screen"
+        required="true">
+    <param name="num_worker_threads" value="4"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="planner" output="screen" required="true"
@@ -32,7 +39,7 @@
   </node>
 
   <node pkg="nodelet" type="nodelet" name="stage_driver" output="screen" required="true"
-        args="load erfinv_stage/StageDriverNodelet $(arg manager)">
+        args="load erfinv_stage/StageDriverNodelet $(arg stage_manager)">
     <rosparam file="$(arg stage_config)" command="load"/>
     <rosparam file="$(arg drive_config)" command="load"/>
     <param name="backend" value="gpiod"/>

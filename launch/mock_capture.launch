@@ -1,4 +1,6 @@
-<!-- The whole stack on the mock stage and the mock camera, every nodelet in one manager.
+<!-- The whole stack on the mock stage and the mock camera: the stage driver in a nodelet
+     manager of its own (its step thread must not share a process, and so a memory-map lock and
+     page faults, with the renderer's image buffers), every other nodelet in a second one.
        roslaunch erfinv_stage mock_capture.launch [rviz:=true] [record:=true]
          [profile:=erfinv] [entry_speed:=50] [gamma:=3]
          [fault_lag:=0.02] [fault_scale_error:=0.02] [fault_torque_accel_limit:=0] ...
@@ -25,10 +27,13 @@
   <arg name="fault_trigger_latency" default="0.0" doc="trigger latency, s"/>
   <arg name="fault_torque_accel_limit" default="0.0" doc="missed steps above this accel, mm/s^2 (0: off)"/>
   <arg name="fault_stall_after_steps" default="-1" doc="stall after N steps (-1: off)"/>
-  <!-- mlockall of the whole manager (every image buffer included) costs ~0.4 s at the first move
-       on this VM, which made its first step late beyond abort_lateness_us; the mock keeps
-       SCHED_FIFO but does not lock memory unless asked. -->
-  <arg name="lock_memory" default="false" doc="mlockall in the stage driver's step thread"/>
+  <!-- The stage driver's process is small (no image buffers), so it locks its memory at start-up
+       (mlockall, then stack and heap pre-faulted): no page fault while stepping. -->
+  <arg name="lock_memory" default="true" doc="mlockall the stage driver's process at start-up"/>
+  <arg name="step_cpu" default="-1"
+       doc="pin the step thread to this CPU (-1: do not pin); pair with other_cpus"/>
+  <arg name="other_cpus" default=""
+       doc="taskset CPU list for the other manager, e.g. 0 to keep the renderer off step_cpu 1 ('': any)"/>
   <arg name="abort_lateness_us" default="" doc="override config/mock_stage.yaml's abort bound, us (0: never)"/>
   <!-- mock camera: a smaller sensor makes every phase faster -->
   <arg name="sensor_width" default="1936"/>
@@ -37,10 +42,16 @@
   <arg name="stream_rate" default="200.0"/>
   <arg name="image_timeout" default="60.0" doc="coordinator: exposure / refined PSF within this after the move, s"/>
   <arg name="manager" default="erfinv_manager"/>
+  <arg name="stage_manager" default="stage_manager"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
-        required="true">
+        required="true" launch-prefix="$(eval ('taskset -c ' + other_cpus) if other_cpus else '')">
     <param name="num_worker_threads" value="8"/>
+  </node>
+  <!-- the stage driver's own process: its services and action need few worker threads -->
+  <node pkg="nodelet" type="nodelet" name="$(arg stage_manager)" args="manager" output="screen"
+        required="true">
+    <param name="num_worker_threads" value="4"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="planner" output="screen" required="true"
@@ -55,11 +66,13 @@
   </node>
 
   <node pkg="nodelet" type="nodelet" name="stage_driver" output="screen" required="true"
-        args="load erfinv_stage/StageDriverNodelet $(arg manager)">
+        args="load erfinv_stage/StageDriverNodelet $(arg stage_manager)">
     <rosparam file="$(find erfinv_stage)/config/stage.yaml" command="load"/>
     <rosparam file="$(find erfinv_stage)/config/mock_stage.yaml" command="load"/>
     <param name="backend" value="mock"/>
     <param name="lock_memory" value="$(arg lock_memory)"/>
+    <param name="cpu_affinity" value="$(arg step_cpu)"/>
+    <param name="prefault_heap_mb" value="32"/>
     <param if="$(eval abort_lateness_us != '')" name="abort_lateness_us" value="$(arg abort_lateness_us)"/>
     <param name="mock/lag" value="$(arg fault_lag)"/>
     <param name="mock/scale_error" value="$(arg fault_scale_error)"/>

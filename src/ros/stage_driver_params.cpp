@@ -33,6 +33,8 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
   x.realtime.priority = get_int_in_range(pnh, "realtime_priority", 80, 1, 99);
   x.realtime.lock_memory = get_bool(pnh, "lock_memory", true);
   x.realtime.cpu = get_int_in_range(pnh, "cpu_affinity", -1, -1, CPU_SETSIZE - 1);
+  x.realtime.prefault_heap =
+      static_cast<std::size_t>(get_int_in_range(pnh, "prefault_heap_mb", 0, 0, 4096)) << 20;
   p.spin_us = get_in_range(pnh, "spin_us", 0.0, 0.0, 10000.0);
   x.lateness_threshold_us = get_positive(pnh, "lateness_threshold_us", 100.0);
   x.abort_lateness_us = get_non_negative(pnh, "abort_lateness_us", 5000.0);
@@ -82,6 +84,9 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
     f.trigger_latency = get_in_range(pnh, "mock/trigger_latency", 0.0, 0.0, 1.0);
     f.stall_after_steps = get_int_in_range(pnh, "mock/stall_after_steps", -1, -1, 1 << 30);
     f.disconnect_after_edges = get_int_in_range(pnh, "mock/disconnect_after_edges", -1, -1, 1 << 30);
+    f.hiccup_us = get_in_range(pnh, "mock/hiccup_us", 0.0, 0.0, 1e6);
+    f.hiccup_after_edges = get_int_in_range(pnh, "mock/hiccup_after_edges", 200, 1, 1 << 30);
+    f.hiccup_moves = get_int_in_range(pnh, "mock/hiccup_moves", 1, 0, 1000000);
     p.mock.drive = d;
     p.mock.home_position = p.home_position;
   } else {

@@ -1,5 +1,6 @@
 #include "erfinv_stage/timing/realtime.hpp"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -7,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 
@@ -44,6 +46,19 @@ bool lock_process_memory(std::string* warning) {
   });
   if (!locked && warning) *warning = why;
   return locked;
+}
+
+void prefault_heap(std::size_t bytes) {
+  static std::once_flag once;
+  if (bytes == 0) return;
+  std::call_once(once, [bytes] {
+    mallopt(M_TRIM_THRESHOLD, -1);  // freed memory stays with the process
+    mallopt(M_MMAP_MAX, 0);         // large blocks come from the (locked) heap too
+    auto* p = static_cast<volatile unsigned char*>(std::malloc(bytes));
+    if (!p) return;
+    for (std::size_t i = 0; i < bytes; i += 4096) p[i] = 0;
+    std::free(const_cast<unsigned char*>(p));
+  });
 }
 
 namespace {

@@ -37,8 +37,9 @@ struct LineState {
 StepExecutor::StepExecutor(DriveBackend& backend, Clock& clock, ExecutorConfig config)
     : backend_(backend), clock_(clock), config_(config) {
   // Lock memory now: mlockall of a big process takes ~100 ms, too long to do inside a move.
-  if (!clock_.simulated() && config_.realtime.enabled && config_.realtime.lock_memory)
-    lock_process_memory(nullptr);
+  if (!clock_.simulated() && config_.realtime.enabled && config_.realtime.lock_memory &&
+      lock_process_memory(nullptr))
+    prefault_heap(config_.realtime.prefault_heap);
 }
 
 StepExecutor::~StepExecutor() {
@@ -141,6 +142,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
   ExecutionResult r;
   const ThreadUsage usage_start = ThreadUsage::now();
   r.start_ns = start_ns;
+  r.abort_lateness_us = config_.abort_lateness_us;
   const std::vector<LineEdge> edges = s.edges();
   // Room for the plan and a stop ramp from top speed: no allocation while playing.
   std::size_t ramp_reserve = 64;

@@ -16,6 +16,10 @@ struct RealtimeConfig {
   // Stack the thread touches at start (locked by mlockall's MCL_FUTURE, faulted in now, not at
   // the first deep call inside a move), bytes.
   std::size_t prefault_stack = 256 * 1024;
+  // Heap touched and kept at start-up, bytes (0: none): with it, malloc no longer trims nor
+  // uses mmap, so the thread's allocations come from pages already locked (process-wide: for a
+  // process of its own, as launch/mock_capture.launch gives the stage driver).
+  std::size_t prefault_heap = 0;
 };
 
 // Scheduling events of one thread (getrusage RUSAGE_THREAD), for the lateness diagnosis: page
@@ -41,5 +45,9 @@ RealtimeStatus make_thread_realtime(const RealtimeConfig& config);
 // process takes ~100 ms, so the executor does it when constructed, not when a move starts.
 // Returns false with the reason in *warning when not permitted.
 bool lock_process_memory(std::string* warning);
+
+// Once per process: stops malloc from trimming or mmap-ing (M_TRIM_THRESHOLD, M_MMAP_MAX), then
+// allocates, touches and frees `bytes`, so later allocations reuse resident (locked) pages.
+void prefault_heap(std::size_t bytes);
 
 }  // namespace erfinv_stage
