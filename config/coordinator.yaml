@@ -9,6 +9,11 @@ move_timeout_margin: 10.0  # the move must end within t_f + this
 image_timeout: 10.0        # the exposure must arrive within this after the move ends
 psf_timeout: 10.0          # the refined PSF (motion_estimator/psf) within this after the image
 
+# A move the stage driver aborts for lateness (an edge later than its abort_lateness_us: load on
+# the PC) is moved back to x0 and tried again this many times (0..3; 0: fail at once). The
+# report counts the attempts (attempts, retries) and the message says RETRIED.
+lateness_retries: 1
+
 # An image belongs to the capture when its stamp is the exposure start within this, s.
 stamp_tolerance: 0.005
 

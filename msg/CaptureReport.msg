@@ -6,7 +6,9 @@ string profile
 float64 delta
 float64 t_final
 float64 control_effort
-TimingStats timing
+TimingStats timing        # of the last move tried
+uint32 attempts           # moves tried: 1, or more when a lateness abort was retried (lateness_retries)
+string[] retries          # one per retried move: why it was aborted, with its lateness figures
 ExposureEvent exposure
 string[] psf_sources      # e.g. expected, measured (fallback: ...)
 float64 mse_blurred       # NaN when no latent view is known

@@ -100,15 +100,17 @@ int main(int argc, char** argv) {
         all_ok = false;
         std::cerr << "erfinv_capture: " << name << " failed: " << report.message << "\n";
       }
+      for (const std::string& retry : report.retries)
+        std::cerr << "erfinv_capture: " << name << " RETRIED: " << retry << "\n";
       reports.push_back(report);
     }
 
-    std::printf("\n%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", "profile", "delta_mm", "t_f_s",
-                "E", "p99_us", "mse_blurred", "mse_expected", "mse_refined", "psf");
+    std::printf("\n%-10s %9s %7s %10s %9s %5s %12s %14s %13s %s\n", "profile", "delta_mm",
+                "t_f_s", "E", "p99_us", "tries", "mse_blurred", "mse_expected", "mse_refined", "psf");
     for (const auto& r : reports) {
-      std::printf("%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", r.profile.c_str(),
+      std::printf("%-10s %9s %7s %10s %9s %5u %12s %14s %13s %s\n", r.profile.c_str(),
                   cell(r.delta, 6).c_str(), cell(r.t_final).c_str(),
-                  cell(r.control_effort).c_str(), cell(r.timing.p99_us).c_str(),
+                  cell(r.control_effort).c_str(), cell(r.timing.p99_us).c_str(), r.attempts,
                   cell(r.mse_blurred).c_str(), cell(r.mse_restored_expected).c_str(),
                   cell(r.mse_restored_refined).c_str(),
                   r.success ? boost::join(r.psf_sources, "+").c_str()
@@ -134,6 +136,10 @@ int main(int argc, char** argv) {
           << ", \"lateness_p50_us\": " << json_number(r.timing.p50_us)
           << ", \"lateness_p99_us\": " << json_number(r.timing.p99_us)
           << ", \"lateness_max_us\": " << json_number(r.timing.max_us)
+          << ", \"attempts\": " << r.attempts << ", \"retries\": [";
+        for (std::size_t k = 0; k < r.retries.size(); ++k)
+          f << (k ? ", " : "") << json_string(r.retries[k]);
+        f << "]"
           << ", \"mse_blurred\": " << json_number(r.mse_blurred)
           << ", \"mse_restored_expected\": " << json_number(r.mse_restored_expected)
           << ", \"mse_restored_refined\": " << json_number(r.mse_restored_refined)

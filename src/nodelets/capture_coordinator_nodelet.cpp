@@ -13,7 +13,9 @@
 //   publishes ~restored, ~restored_expected (32FC1, the exposure's header), ~report (latched)
 //
 // Every wait has a timeout (parameters below); a capture that times out or is cancelled
-// stops the stage and fails with the reason.
+// stops the stage and fails with the reason. A move the driver aborted for lateness (an edge
+// later than its abort_lateness_us) is positioned and tried again up to ~lateness_retries
+// times; the report counts the attempts and gives each retry's figures.
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <erfinv_stage/MoveTo.h>
@@ -135,6 +137,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
       positioning_timeout_ = params::get_positive(pnh, "positioning_timeout", 30.0);
       position_tolerance_ = params::get_positive(pnh, "position_tolerance", 0.001);
       joint_name_ = params::get_string(pnh, "joint_name", "carriage");
+      lateness_retries_ = params::get_int_in_range(pnh, "lateness_retries", 1, 0, 3);
     } catch (const InvalidArgument& e) {
       NODELET_FATAL_STREAM("coordinator cannot start: " << e.what());
       throw;
@@ -264,48 +267,28 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     report.control_effort = traj.control_effort;
     check_cancel("planning");
 
-    // ---- positioning: the driver runs a plan only from where the carriage is ----
-    position_at(gh, traj.x.front());
-    check_cancel("positioning");
-
-    // ---- moving and exposing ----
-    feedback(gh, "moving", 0.05);
-    if (!stage_->waitForServer(ros::Duration(plan_timeout_)))
-      throw CaptureFailed("moving: action stage_driver/execute not available within " +
-                          number(plan_timeout_) + " s");
-    images_.clear();
-    latents_.clear();
-    psfs_.clear();
-    ExecuteTrajectoryGoal stage_goal;
-    stage_goal.trajectory = traj;
-    stage_->sendGoal(
-        stage_goal, StageClient::SimpleDoneCallback(), StageClient::SimpleActiveCallback(),
-        // by value: a late feedback must not reach this frame after it has returned.
-        // Exposing: the driver's plan time lies in the exposure window; progress: edges played.
-        [this, gh, start = traj.exposure_start, end = traj.exposure_end](
-            const ExecuteTrajectoryFeedbackConstPtr& fb) mutable {
-          const bool exposing = fb->t >= start && fb->t <= end;
-          feedback(gh, exposing ? "exposing" : "moving", 0.05 + 0.55 * fb->progress);
-        });
-    const auto move_deadline = std::chrono::steady_clock::now() +
-                               std::chrono::duration<double>(traj.t_final + move_timeout_margin_);
-    while (!stage_->getState().isDone()) {
-      if (stopping()) {
-        stage_->cancelGoal();  // the driver brings the stage to rest within its limits
-        stage_->waitForResult(ros::Duration(move_timeout_margin_));
-        check_cancel("moving");
-      }
-      if (std::chrono::steady_clock::now() > move_deadline) {
-        stage_->cancelGoal();
-        stage_->waitForResult(ros::Duration(move_timeout_margin_));
-        throw CaptureFailed("moving: the stage did not finish within t_f + " +
-                            number(move_timeout_margin_) + " s");
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    // ---- positioning, moving and exposing; a move aborted for lateness is tried again ----
+    ExecuteTrajectoryResultConstPtr moved;
+    for (report.attempts = 1;; ++report.attempts) {
+      position_at(gh, traj.x.front());
+      check_cancel("positioning");
+      moved = execute(gh, traj);
+      report.timing = moved->timing;
+      if (moved->success) break;
+      if (!moved->timing.aborted_late) throw CaptureFailed("moving: " + moved->message);
+      const std::string why = "aborted for lateness (" + lateness_figures(moved->timing) + "): " +
+                              moved->message;
+      if (static_cast<int>(report.attempts) > lateness_retries_)
+        throw CaptureFailed("moving: attempt " + std::to_string(report.attempts) + " of " +
+                            std::to_string(lateness_retries_ + 1) + " " + why);
+      report.retries.push_back("attempt " + std::to_string(report.attempts) + " " + why);
+      NODELET_WARN_STREAM("capture " << traj.trajectory_id << ": RETRY: attempt " << report.attempts
+                                     << " " << why << "; trying again (lateness_retries "
+                                     << lateness_retries_ << ")");
+      std::lock_guard<std::mutex> lock(position_mutex_);
+      carriage_mm_ = moved->final_position;  // where the stop ramp left it
+      have_position_ = true;
     }
-    const auto moved = stage_->getResult();
-    if (!moved || !moved->success)
-      throw CaptureFailed("moving: " + (moved ? moved->message : std::string("no result")));
     report.timing = moved->timing;
     report.exposure = moved->exposure;
 
@@ -389,6 +372,56 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     feedback(gh, "done", 1.0);
     report.message = "captured " + report.profile + " in " + number(report.t_final) +
                      " s; restored with " + eval.restorations.back().psf_source + " PSF";
+    if (report.attempts > 1)
+      report.message += "; RETRIED: the move took " + std::to_string(report.attempts) +
+                        " attempts (" + report.retries.front() + ")";
+  }
+
+  // Runs `traj` on stage_driver/execute and returns the driver's result (success or not); throws
+  // on a cancel, a timeout or a missing server (the stage is stopped first).
+  ExecuteTrajectoryResultConstPtr execute(GoalHandle& gh, const StageTrajectory& traj) {
+    feedback(gh, "moving", 0.05);
+    if (!stage_->waitForServer(ros::Duration(plan_timeout_)))
+      throw CaptureFailed("moving: action stage_driver/execute not available within " +
+                          number(plan_timeout_) + " s");
+    images_.clear();
+    latents_.clear();
+    psfs_.clear();
+    ExecuteTrajectoryGoal stage_goal;
+    stage_goal.trajectory = traj;
+    stage_->sendGoal(
+        stage_goal, StageClient::SimpleDoneCallback(), StageClient::SimpleActiveCallback(),
+        // by value: a late feedback must not reach this frame after it has returned.
+        // Exposing: the driver's plan time lies in the exposure window; progress: edges played.
+        [this, gh, start = traj.exposure_start, end = traj.exposure_end](
+            const ExecuteTrajectoryFeedbackConstPtr& fb) mutable {
+          const bool exposing = fb->t >= start && fb->t <= end;
+          feedback(gh, exposing ? "exposing" : "moving", 0.05 + 0.55 * fb->progress);
+        });
+    const auto move_deadline = std::chrono::steady_clock::now() +
+                               std::chrono::duration<double>(traj.t_final + move_timeout_margin_);
+    while (!stage_->getState().isDone()) {
+      if (stopping()) {
+        stage_->cancelGoal();  // the driver brings the stage to rest within its limits
+        stage_->waitForResult(ros::Duration(move_timeout_margin_));
+        check_cancel("moving");
+      }
+      if (std::chrono::steady_clock::now() > move_deadline) {
+        stage_->cancelGoal();
+        stage_->waitForResult(ros::Duration(move_timeout_margin_));
+        throw CaptureFailed("moving: the stage did not finish within t_f + " +
+                            number(move_timeout_margin_) + " s");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    const auto moved = stage_->getResult();
+    if (!moved) throw CaptureFailed("moving: no result from stage_driver/execute");
+    return moved;
+  }
+
+  static std::string lateness_figures(const TimingStats& t) {
+    return "lateness p99 " + number(t.p99_us) + " us, max " + number(t.max_us) + " us over " +
+           std::to_string(t.edges) + " edges; abort_lateness_us " + number(t.abort_lateness_us);
   }
 
   // Brings the carriage to rest at `x0` with stage_driver/move_to unless joint_states says it
@@ -452,6 +485,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   int threads_ = 0;
   double positioning_speed_ = 0, positioning_timeout_ = 30, position_tolerance_ = 0.001;
   std::string joint_name_ = "carriage";
+  int lateness_retries_ = 1;
   std::mutex position_mutex_;
   double carriage_mm_ = NAN;
   bool have_position_ = false;

@@ -218,6 +218,8 @@ ExecuteTrajectoryResult to_msg(const JobReport& report) {
   res.message = report.summary;
   res.final_position = report.final_position;
   res.timing = to_msg(report.execution.stats, report.execution.realtime.realtime());
+  res.timing.aborted_late = report.execution.aborted;
+  res.timing.abort_lateness_us = report.execution.abort_lateness_us;
   res.faults = report.faults;
   res.drive_rule_violations = static_cast<uint32_t>(report.drive_rule_violations);
   return res;

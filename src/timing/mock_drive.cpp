@@ -1,7 +1,9 @@
 #include "erfinv_stage/timing/mock_drive.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "erfinv_stage/core/errors.hpp"
 
@@ -27,8 +29,10 @@ void MockDrive::set_faults(const MockFaults& f) {
   require_finite("lag", f.lag);
   require_in_range("scale_error", f.scale_error, -0.5, 0.5);
   require_non_negative("trigger_latency", f.trigger_latency);
+  require_in_range("hiccup_us", f.hiccup_us, 0.0, 1e7);
   std::lock_guard<std::mutex> lock(mutex_);
   config_.faults = f;
+  hiccups_left_ = f.hiccup_us > 0 ? f.hiccup_moves : 0;
   // The true grid from where the carriage is now: a new scale error applies to later steps only.
   truth_ = StepGrid{truth_.position(true_count_), config_.drive.steps_per_mm * (1.0 + f.scale_error)};
   true_count_ = 0;
@@ -89,6 +93,10 @@ void MockDrive::write(DriveLine line, bool active, std::int64_t t) {
   if (disconnected_)
     throw BackendError("mock drive disconnected after " + std::to_string(c_.edges) + " edges");
   ++c_.edges;
+  if (hiccups_left_ > 0 && c_.edges == static_cast<std::uint64_t>(f.hiccup_after_edges)) {
+    --hiccups_left_;
+    std::this_thread::sleep_for(std::chrono::duration<double, std::micro>(f.hiccup_us));
+  }
   if (motion_.empty()) motion_.push_back({t + to_ns(f.lag), truth_.position(true_count_)});
   const int i = static_cast<int>(line);
   const bool changed = level_[i] != active;

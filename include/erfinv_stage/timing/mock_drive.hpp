@@ -28,6 +28,11 @@ struct MockFaults {
   double trigger_latency = 0;  // s: the camera's exposure starts/ends this long after the edge
   std::int64_t stall_after_steps = -1;       // the carriage stops after N taken steps; -1 = off
   std::int64_t disconnect_after_edges = -1;  // writes throw BackendError after N edges; -1 = off
+  // A load hiccup: the write of edge hiccup_after_edges of a move holds the writing (step)
+  // thread for hiccup_us, in the first hiccup_moves moves that reach it (0 us = off).
+  double hiccup_us = 0;
+  std::int64_t hiccup_after_edges = 200;
+  int hiccup_moves = 1;
 };
 
 struct MockDriveConfig {
@@ -95,6 +100,7 @@ class MockDrive : public DriveBackend {
   StepGrid truth_;
   std::int64_t true_count_ = 0;
   bool disconnected_ = false;
+  int hiccups_left_ = 0;
   std::vector<MotionSample> motion_;
   std::vector<MockExposure> exposures_;
 };

@@ -51,6 +51,7 @@ struct ExecutionResult {
   bool valid = false;           // completed, with no stop, abort or backend failure
   bool stopped = false;         // a stop was requested (ended by a stop ramp)
   bool aborted = false;         // lateness passed abort_lateness_us (ended by a stop ramp)
+  double abort_lateness_us = 0; // the bound in effect (0: never)
   bool backend_failed = false;  // the backend threw BackendError
   std::string reason;           // why it did not complete
   RealtimeStatus realtime;
