@@ -48,6 +48,24 @@ bool lock_process_memory(std::string* warning) {
   return locked;
 }
 
+ScopedFifo::ScopedFifo(const RealtimeConfig& c) {
+  if (!c.enabled) return;
+  sched_param old{};
+  if (pthread_getschedparam(pthread_self(), &policy_, &old) != 0) return;
+  priority_ = old.sched_priority;
+  sched_param p{};
+  p.sched_priority = std::clamp(c.priority, sched_get_priority_min(SCHED_FIFO),
+                                sched_get_priority_max(SCHED_FIFO));
+  raised_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+}
+
+ScopedFifo::~ScopedFifo() {
+  if (!raised_) return;
+  sched_param p{};
+  p.sched_priority = priority_;
+  pthread_setschedparam(pthread_self(), policy_, &p);
+}
+
 void prefault_heap(std::size_t bytes) {
   static std::once_flag once;
   if (bytes == 0) return;

@@ -1,6 +1,7 @@
 #include "erfinv_stage/timing/stage_driver.hpp"
 
 #include <chrono>
+#include <optional>
 #include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
@@ -127,6 +128,10 @@ void StageDriver::run(const Active& active) {
   backend_.clear_history();
   JobReport rep;
   rep.id = job.id();
+  // From the clock reading to the step thread's start, at real-time priority: the lead time
+  // must not be spent waiting for a CPU (the thread inherits the policy, see ScopedFifo).
+  std::optional<ScopedFifo> fifo;
+  if (!clock_.simulated()) fifo.emplace(executor_.config().realtime);
   rep.clock = PlanClock{clock_.now_ns() + static_cast<std::int64_t>(config_.lead_time * 1e9),
                         job.schedule()->t_begin};
   ExecutionResult& r = rep.execution;
@@ -145,6 +150,7 @@ void StageDriver::run(const Active& active) {
         started_ = true;
       }
     }
+    fifo.reset();
     const auto period = std::chrono::duration<double>(config_.progress_period);
     while (executor_.busy()) {
       if (cb.progress) {
@@ -158,6 +164,7 @@ void StageDriver::run(const Active& active) {
     }
     if (playing_.load()) r = executor_.wait();
   } catch (const std::exception& e) {
+    fifo.reset();
     rep.error = e.what();
     if (executor_.busy() || playing_.load()) {
       // The executor plays on: bring it to rest before reporting.

@@ -46,6 +46,25 @@ RealtimeStatus make_thread_realtime(const RealtimeConfig& config);
 // Returns false with the reason in *warning when not permitted.
 bool lock_process_memory(std::string* warning);
 
+// Raises the calling thread to SCHED_FIFO (the config's priority) while it lives and restores
+// its policy after; nothing when the config disables real time or it is not permitted. A thread
+// created meanwhile inherits SCHED_FIFO, so it runs at once instead of waiting behind every
+// normal thread of a loaded PC (measured: the first edge 20-95 ms late, beyond a 50 ms
+// lead_time, with two CPU hogs beside the demo).
+class ScopedFifo {
+ public:
+  explicit ScopedFifo(const RealtimeConfig& config);
+  ~ScopedFifo();
+  ScopedFifo(const ScopedFifo&) = delete;
+  ScopedFifo& operator=(const ScopedFifo&) = delete;
+  bool raised() const { return raised_; }
+
+ private:
+  bool raised_ = false;
+  int policy_ = 0;
+  int priority_ = 0;
+};
+
 // Once per process: stops malloc from trimming or mmap-ing (M_TRIM_THRESHOLD, M_MMAP_MAX), then
 // allocates, touches and frees `bytes`, so later allocations reuse resident (locked) pages.
 void prefault_heap(std::size_t bytes);
