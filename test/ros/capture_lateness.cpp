@@ -3,9 +3,11 @@
 //   1. one injected 60 ms hiccup (mock/hiccup_us) aborts the first move; the capture is retried
 //      and succeeds: attempts >= 2, retries[0] says "aborted for lateness" with p99, max and
 //      abort_lateness_us, the message says RETRIED;
-//   2. with abort_lateness_us 0.001 every move is aborted: the capture fails after
-//      lateness_retries + 1 = 2 attempts, the message says "aborted for lateness" with the
-//      figures, timing.aborted_late is set, and the carriage is at rest.
+//   2. with abort_lateness_us 0.001 every move is aborted: the first attempt is retried (its
+//      figures in retries[0]), the retry's move back to x0 is aborted too and ends the capture
+//      with the driver's reason; timing.aborted_late is set.
+// Each attempt is planned afresh (a trajectory id of its own: the mock camera and the motion
+// estimator key their work by it).
 #include "erfinv_stage/ros/messages.hpp"
 
 #include <actionlib/client/simple_action_client.h>
@@ -64,10 +66,13 @@ TEST(CaptureLateness, AHiccupAbortsTheMoveAndTheRetrySucceeds) {
 TEST(CaptureLateness, EveryMoveLateFailsAfterTheRetryWithTheFigures) {
   const CaptureReport r = capture("tight/coordinator/capture");
   ASSERT_FALSE(r.success);
+  // The retry begins with the move back to x0, which is late too: the capture ends there.
   EXPECT_EQ(r.attempts, 2u) << r.message;
-  EXPECT_EQ(r.retries.size(), 1u);
-  EXPECT_TRUE(has(r.message, "attempt 2 of 2 aborted for lateness (lateness p99 ")) << r.message;
-  EXPECT_TRUE(has(r.message, "abort_lateness_us 0.001")) << r.message;
+  ASSERT_EQ(r.retries.size(), 1u) << r.message;
+  const std::string& first = r.retries.front();
+  EXPECT_TRUE(has(first, "attempt 1 aborted for lateness (lateness p99 ")) << first;
+  EXPECT_TRUE(has(first, "abort_lateness_us 0.001")) << first;
+  EXPECT_TRUE(has(r.message, "beyond abort_lateness_us")) << r.message;
   EXPECT_TRUE(r.timing.aborted_late);
   EXPECT_GT(r.timing.max_us, 0.001);
   EXPECT_GT(r.timing.edges, 0u);
