@@ -2,6 +2,7 @@
 
 #include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/resource_limits.hpp"
 
 namespace erfinv_stage {
 
@@ -25,7 +26,7 @@ std::string to_string(RlInit init) { return name_of(kInits, init); }
 RlInit parse_rl_init(const std::string& name) { return value_of(kInits, "init", name); }
 
 void validate(const RlOptions& o) {
-  require_in_range("iterations", o.iterations, 0, 1000000);
+  require_in_range("iterations", o.iterations, 0, limits::kIterations);
   if (o.init == RlInit::Constant) require_positive("init_value", o.init_value);
   require_non_negative("damping", o.damping);
   require_non_negative("readout", o.readout);

@@ -19,6 +19,9 @@
 // Every wait has a timeout (parameters: config/coordinator.yaml, the README's nodelet table); a
 // capture that times out or is cancelled stops the stage and fails with the reason. The
 // restoration is deconvolution/restore.hpp's, through experiment/capture_evaluation.hpp.
+// A move the driver aborted for lateness (an edge later than its abort_lateness_us) is planned
+// afresh, positioned and tried again up to ~lateness_retries times; the report counts the
+// attempts and gives each retry's figures.
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <diagnostic_msgs/DiagnosticStatus.h>
@@ -68,6 +71,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
       positioning_timeout_ = params::get_positive(pnh, "positioning_timeout", 30.0);
       position_tolerance_ = params::get_positive(pnh, "position_tolerance", 0.001);
       joint_name_ = params::get_string(pnh, "joint_name", "carriage");
+      lateness_retries_ = params::get_int_in_range(pnh, "lateness_retries", 1, 0, 3);
     } catch (const InvalidArgument& e) {
       NODELET_FATAL_STREAM("coordinator cannot start: " << e.what());
       throw;
@@ -160,52 +164,74 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   void capture(const CaptureGoal& goal, CaptureReport& report) {
     const auto stop = [this] { return stopping(); };
     const RestoreOptions restore = restore_options(goal, restore_defaults_);  // nothing moves for a bad goal
-    // ---- planning ----
-    feedback(CapturePhase::Planning);
-    if (!plan_client_.waitForExistence(ros::Duration(plan_timeout_)))
-      throw CaptureFailed("planning: service " + plan_client_.getService() + " not available within " +
-                          number(plan_timeout_) + " s");
+    // ---- planning, positioning, moving and exposing. A move the driver aborted for lateness
+    // is planned afresh (a trajectory id of its own: the camera and the motion estimator key
+    // their work by it) and tried again, up to lateness_retries times. ----
     PlanCapture plan;
-    plan.request.spec = goal.spec;
-    if (!plan_client_.call(plan))
-      throw CaptureFailed("planning: the call to " + plan_client_.getService() + " failed");
-    if (!plan.response.success) throw CaptureFailed("planning: " + plan.response.message);
-    const StageTrajectory& traj = plan.response.trajectory;
-    record_plan(traj, report);
-    check_cancel("planning");
+    ExecuteTrajectoryResultConstPtr moved;
+    std::chrono::steady_clock::time_point move_begin;
+    for (report.attempts = 1;; ++report.attempts) {
+      feedback(CapturePhase::Planning);
+      if (!plan_client_.waitForExistence(ros::Duration(plan_timeout_)))
+        throw CaptureFailed("planning: service " + plan_client_.getService() +
+                            " not available within " + number(plan_timeout_) + " s");
+      plan = PlanCapture();
+      plan.request.spec = goal.spec;
+      if (!plan_client_.call(plan))
+        throw CaptureFailed("planning: the call to " + plan_client_.getService() + " failed");
+      if (!plan.response.success) throw CaptureFailed("planning: " + plan.response.message);
+      const StageTrajectory& traj = plan.response.trajectory;
+      record_plan(traj, report);
+      check_cancel("planning");
 
-    // ---- positioning: the driver runs a plan only from where the carriage is ----
-    if (!stage_->is_at(traj.x.front(), position_tolerance_)) {
-      feedback(CapturePhase::Positioning);
-      stage_step("positioning to x0", [&] {
-        return stage_->move_to(traj.x.front(), positioning_speed_, plan_timeout_,
-                               positioning_timeout_, stop);
-      });
-    }
-    check_cancel("positioning");
+      // the driver runs a plan only from where the carriage is
+      if (!stage_->is_at(traj.x.front(), position_tolerance_)) {
+        feedback(CapturePhase::Positioning);
+        stage_step("positioning to x0", [&] {
+          return stage_->move_to(traj.x.front(), positioning_speed_, plan_timeout_,
+                                 positioning_timeout_, stop);
+        });
+      }
+      check_cancel("positioning");
 
-    // ---- moving and exposing ----
-    feedback(CapturePhase::Moving);
-    {
-      std::lock_guard<std::mutex> lock(camera_mutex_);
-      if (camera_error_) throw CaptureFailed("camera not ready (nothing moved): " + camera_error_message_);
+      feedback(CapturePhase::Moving);
+      {
+        std::lock_guard<std::mutex> lock(camera_mutex_);
+        if (camera_error_) throw CaptureFailed("camera not ready (nothing moved): " + camera_error_message_);
+      }
+      move_begin = std::chrono::steady_clock::now();
+      images_.clear();
+      latents_.clear();
+      psfs_.clear();
+      try {
+        moved = stage_->execute(
+            traj, plan_timeout_, move_timeout_margin_,
+            // by value: a late feedback must not reach this frame after it has returned.
+            // Exposing: the driver's plan time lies in the exposure window; progress: edges played.
+            [this, start = traj.exposure_start, end = traj.exposure_end](
+                const ExecuteTrajectoryFeedbackConstPtr& fb) {
+              feedback(move_progress(fb->progress, fb->t >= start && fb->t <= end));
+            },
+            stop);
+        break;
+      } catch (const MoveFailed& e) {
+        report.timing = e.result->timing;
+        if (!e.result->timing.aborted_late) throw CaptureFailed("moving: " + std::string(e.what()));
+        const std::string why = "aborted for lateness (" + lateness_figures(e.result->timing) +
+                                "): " + e.what();
+        if (static_cast<int>(report.attempts) > lateness_retries_)
+          throw CaptureFailed("moving: attempt " + std::to_string(report.attempts) + " of " +
+                              std::to_string(lateness_retries_ + 1) + " " + why);
+        report.retries.push_back("attempt " + std::to_string(report.attempts) + " " + why);
+        NODELET_WARN_STREAM("capture " << traj.trajectory_id << ": RETRY: attempt " << report.attempts
+                                       << " " << why << "; trying again (lateness_retries "
+                                       << lateness_retries_ << ")");
+      } catch (const std::runtime_error& e) {
+        throw CaptureFailed("moving: " + std::string(e.what()));
+      }
     }
-    const auto move_begin = std::chrono::steady_clock::now();
-    images_.clear();
-    latents_.clear();
-    psfs_.clear();
-    const auto moved = stage_step("moving", [&] {
-      return stage_->execute(
-          traj, plan_timeout_, move_timeout_margin_,
-          // by value: a late feedback must not reach this frame after it has returned.
-          // Exposing: the driver's plan time lies in the exposure window; progress: edges played.
-          [this, start = traj.exposure_start, end = traj.exposure_end](
-              const ExecuteTrajectoryFeedbackConstPtr& fb) {
-            feedback(move_progress(fb->progress, fb->t >= start && fb->t <= end));
-          },
-          stop);
-    });
     check_cancel("moving");
+    const StageTrajectory& traj = plan.response.trajectory;
     report.timing = moved->timing;
     report.exposure = moved->exposure;
 
@@ -279,6 +305,14 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
                      " s; restored with " + eval.restorations.back().psf_source + " PSF";
     if (latent.empty())
       report.message += "; no latent view (a real camera): MSE and PSNR are NaN";
+    if (report.attempts > 1)
+      report.message += "; RETRIED: the move took " + std::to_string(report.attempts) +
+                        " attempts (" + report.retries.front() + ")";
+  }
+
+  static std::string lateness_figures(const TimingStats& t) {
+    return "lateness p99 " + number(t.p99_us) + " us, max " + number(t.max_us) + " us over " +
+           std::to_string(t.edges) + " edges; abort_lateness_us " + number(t.abort_lateness_us);
   }
 
   void publish_restored(image_transport::Publisher& pub, const std_msgs::Header& header,
@@ -290,6 +324,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   double stamp_tolerance_ = 0.005;
   RestoreOptions restore_defaults_;
   double positioning_speed_ = 0, positioning_timeout_ = 30, position_tolerance_ = 0.001;
+  int lateness_retries_ = 1;
   std::string joint_name_ = "carriage";
 
   ros::Subscriber camera_status_sub_;

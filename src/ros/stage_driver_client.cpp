@@ -106,8 +106,9 @@ ExecuteTrajectoryResultConstPtr StageDriverClient::execute(const StageTrajectory
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const auto result = action_->getResult();
-  if (!result || !result->success)
-    throw std::runtime_error(result ? result->message : std::string("no result"));
+  if (!result) throw std::runtime_error("no result");
+  set_position(result->final_position);  // where it ended, a stop ramp included
+  if (!result->success) throw MoveFailed(result);
   return result;
 }
 

@@ -1,6 +1,7 @@
 #include "erfinv_stage/timing/stage_driver.hpp"
 
 #include <chrono>
+#include <optional>
 #include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
@@ -137,6 +138,10 @@ void StageDriver::run(const Active& active) {
   executor_.clear_history();
   JobReport rep;
   rep.id = job.id();
+  // From the clock reading to the step thread's start, at real-time priority: the lead time
+  // must not be spent waiting for a CPU (the thread inherits the policy, see ScopedFifo).
+  std::optional<ScopedFifo> fifo;
+  if (!clock_.simulated()) fifo.emplace(executor_.realtime());
   rep.clock = PlanClock{
       executor_.start_time(job, clock_.now_ns() + static_cast<std::int64_t>(config_.lead_time * 1e9)),
       job.schedule()->t_begin};
@@ -156,6 +161,7 @@ void StageDriver::run(const Active& active) {
         started_ = true;
       }
     }
+    fifo.reset();
     const auto period = std::chrono::duration<double>(config_.progress_period);
     while (executor_.busy()) {
       if (cb.progress) {
@@ -172,6 +178,7 @@ void StageDriver::run(const Active& active) {
       rep.clock.start_ns = r.start_ns;  // where t_begin did play (a servo stream: on a tick)
     }
   } catch (const std::exception& e) {
+    fifo.reset();
     rep.error = e.what();
     if (executor_.busy() || playing_.load()) {
       // The executor plays on: bring it to rest before reporting.
@@ -197,7 +204,10 @@ void StageDriver::run(const Active& active) {
   std::ostringstream msg;
   msg << (rep.success ? "executed " : "failed ") << rep.id << ": " << r.steps_played << " steps (+"
       << r.ramp_steps << " stop-ramp), final " << rep.final_position << " mm, lateness p50 "
-      << r.stats.p50_us << " p99 " << r.stats.p99_us << " max " << r.stats.max_us << " us";
+      << r.stats.p50_us << " p99 " << r.stats.p99_us << " max " << r.stats.max_us << " us; step thread "
+      << r.usage.minor_faults << " minor + " << r.usage.major_faults << " major page faults, "
+      << r.usage.involuntary_switches << " preemptions, " << r.usage.voluntary_switches
+      << " sleeps, cpu " << r.usage.cpu;
   if (!r.detail.empty()) msg << "; " << r.detail;
   if (!rep.faults.empty()) msg << "; " << rep.faults.front();
   rep.summary = msg.str();

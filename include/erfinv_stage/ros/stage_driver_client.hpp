@@ -20,6 +20,12 @@
 
 namespace erfinv_stage {
 
+// A planned move the driver ran and reported failed, with its result.
+struct MoveFailed : std::runtime_error {
+  explicit MoveFailed(ExecuteTrajectoryResultConstPtr r) : std::runtime_error(r->message), result(std::move(r)) {}
+  ExecuteTrajectoryResultConstPtr result;
+};
+
 class StageDriverClient {
  public:
   using Stop = std::function<bool()>;
@@ -44,6 +50,8 @@ class StageDriverClient {
   // end within t_final + `margin_s`. Returns the result, or null when `stop` held (the goal was
   // cancelled: the driver brings the stage to rest). Throws when the server is missing, the move
   // times out (cancelled first) or fails.
+  // A failed move throws MoveFailed, which keeps the driver's result (timing.aborted_late: a
+  // lateness abort, which the coordinator may retry).
   ExecuteTrajectoryResultConstPtr execute(const StageTrajectory& trajectory, double wait_s,
                                           double margin_s, const Feedback& feedback,
                                           const Stop& stop);

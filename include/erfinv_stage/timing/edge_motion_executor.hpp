@@ -20,6 +20,7 @@ class EdgeMotionExecutor : public MotionExecutor {
   EdgeMotionExecutor(DriveBackend& backend, Clock& clock, ExecutorConfig config);
 
   std::string name() const override { return backend_.name(); }
+  const RealtimeConfig& realtime() const override { return steps_.config().realtime; }
   void clear_history() override { backend_.clear_history(); }
   void start(std::shared_ptr<const StageJob> job, std::int64_t start_ns) override;
   bool busy() const override { return steps_.busy(); }

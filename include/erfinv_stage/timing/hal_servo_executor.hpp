@@ -67,6 +67,7 @@ class HalServoExecutor : public MotionExecutor {
   ~HalServoExecutor() override;
 
   std::string name() const override { return "hal"; }
+  const RealtimeConfig& realtime() const override { return config_.realtime; }
   void check(const StageJob& job) const override;
   void clear_history() override;
   void start(std::shared_ptr<const StageJob> job, std::int64_t start_ns) override;

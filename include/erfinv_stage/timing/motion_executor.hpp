@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "erfinv_stage/timing/drive_backend.hpp"
+#include "erfinv_stage/timing/realtime.hpp"
 #include "erfinv_stage/timing/stage_job.hpp"
 #include "erfinv_stage/timing/step_executor.hpp"  // ExecutionResult, ExecutorProgress
 
@@ -23,6 +24,9 @@ class MotionExecutor {
  public:
   virtual ~MotionExecutor() = default;
   virtual std::string name() const = 0;  // the backend: mock, gpiod, hal
+  // The real-time settings of the thread that plays (the driver raises its own thread to them
+  // from the clock reading to the start, so that the lead time is not spent waiting for a CPU).
+  virtual const RealtimeConfig& realtime() const = 0;
 
   // Throws InvalidArgument when this executor cannot play the job (beyond the job's own checks;
   // the servo executor: the interpolation error of its period). Called before it is queued.
