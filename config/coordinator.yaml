@@ -27,3 +27,8 @@ positioning_speed: 0.0     # mm/s (>= 0; 0: the stage driver's positioning speed
 positioning_timeout: 30.0  # s (> 0): the positioning move must end within this
 position_tolerance: 0.001  # mm (> 0): closer than this to x0 counts as there
 joint_name: carriage       # the carriage's joint in joint_states
+
+# Where a goal's save_dir may write: a relative save_dir goes below this folder, an absolute one
+# must lie within it; "..", or a path or symlink leading out of it, rejects the goal. Default
+# (this key absent): $ROS_HOME/erfinv_captures (~/.ros/erfinv_captures).
+# save_root: /path/to/captures

@@ -47,6 +47,8 @@ lead_time: 0.05
 # the mock's step thread fell 20-100 ms behind on the shared VM; 40 mm/s keeps up.
 positioning_speed: 40.0
 positioning_accel: 1000.0
+# A positioning or capture move lasting longer than this is refused, s (0.1 .. 86400).
+max_move_duration: 600.0
 
 # ---- camera trigger ----
 # Drive the TRIGGER line at the exposure.
@@ -61,6 +63,18 @@ trigger_pulse_width: 0.001
 home_position: 0.0
 # Enable the drive at start-up (else call ~enable).
 enable_on_start: true
+# The mock carriage starts at home_position, so its position is known (on hardware the
+# default false refuses every move until ~assert_position).
+position_known_at_start: true
+
+# ---- safety ----
+# A move whose client sent ~heartbeat (StageDriverClient does, e.g. the coordinator) is stopped
+# when no heartbeat comes for this long, s (0: off; 0 .. 3600). A client that never beats
+# (rosservice call) is not watched.
+heartbeat_timeout: 2.0
+# E-stop input line (libgpiod): offset -1 = none. Active: stop ramp, latched until ~reset.
+estop:
+  offset: -1
 # joint_states and tf stage_base -> carriage rate, Hz (1..1000).
 joint_state_rate: 50.0
 # Joint name in joint_states.

@@ -32,6 +32,7 @@ stop_deceleration: 0.0       # stop ramps, mm/s^2; 0: the stage's a_max
 lead_time: 0.05              # acceptance -> t0 of the move, s
 positioning_speed: 50.0      # ~move_to cruise speed when the request says 0, mm/s (<= v_max)
 positioning_accel: 500.0     # ~move_to acceleration, mm/s^2 (<= a_max)
+max_move_duration: 600.0     # a longer move is refused, s (0.1 .. 86400)
 
 # ---- camera trigger ----
 trigger_enabled: true
@@ -42,6 +43,17 @@ trigger_pulse_width: 0.001   # edge mode pulse, s
 # Open loop: at start-up the carriage must be at home_position (homed by hand or a homing run).
 home_position: 0.0
 enable_on_start: false       # enable explicitly with ~enable once the stage is clear
+# Open loop: after a (re)start the position is unknown and every move is refused until the
+# carriage is homed and ~assert_position is called (true: trust home_position at start-up).
+position_known_at_start: false
+
+# ---- safety ----
+heartbeat_timeout: 1.0       # s: a move whose client stops its ~heartbeat is stopped (0: off)
+estop:                       # e-stop input line: stop ramp, every move refused until ~reset
+  chip: gpiochip0
+  offset: -1                 # -1: none wired; else the line offset
+  active_low: true           # pressed = low (normally closed to ground)
+  poll_period: 0.001         # s (1e-4 .. 0.1)
 joint_state_rate: 50.0       # Hz
 joint_name: carriage
 executed_sample_dt: 0.001    # s

@@ -225,6 +225,11 @@ int run(int argc, char** argv) {
     spec.delta = vm["delta"].as<double>();
     spec.entry_speed = 0;
   }
+  for (const char* file : {"trajectory", "psf", "step-times"})
+    if (vm.count(file) && vm[file].as<std::string>().empty())
+      throw tool::UsageError(std::string("--") + file + " needs a file name (got \"\")");
+  if (o.table && o.json)
+    throw tool::UsageError("--table prints a text table; it has no --json form (drop one)");
   require_positive("px_per_mm", o.px_per_mm);
   require_finite("angle_deg", o.angle_deg);
   require_positive("dt", o.dt);

@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include <boost/math/tools/roots.hpp>
 
@@ -120,7 +121,7 @@ void check_request(const CaptureRequest& r) {
   require_finite("x0", r.x0);
   require_finite("xf", r.xf);
   require_finite("x_eps", r.x_eps);
-  require_non_negative("t0", r.t0);
+  require_in_range("t0", r.t0, 0.0, kMaxStartTime);
   const StageLimits& l = r.limits;
   if (std::isnan(l.travel_min)) throw InvalidArgument("travel_min", l.travel_min, "must not be NaN");
   if (std::isnan(l.travel_max)) throw InvalidArgument("travel_max", l.travel_max, "must not be NaN");
@@ -230,6 +231,17 @@ CapturePlan plan_capture(const CaptureRequest& request) {
   plan.control_effort = profile->control_effort();
   plan.control_effort_move = plan.move.control_effort();
   plan.executable = !request.paper_timing;
+  // A plan is feasible only if every figure is a number: a degenerate request (the bounds
+  // above let through) must fail here, not print NaN as "feasible".
+  const std::pair<const char*, double> figures[] = {
+      {"t_final", plan.t_final},       {"t_center", plan.t_center},
+      {"peak_speed", plan.peak_speed}, {"peak_accel", plan.peak_accel},
+      {"control_effort", plan.control_effort}, {"control_effort_move", plan.control_effort_move}};
+  for (const auto& [name, v] : figures)
+    if (!std::isfinite(v))
+      throw InvalidArgument(name, v, "is not finite: the request is numerically degenerate (" +
+                                         request.profile.name + ", tau " + number(request.profile.tau) +
+                                         " s, gamma " + number(request.profile.gamma) + " mm)");
   return plan;
 }
 

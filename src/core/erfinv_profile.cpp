@@ -16,6 +16,9 @@ const double kSqrt2 = std::sqrt(2.0);
 const double kPi = boost::math::constants::pi<double>();
 // u = gamma / (sqrt2 delta) above this would underflow erfc(u) and overflow the entry speed.
 constexpr double kMaxU = 25.0;
+// u below this is a flat RTD to double precision (the linear profile: use it); the figures
+// (delta^2, the control effort) lose every digit and end in NaN far beyond it (delta = 1e300).
+constexpr double kMinU = 1e-6;
 }  // namespace
 
 ErfinvProfile::ErfinvProfile(double tau, double gamma, double delta)
@@ -29,6 +32,12 @@ ErfinvProfile::ErfinvProfile(double tau, double gamma, double delta)
                           "must be >= gamma / (25 sqrt 2) = " + number(delta_min) +
                               " mm (a narrower Gaussian needs an entry speed beyond 1e270 mm/s)",
                           delta_min);
+  const double delta_max = gamma / (kSqrt2 * kMinU);
+  if (delta > delta_max)
+    throw InvalidArgument("delta", delta,
+                          "must be <= gamma / (1e-6 sqrt 2) = " + number(delta_max) +
+                              " mm (wider, the RTD is flat to double precision: use the linear profile)",
+                          delta_max);
   u_ = gamma / (kSqrt2 * delta);
   erf_u_ = std::erf(u_);
   erfc_u_ = std::erfc(u_);

@@ -26,10 +26,12 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/experiment/capture_evaluation.hpp"
 #include "erfinv_stage/experiment/capture_progress.hpp"
+#include "erfinv_stage/experiment/save_dir.hpp"
 #include "erfinv_stage/ros/capture_action.hpp"
 #include "erfinv_stage/ros/image_conversions.hpp"
 #include "erfinv_stage/ros/inbox.hpp"
 #include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/ros/ros_time.hpp"
 #include "erfinv_stage/ros/single_goal_server.hpp"
 #include "erfinv_stage/ros/stage_driver_client.hpp"
 
@@ -60,6 +62,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
       positioning_timeout_ = params::get_positive(pnh, "positioning_timeout", 30.0);
       position_tolerance_ = params::get_positive(pnh, "position_tolerance", 0.001);
       joint_name_ = params::get_string(pnh, "joint_name", "carriage");
+      save_root_ = params::get_string(pnh, "save_root", default_save_root());
     } catch (const InvalidArgument& e) {
       NODELET_FATAL_STREAM("coordinator cannot start: " << e.what());
       throw;
@@ -82,6 +85,10 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     restored_expected_pub_ = pit.advertise("restored_expected", 1, true);
     report_pub_ = pnh.advertise<CaptureReport>("report", 1, true);
 
+    // A bad goal is rejected before it runs (bounds of restore.hpp, save_dir within save_root).
+    server_.set_validator([this](const CaptureGoal& goal) {
+      return capture_goal_problem(goal, restore_defaults_, save_root_);
+    });
     server_.start(
         pnh, "capture", [this](const CaptureGoal& goal, CaptureResult& result, std::string& text) {
           return run(goal, result, text);
@@ -93,7 +100,8 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
           return result;
         },
         "rejected: a capture is already running (one at a time)");
-    NODELET_INFO("capture coordinator ready: action %s/capture", pnh.getNamespace().c_str());
+    NODELET_INFO("capture coordinator ready: action %s/capture, save_root %s",
+                 pnh.getNamespace().c_str(), save_root_.c_str());
   }
 
   bool stopping() const { return server_.stopping(); }
@@ -142,7 +150,8 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
 
   void capture(const CaptureGoal& goal, CaptureReport& report) {
     const auto stop = [this] { return stopping(); };
-    const RestoreOptions restore = restore_options(goal, restore_defaults_);  // nothing moves for a bad goal
+    RestoreOptions restore = restore_options(goal, restore_defaults_);  // nothing moves for a bad goal
+    restore.cancelled = [this] { return stopping(); };  // polled between RL iterations
     // ---- planning ----
     feedback(CapturePhase::Planning);
     if (!plan_client_.waitForExistence(ros::Duration(plan_timeout_)))
@@ -192,7 +201,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     const ros::Time start = moved->exposure.start;
     const auto image = images_.wait_for(
         [&](const sensor_msgs::Image& m) {
-          return std::abs((m.header.stamp - start).toSec()) <= stamp_tolerance_;
+          return std::abs(seconds_between(m.header.stamp, start)) <= stamp_tolerance_;
         },
         image_timeout_, stop);
     check_cancel("exposing");
@@ -204,8 +213,8 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     // The mock camera's latent view comes with the exposure; a real camera has none.
     const auto latent_msg = latents_.wait_for(
         [&](const sensor_msgs::Image& m) {
-          return m.header.stamp >= start - ros::Duration(stamp_tolerance_) &&
-                 m.header.stamp <= moved->exposure.end + ros::Duration(stamp_tolerance_);
+          return seconds_between(m.header.stamp, start) >= -stamp_tolerance_ &&
+                 seconds_between(m.header.stamp, moved->exposure.end) <= stamp_tolerance_;
         },
         0.5, stop);
     cv::Mat latent;
@@ -244,7 +253,8 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     publish_restored(restored_pub_, image->header, eval.restorations.back().image);
 
     if (!goal.save_dir.empty())
-      report.saved_files = save_capture_images(goal.save_dir, blurred, latent, eval);
+      report.saved_files = save_capture_images(confine_save_dir(save_root_, goal.save_dir).string(),
+                                               blurred, latent, eval);
     feedback(CapturePhase::Done);
     report.message = "captured " + report.profile + " in " + number(report.t_final) +
                      " s; restored with " + eval.restorations.back().psf_source + " PSF";
@@ -260,6 +270,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   RestoreOptions restore_defaults_;
   double positioning_speed_ = 0, positioning_timeout_ = 30, position_tolerance_ = 0.001;
   std::string joint_name_ = "carriage";
+  std::string save_root_;
 
   Inbox<sensor_msgs::Image> images_, latents_;
   Inbox<PSF> psfs_;

@@ -44,9 +44,11 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/imaging/capture_renderer.hpp"
 #include "erfinv_stage/imaging/scene.hpp"
+#include "erfinv_stage/ros/guarded.hpp"
 #include "erfinv_stage/ros/image_conversions.hpp"
 #include "erfinv_stage/ros/pair_by_key.hpp"
 #include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/ros/ros_time.hpp"
 #include "erfinv_stage/ros/work_queue.hpp"
 
 namespace erfinv_stage {
@@ -83,8 +85,10 @@ class MockCameraNodelet : public nodelet::Nodelet {
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
 
     jobs_.start({}, [this](Job& job) { render_and_publish(job); });
-    exposure_sub_ = nh.subscribe("stage_driver/exposure", 16, &MockCameraNodelet::on_exposure, this);
-    executed_sub_ = nh.subscribe("stage_driver/executed", 4, &MockCameraNodelet::on_executed, this);
+    exposure_sub_ = nh.subscribe<ExposureEvent>("stage_driver/exposure", 16, guarded_callback<ExposureEvent>(
+        "mock camera: stage_driver/exposure", [this](const auto& m) { on_exposure(m); }));
+    executed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/executed", 4, guarded_callback<StageTrajectory>(
+        "mock camera: stage_driver/executed", [this](const auto& m) { on_executed(m); }));
     const cv::Rect roi = settings_.camera.effective_roi();
     NODELET_INFO_STREAM("mock camera ready: " << roi.width << "x" << roi.height << " "
                         << encoding_ << " (" << settings_.camera.bit_depth << " bit), "
@@ -173,11 +177,13 @@ class MockCameraNodelet : public nodelet::Nodelet {
 
   // ---- pairing of exposure events and executed motions by trajectory id ----
   void on_exposure(const ExposureEvent::ConstPtr& msg) {
+    validate_exposure_msg(*msg);  // a bad one is dropped (guarded), never paired
     std::lock_guard<std::mutex> lock(mutex_);
     if (auto job = pending_.add_first(msg->trajectory_id, *msg)) jobs_.push({job->first, job->second});
   }
 
   void on_executed(const StageTrajectory::ConstPtr& msg) {
+    validate_trajectory_msg(*msg);
     std::lock_guard<std::mutex> lock(mutex_);
     if (auto job = pending_.add_second(msg->trajectory_id, *msg)) jobs_.push({job->first, job->second});
   }
@@ -203,8 +209,8 @@ class MockCameraNodelet : public nodelet::Nodelet {
     try {
       // Nothing is published for an exposure that leaves the samples or the scene.
       const CaptureRenderer capture(scene_, settings_, SampledMotion(tr.t, tr.x),
-                                    (ev.start - tr.header.stamp).toSec(),
-                                    (ev.end - tr.header.stamp).toSec(), tr.spec.x_eps,
+                                    seconds_between(ev.start, tr.header.stamp),
+                                    seconds_between(ev.end, tr.header.stamp), tr.spec.x_eps,
                                     ev.trajectory_id);
       std_msgs::Header header;
       header.frame_id = frame_id_;
@@ -212,7 +218,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
       try {
         const std::vector<double> times = capture.stream_times();
         for (std::size_t k = 0; k < times.size() && ros::ok(); ++k, ++frames) {
-          header.stamp = tr.header.stamp + ros::Duration(times[k]);
+          header.stamp = ros_time_at(tr.header.stamp, times[k], "stream frame time");
           publish_camera(stream_pub_, capture.stream_frame(k, times[k]), header);
         }
       } catch (const InvalidArgument& e) {

@@ -35,7 +35,9 @@
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/motion/move_observation.hpp"
+#include "erfinv_stage/ros/guarded.hpp"
 #include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/ros/ros_time.hpp"
 
 namespace erfinv_stage {
 
@@ -63,15 +65,22 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     psf_pub_ = pnh.advertise<PSF>("psf", 4, true);
     const int queue = params::get_int_in_range(pnh, "frame_queue_size", 2000, 1, 100000);
     it_ = std::make_unique<image_transport::ImageTransport>(nh);
-    image_sub_ = it_->subscribe("stream/image_raw", queue, &MotionEstimatorNodelet::on_frame, this);
-    commanded_sub_ = nh.subscribe("stage_driver/commanded", 4, &MotionEstimatorNodelet::on_commanded, this);
-    exposure_sub_ = nh.subscribe("stage_driver/exposure", 4, &MotionEstimatorNodelet::on_exposure, this);
-    echo_sub_ = nh.subscribe("camera/exposure", 4, &MotionEstimatorNodelet::on_camera_exposure, this);
+    // Every callback is guarded: a bad message is logged and dropped, never the manager.
+    image_sub_ = it_->subscribe("stream/image_raw", queue, guarded_callback<sensor_msgs::Image>(
+        "motion estimator: stream/image_raw", [this](const auto& m) { on_frame(m); }));
+    commanded_sub_ = nh.subscribe<StageTrajectory>("stage_driver/commanded", 4, guarded_callback<StageTrajectory>(
+        "motion estimator: stage_driver/commanded", [this](const auto& m) { on_commanded(m); }));
+    exposure_sub_ = nh.subscribe<ExposureEvent>("stage_driver/exposure", 4, guarded_callback<ExposureEvent>(
+        "motion estimator: stage_driver/exposure", [this](const auto& m) { on_exposure(m); }));
+    echo_sub_ = nh.subscribe<ExposureEvent>("camera/exposure", 4, guarded_callback<ExposureEvent>(
+        "motion estimator: camera/exposure", [this](const auto& m) { on_camera_exposure(m); }));
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     updater_->setHardwareID("motion estimator (" + to_string(o_.tracker.method) + ")");
     updater_->add("motion estimator", this, &MotionEstimatorNodelet::diagnose);
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
-    poll_timer_ = nh.createTimer(ros::Duration(0.05), &MotionEstimatorNodelet::poll, this);
+    poll_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent& e) {
+      guarded("motion estimator: poll", [&] { poll(e); });
+    });
     NODELET_INFO_STREAM("motion estimator: " << to_string(o_.tracker.method) << " tracking, "
                         << o_.geometry.px_per_mm << " px/mm at " << o_.geometry.angle_deg << " deg");
   }
@@ -124,9 +133,10 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
 
   static double wall_now() { return ros::WallTime::now().toSec(); }
   // Plan time of a ROS time, for the move being observed.
-  double plan_time(const ros::Time& t) const { return (t - capture_->commanded.header.stamp).toSec(); }
+  double plan_time(const ros::Time& t) const { return seconds_between(t, capture_->commanded.header.stamp); }
 
   void on_commanded(const StageTrajectory::ConstPtr& msg) {
+    validate_trajectory_msg(*msg);  // a bad one is dropped (guarded) before it replaces the move
     std::lock_guard<std::mutex> lock(mutex_);
     if (capture_) finish_locked("a new move was commanded before the stream ended");
     CommandedMove move;
@@ -143,6 +153,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
   }
 
   void on_exposure(const ExposureEvent::ConstPtr& msg) {
+    validate_exposure_msg(*msg);
     std::lock_guard<std::mutex> lock(mutex_);
     if (!capture_ || msg->trajectory_id != capture_->commanded.trajectory_id) {
       NODELET_WARN_STREAM("motion estimator: exposure of '" << msg->trajectory_id

@@ -137,32 +137,38 @@ class PlannerNodelet : public nodelet::Nodelet {
     defaults_.spec.tau = config.tau;
   }
 
-  // The request with the configured defaults filled in (rule at the top of this file).
-  CaptureSpec resolve(const CaptureSpec& in, Defaults* d_out) const {
+  // The request with the configured defaults filled in (rule at the top of this file and in
+  // CaptureSpec.msg); `used` lists each default taken, for the response's message.
+  CaptureSpec resolve(const CaptureSpec& in, Defaults* d_out, std::string* used) const {
     std::lock_guard<std::mutex> lock(mutex_);
     const Defaults& d = defaults_;
     *d_out = d;
     CaptureSpec s = in;
-    if (s.profile.empty()) s.profile = d.spec.profile;
+    const auto note = [used](const std::string& what) { *used += (used->empty() ? "" : ", ") + what; };
+    if (s.profile.empty()) note("profile " + (s.profile = d.spec.profile));
     if (s.x0 == 0.0 && s.xf == 0.0 && s.x_eps == 0.0) {
       s.x0 = d.spec.x0;
       s.xf = d.spec.xf;
       s.x_eps = d.spec.x_eps;
       s.t0 = d.spec.t0;
+      note("geometry x0 " + number(s.x0) + ", xf " + number(s.xf) + ", x_eps " + number(s.x_eps) + " mm");
     }
-    if (s.tau == 0.0) s.tau = d.spec.tau;
-    if (s.gamma == 0.0) s.gamma = d.spec.gamma;
+    if (s.tau == 0.0) note("tau " + number(s.tau = d.spec.tau) + " s");
+    if (s.gamma == 0.0) note("gamma " + number(s.gamma = d.spec.gamma) + " mm");
     if (s.entry_speed == 0.0 && s.delta == 0.0) {
       s.entry_speed = d.spec.entry_speed;
       s.delta = d.spec.delta;
+      note("entry_speed " + number(s.entry_speed) + " mm/s");
     }
     return s;
   }
 
   // Plans a request; throws InvalidArgument (the core's message) when it cannot be planned.
-  Outputs plan(const PlanCapture::Request& req) {
+  Outputs plan(const PlanCapture::Request& req, std::string* defaults_used = nullptr) {
     Defaults d;
-    const CaptureSpec spec = resolve(req.spec, &d);
+    std::string used;
+    const CaptureSpec spec = resolve(req.spec, &d, &used);
+    if (defaults_used) *defaults_used = used;
     const StageLimits limits = req.override_limits ? from_msg(req.limits) : stage_.limits;
     const double px_per_mm = req.px_per_mm == 0.0 ? d.px_per_mm : req.px_per_mm;
     const double angle_deg = req.angle_deg == 0.0 ? d.angle_deg : req.angle_deg;
@@ -191,11 +197,12 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   bool on_plan(PlanCapture::Request& req, PlanCapture::Response& res) {
     try {
-      Outputs out = plan(req);
+      std::string used;
+      Outputs out = plan(req, &used);
       res.trajectory = out.trajectory;
       res.psf = out.psf;
       res.success = true;
-      res.message = "planned " + out.trajectory.trajectory_id;
+      res.message = "planned " + out.trajectory.trajectory_id + (used.empty() ? "" : " (defaults: " + used + ")");
       publish(out);
     } catch (const std::exception& e) {  // InvalidArgument; anything else is reported the same
       res.success = false;

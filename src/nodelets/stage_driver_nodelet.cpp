@@ -11,10 +11,13 @@
 //                            ramp, goal CANCELED.
 //   service ~move_to         erfinv_stage/MoveTo: a PositioningJob to `position` (at `speed`, 0:
 //                            ~positioning_speed; ~positioning_accel; no trigger). Refused (nothing
-//                            moves) while a move runs, when disabled, or off the travel. Returns
-//                            when the carriage is at rest; ~stop ends it early (success false).
-//   service ~stop            std_srvs/Trigger: stop ramp now, whatever runs (returns at rest)
-//   service ~enable/~disable std_srvs/Trigger: the ENABLE line (disable refused while moving)
+//                            moves) while a move runs, when disabled, or off the travel, or
+//                            lasting beyond ~max_move_duration. Returns when the carriage is at
+//                            rest; ~stop ends it early (success false). Served on a thread of
+//                            its own, so the rest of the nodelet runs on meanwhile.
+//   ~stop, ~disable, ~enable, ~reset, ~assert_position, ~heartbeat: ros/stage_safety.hpp, on a
+//                            thread of their own: ~stop and ~disable interrupt any move.
+//   Every move is refused while the e-stop is latched or the position is unknown.
 //   joint_states (public)    sensor_msgs/JointState, joint ~joint_name, at ~joint_state_rate
 //   tf                       stage_base -> carriage (dynamic, same rate), carriage -> camera (static)
 //   ~commanded               StageTrajectory: the goal's plan, header.stamp = ROS time of t = 0
@@ -33,17 +36,20 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
-#include <std_srvs/Trigger.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <cmath>
 #include <future>
 #include <memory>
 #include <mutex>
 
+#include "erfinv_stage/ros/callback_thread.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
+#include "erfinv_stage/ros/ros_time.hpp"
 #include "erfinv_stage/ros/stage_driver_params.hpp"
+#include "erfinv_stage/ros/stage_safety.hpp"
 #include "erfinv_stage/timing/capture_job.hpp"
 #include "erfinv_stage/timing/driver_status.hpp"
 #include "erfinv_stage/timing/executed_motion.hpp"
@@ -54,6 +60,9 @@ namespace erfinv_stage {
 class StageDriverNodelet : public nodelet::Nodelet {
  public:
   ~StageDriverNodelet() override {
+    if (driver_) driver_->stop("driver shutting down");  // a move_to waiting for rest returns
+    move_to_srv_.shutdown();
+    safety_.reset();
     driver_.reset();  // stops a move and joins the worker, which may still report to the server
     server_.reset();
   }
@@ -81,6 +90,9 @@ class StageDriverNodelet : public nodelet::Nodelet {
                                               p_.setup.drive.grid(p_.home_position), p_.driver,
                                               [this](const std::string& w) { NODELET_WARN_STREAM(w); });
       if (p_.enable_on_start) driver_->set_enabled(true);
+      safety_ = std::make_unique<StageSafety>(pnh, *driver_, p_.setup.limits.travel_min,
+                                              p_.setup.limits.travel_max, p_.estop,
+                                              [this](const std::string& w) { NODELET_WARN_STREAM(w); });
     } catch (const std::exception& e) {
       NODELET_FATAL_STREAM("stage driver cannot start: " << e.what());
       throw;
@@ -99,10 +111,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     joint_timer_ = nh.createTimer(ros::Duration(1.0 / p_.joint_state_rate),
                                   [this](const ros::TimerEvent&) { publish_joint_state(); });
 
-    stop_srv_ = pnh.advertiseService("stop", &StageDriverNodelet::on_stop, this);
-    move_to_srv_ = pnh.advertiseService("move_to", &StageDriverNodelet::on_move_to, this);
-    enable_srv_ = pnh.advertiseService("enable", &StageDriverNodelet::on_enable, this);
-    disable_srv_ = pnh.advertiseService("disable", &StageDriverNodelet::on_disable, this);
+    move_to_srv_ = move_thread_.handle(pnh).advertiseService("move_to", &StageDriverNodelet::on_move_to, this);
     server_ = std::make_unique<Server>(pnh, "execute", [this](GoalHandle gh) { on_goal(gh); },
                                        [this](GoalHandle gh) { on_cancel(gh); }, false);
     server_->start();
@@ -110,13 +119,19 @@ class StageDriverNodelet : public nodelet::Nodelet {
     NODELET_INFO_STREAM("stage driver ready: backend " << backend_->name() << ", " << d.steps_per_mm
                         << " steps/mm, max " << d.max_speed() << " mm/s, home " << p_.home_position
                         << " mm, travel [" << p_.setup.limits.travel_min << ", "
-                        << p_.setup.limits.travel_max << "] mm");
+                        << p_.setup.limits.travel_max << "] mm, position "
+                        << (driver_->position_known() ? "known (home)" : "UNKNOWN: ~assert_position first")
+                        << (safety_->has_estop_input() ? ", e-stop input wired" : ""));
   }
 
-  std::string refusal(StageDriver::Refusal why) const {  // kBusy or kDisabled
-    if (why == StageDriver::Refusal::kBusy)
-      return "busy: executing '" + driver_->active_id() + "'; cancel it or wait";
-    return "the drive is disabled; call ~enable first";
+  std::string refusal(StageDriver::Refusal why) const {
+    switch (why) {
+      case StageDriver::Refusal::kBusy: return "busy: executing '" + driver_->active_id() + "'; cancel it or wait";
+      case StageDriver::Refusal::kEStop: return "e-stop latched (" + driver_->estop_reason() + "); call ~reset";
+      case StageDriver::Refusal::kPositionUnknown:
+        return "the position is unknown (not homed since start-up); home the carriage and call ~assert_position";
+      default: return "the drive is disabled; call ~enable first";
+    }
   }
 
   // ---------------------------------------------------------------- action
@@ -132,6 +147,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     cb.done = [this, c](const JobReport& r) { on_capture_done(*c, r); };
     StageDriver::Submission sub;
     try {
+      validate_trajectory_msg(msg);
       sub = driver_->submit([&](const CarriagePosition& carriage) {
         return c->job = CaptureJob::make(msg.trajectory_id, samples_from_msg(msg), plan_from_msg(msg),
                                          p_.setup, carriage);
@@ -162,7 +178,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
   // The one clock mapping of this execution: CLOCK_MONOTONIC -> ROS time, taken now.
   void on_started(Capture& c, const PlanClock& clock) {
     const ros::Time now = ros::Time::now();
-    c.t_zero = now + ros::Duration(static_cast<double>(clock.start_ns - clock_->now_ns()) * 1e-9 - clock.t_begin);
+    c.t_zero = ros_time_at(now, static_cast<double>(clock.start_ns - clock_->now_ns()) * 1e-9 - clock.t_begin,
+                           "plan start t0");
     StageTrajectory commanded = c.gh.getGoal()->trajectory;
     commanded.header.stamp = c.t_zero;
     if (commanded.header.frame_id.empty()) commanded.header.frame_id = p_.stage.frames.stage_base;
@@ -236,37 +253,11 @@ class StageDriverNodelet : public nodelet::Nodelet {
     return true;
   }
 
-  bool on_stop(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-    const bool moving = driver_->stop("stop service");
-    if (moving && !driver_->wait_idle(30.0)) {
-      res.success = false;
-      res.message = "stop requested but the stage did not report rest within 30 s";
-      return true;
-    }
-    res.success = true;
-    res.message = (moving ? "stopped at " : "at rest at ") + number(driver_->position()) + " mm";
-    return true;
-  }
-
-  bool on_enable(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) { return set_enabled(true, res); }
-  bool on_disable(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) { return set_enabled(false, res); }
-  bool set_enabled(bool on, std_srvs::Trigger::Response& res) {
-    try {
-      res.success = driver_->set_enabled(on);
-      res.message = res.success ? (on ? "drive enabled" : "drive disabled")
-                                : "moving: call ~stop (or cancel the goal) before disabling";
-    } catch (const std::exception& e) {
-      res.success = false;
-      res.message = e.what();
-    }
-    return true;
-  }
-
   // ---------------------------------------------------------------- state out
   void publish_joint_state() {
     const bool moving = driver_->playing();
     const ExecutorProgress pr = driver_->progress();
-    const double x = driver_->position();
+    const double x = driver_->position_known() ? driver_->position() : NAN;  // unknown: NaN, no tf
     const ros::Time now = ros::Time::now();
     sensor_msgs::JointState js;
     js.header.stamp = now;
@@ -274,6 +265,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     js.position = {x * kMetresPerMm};
     js.velocity = {moving ? pr.velocity * kMetresPerMm : 0.0};
     joint_pub_.publish(js);
+    if (std::isnan(x)) return;
     geometry_msgs::TransformStamped tf;
     tf.header.stamp = now;
     tf.header.frame_id = p_.stage.frames.stage_base;
@@ -316,7 +308,9 @@ class StageDriverNodelet : public nodelet::Nodelet {
   tf2_ros::StaticTransformBroadcaster static_tf_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_, joint_timer_;
-  ros::ServiceServer stop_srv_, enable_srv_, disable_srv_, move_to_srv_;
+  std::unique_ptr<StageSafety> safety_;
+  CallbackThread move_thread_;  // move_to blocks until rest: off the nodelet's queue
+  ros::ServiceServer move_to_srv_;
   std::unique_ptr<Server> server_;
 };
 

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstdlib>
+
+#include "erfinv_stage/experiment/save_dir.hpp"
 
 namespace erfinv_stage {
 
@@ -15,6 +18,24 @@ RestoreOptions restore_options(const CaptureGoal& goal, const RestoreOptions& de
   o.accelerate = o.accelerate || goal.accelerate;
   validate(o);
   return o;
+}
+
+std::string capture_goal_problem(const CaptureGoal& goal, const RestoreOptions& defaults,
+                                 const std::string& save_root) {
+  try {
+    restore_options(goal, defaults);
+    if (!goal.save_dir.empty()) confine_save_dir(save_root, goal.save_dir);
+    return {};
+  } catch (const std::exception& e) {
+    return std::string("rejected: ") + e.what();
+  }
+}
+
+std::string default_save_root() {
+  const char* ros_home = std::getenv("ROS_HOME");
+  const char* home = std::getenv("HOME");
+  return (ros_home ? std::string(ros_home) : std::string(home ? home : ".") + "/.ros") +
+         "/erfinv_captures";
 }
 
 CaptureReport empty_report() {

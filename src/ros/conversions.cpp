@@ -6,6 +6,8 @@
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/finite_difference.hpp"
+#include "erfinv_stage/ros/ros_time.hpp"
+#include "erfinv_stage/timing/capture_job.hpp"
 
 namespace erfinv_stage {
 
@@ -153,6 +155,32 @@ std::vector<TrajectoryState> samples_from_msg(const StageTrajectory& msg) {
   return out;
 }
 
+void validate_trajectory_msg(const StageTrajectory& msg) {
+  if (msg.t.size() > kMaxTrajectorySamples)
+    throw InvalidArgument("trajectory samples", static_cast<double>(msg.t.size()),
+                          "must be <= " + std::to_string(kMaxTrajectorySamples));
+  check_trajectory_samples(samples_from_msg(msg), StageLimits{});  // finite, t increasing
+  const std::pair<const char*, double> times[] = {
+      {"trajectory t[0]", msg.t.front()},         {"trajectory t[last]", msg.t.back()},
+      {"trajectory exposure_start", msg.exposure_start}, {"trajectory exposure_end", msg.exposure_end},
+      {"trajectory t_center", msg.t_center},      {"trajectory t_final", msg.t_final}};
+  for (const auto& [name, t] : times) {
+    to_ros_duration(t, name);
+    if (!msg.header.stamp.isZero()) ros_time_at(msg.header.stamp, t, name);
+  }
+  if (!(msg.exposure_end >= msg.exposure_start))
+    throw InvalidArgument("trajectory exposure_end", msg.exposure_end,
+                          "must be >= exposure_start = " + number(msg.exposure_start));
+}
+
+void validate_exposure_msg(const ExposureEvent& msg) {
+  if (msg.end < msg.start)
+    throw InvalidArgument("exposure end", msg.end.toSec(),
+                          "must be >= start = " + number(msg.start.toSec()) + " s");
+  require_finite("exposure x_start", msg.x_start);
+  require_finite("exposure x_end", msg.x_end);
+}
+
 void set_samples(StageTrajectory& msg, const std::vector<TrajectoryState>& samples) {
   msg.t.resize(samples.size());
   msg.x.resize(samples.size());
@@ -189,11 +217,11 @@ StageTrajectory to_msg(const ExecutedCapture& executed, const StageTrajectory& c
 ExposureEvent to_exposure_event(const ExecutedCapture& executed, const ros::Time& t_zero,
                                 const std::string& frame, const std::string& trajectory_id) {
   ExposureEvent ev;
-  ev.header.stamp = ev.start = t_zero + ros::Duration(executed.exposure_start);
+  ev.header.stamp = ev.start = ros_time_at(t_zero, executed.exposure_start, "exposure start");
   ev.header.frame_id = frame;
   ev.trajectory_id = trajectory_id;
-  ev.end = t_zero + ros::Duration(executed.exposure_end);
-  ev.mid = ev.start + ros::Duration((ev.end - ev.start).toSec() / 2);
+  ev.end = ros_time_at(t_zero, executed.exposure_end, "exposure end");
+  ev.mid = ros_time_at(ev.start, seconds_between(ev.end, ev.start) / 2, "exposure mid");
   ev.x_start = executed.exposure_start_x;
   ev.x_end = executed.exposure_end_x;
   return ev;
@@ -302,16 +330,11 @@ nav_msgs::Path to_path(const std::vector<double>& t, const std::vector<double>& 
   path.header.frame_id = frame;
   path.header.stamp = stamp;
   path.poses.resize(t.size());
-  const double t_stamp = stamp.toSec();
   for (std::size_t i = 0; i < t.size(); ++i) {
-    require_finite("path t", t[i]);
     require_finite("path x", x[i]);
-    if (t_stamp + t[i] < 0)
-      throw InvalidArgument("path t", t[i],
-                            "must be >= " + number(-t_stamp) + " (a pose before ROS time 0)");
     geometry_msgs::PoseStamped& p = path.poses[i];
     p.header.frame_id = frame;
-    p.header.stamp = stamp + ros::Duration(t[i]);
+    p.header.stamp = ros_time_at(stamp, t[i], "path t");
     p.pose.position.x = x[i] * kMetresPerMm;
     p.pose.orientation.w = 1.0;
   }

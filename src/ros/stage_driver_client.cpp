@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <std_msgs/Empty.h>
+
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
 
@@ -26,12 +28,21 @@ StageDriverClient::StageDriverClient(ros::NodeHandle& nh, const std::string& joi
       "joint_states", 10, [this](const sensor_msgs::JointState::ConstPtr& m) { on_joint_state(*m); });
   move_client_ = nh.serviceClient<MoveTo>("stage_driver/move_to");
   stop_client_ = nh.serviceClient<std_srvs::Trigger>("stage_driver/stop");
+  heartbeat_pub_ = nh.advertise<std_msgs::Empty>("stage_driver/heartbeat", 1);
   action_ = std::make_unique<ActionClient>(nh, "stage_driver/execute", false);
 }
 
 void StageDriverClient::on_joint_state(const sensor_msgs::JointState& js) {
   for (std::size_t i = 0; i < js.name.size() && i < js.position.size(); ++i)
     if (js.name[i] == joint_) set_position(js.position[i] / kMetresPerMm);
+}
+
+void StageDriverClient::beat() {
+  constexpr auto kHeartbeatPeriod = std::chrono::milliseconds(100);
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_beat_ < kHeartbeatPeriod) return;
+  last_beat_ = now;
+  heartbeat_pub_.publish(std_msgs::Empty());
 }
 
 void StageDriverClient::set_position(double x) {
@@ -66,6 +77,7 @@ bool StageDriverClient::move_to(double x, double speed, double wait_s, double ti
   auto done = std::async(std::launch::async, [client, call]() mutable { return client.call(*call); });
   const auto deadline = in(timeout_s);
   while (done.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready) {
+    beat();
     const bool stopped = stop();
     if (stopped || std::chrono::steady_clock::now() > deadline) {
       this->stop();  // returns when the carriage is at rest
@@ -96,6 +108,7 @@ ExecuteTrajectoryResultConstPtr StageDriverClient::execute(const StageTrajectory
                     feedback);
   const auto deadline = in(trajectory.t_final + margin_s);
   while (!action_->getState().isDone()) {
+    beat();
     const bool stopped = stop();
     if (stopped || std::chrono::steady_clock::now() > deadline) {
       action_->cancelGoal();  // the driver brings the stage to rest within its limits

@@ -39,11 +39,18 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
     throw InvalidArgument(pnh.resolveName("stop_deceleration"), "0",
                           "must be > 0 when the stage has no a_max (a stop needs a ramp)");
   p.driver.lead_time = get_in_range(pnh, "lead_time", 0.05, 0.001, 5.0);
+  p.driver.position_known_at_start = get_bool(pnh, "position_known_at_start", false);
+  p.driver.heartbeat_timeout = get_in_range(pnh, "heartbeat_timeout", 1.0, 0.0, 3600.0);
+  p.estop.offset = get_int_in_range(pnh, "estop/offset", -1, -1, 1023);
+  p.estop.chip = get_string(pnh, "estop/chip", "gpiochip0");
+  p.estop.active_low = get_bool(pnh, "estop/active_low", true);
+  p.estop.poll_period = get_in_range(pnh, "estop/poll_period", 0.001, 1e-4, 0.1);
 
   StageSetup& s = p.setup;
   s.limits = L;
   s.positioning_speed = get_positive(pnh, "positioning_speed", 50.0);
   s.positioning_accel = get_positive(pnh, "positioning_accel", 500.0);
+  s.max_move_duration = get_in_range(pnh, "max_move_duration", 600.0, 0.1, 86400.0);
   if (L.v_max > 0 && s.positioning_speed > L.v_max)
     throw InvalidArgument(pnh.resolveName("positioning_speed"), number(s.positioning_speed),
                           "must be <= the stage's v_max " + number(L.v_max) + " mm/s");

@@ -66,6 +66,7 @@ std::shared_ptr<const CaptureJob> CaptureJob::make(std::string id,
   const double xf = move.state(move.t_end()).x;
   require_in_range("plan start x0 (soft travel limit)", x0, L.travel_min, L.travel_max);
   require_in_range("plan end xf (soft travel limit)", xf, L.travel_min, L.travel_max);
+  require_move_duration("plan duration t_final - t0", move.t_end() - move.t_begin(), move, setup);
   if (L.v_max > 0)
     require_at_most("plan peak speed (stage v_max)", plan.peak_speed, L.v_max * (1 + kLimitRounding));
   if (L.a_max > 0)

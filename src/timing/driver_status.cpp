@@ -29,7 +29,11 @@ DriverStatus driver_status(const StageDriver& driver, const DriveBackend& backen
   add("steps_per_mm", number(drive.steps_per_mm));
   add("max_speed_mm_s", number(drive.max_speed()));
   add("drive_rule_violations", std::to_string(backend.rule_violations()));
+  add("position_known", flag(driver.position_known()));
+  add("estop_latched", flag(driver.estop_latched()));
   s.summary = enabled ? "ready" : "disabled";
+  if (!driver.position_known())
+    raise(Level::kWarn, "position unknown: home the carriage and call ~assert_position");
   if (mock) {
     const double truth = mock->position();
     add("mock_carriage_position_mm", number(truth));
@@ -56,6 +60,10 @@ DriverStatus driver_status(const StageDriver& driver, const DriveBackend& backen
       raise(Level::kWarn, "no real-time scheduling: " +
                               (r.realtime.warnings.empty() ? std::string("?") : r.realtime.warnings.front()));
     }
+  }
+  if (driver.estop_latched()) {
+    s.level = Level::kError;
+    s.summary = "E-STOP latched: " + driver.estop_reason() + " (~reset)";
   }
   if (mock && mock->disconnected()) {
     s.level = Level::kError;

@@ -3,6 +3,8 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/positioning_move.hpp"
 
+#include <cmath>
+
 namespace erfinv_stage {
 
 PositioningJob::PositioningJob(double target, Trajectory move, StepSchedule schedule)
@@ -24,6 +26,10 @@ std::shared_ptr<const PositioningJob> PositioningJob::make(double target, double
   Trajectory move = plan_positioning_move(here, target, v, setup.positioning_accel, 0.0,
                                           L.travel_min, L.travel_max);
   if (carriage.at(target)) return nullptr;
+  // The slowest cruise that still ends within max_move_duration (d / v + v / a <= T).
+  const double d = std::fabs(target - here), a = setup.positioning_accel, T = setup.max_move_duration;
+  const double disc = a * a * T * T - 4 * a * d;
+  require_move_duration("move_to speed", v, move, setup, disc >= 0 ? (a * T - std::sqrt(disc)) / 2 : NAN);
   StepSchedule schedule =
       build_step_schedule(move, setup.drive, carriage.home_position(), carriage.count());
   return std::shared_ptr<const PositioningJob>(

@@ -1,6 +1,7 @@
 #include "erfinv_stage/timing/stage_driver.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
@@ -14,6 +15,8 @@ StageDriver::StageDriver(DriveBackend& backend, Clock& clock, ExecutorConfig exe
       config_(config), warn_(std::move(warn)) {
   require_in_range("lead_time", config_.lead_time, 0.0, 60.0);
   require_positive("progress_period", config_.progress_period);
+  require_in_range("heartbeat_timeout", config_.heartbeat_timeout, 0.0, 3600.0);
+  position_known_ = config_.position_known_at_start;
   worker_ = std::thread([this] { work(); });
 }
 
@@ -34,7 +37,9 @@ void StageDriver::warn(const std::string& what) const {
 StageDriver::Submission StageDriver::submit(const JobFactory& make, Callbacks callbacks) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (busy_) return {0, Refusal::kBusy};
+  if (estop_) return {0, Refusal::kEStop};
   if (!enabled_) return {0, Refusal::kDisabled};
+  if (!position_known_) return {0, Refusal::kPositionUnknown};
   std::shared_ptr<const StageJob> job = make(carriage_);  // at rest: nothing plays
   if (!job) return {};
   const Ticket ticket = next_ticket_++;
@@ -44,6 +49,7 @@ StageDriver::Submission StageDriver::submit(const JobFactory& make, Callbacks ca
   active_id_ = job->id();
   stop_pending_ = canceled_ = started_ = false;
   stop_reason_.clear();
+  submitted_ns_ = clock_.now_ns();
   queued_ = Active{active_ticket_, std::move(job), std::move(callbacks)};
   wake_cv_.notify_all();
   return {active_ticket_, Refusal::kNone};
@@ -68,6 +74,62 @@ bool StageDriver::cancel(Ticket ticket, const std::string& reason) {
   canceled_ = true;
   request_stop_locked(reason);
   return true;
+}
+
+bool StageDriver::emergency_stop(const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!estop_) estop_reason_ = reason;
+  estop_ = true;
+  if (!busy_) return false;
+  request_stop_locked("e-stop: " + reason);
+  return true;
+}
+
+void StageDriver::reset_estop() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  estop_ = false;
+  estop_reason_.clear();
+}
+
+bool StageDriver::estop_latched() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return estop_;
+}
+
+std::string StageDriver::estop_reason() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return estop_reason_;
+}
+
+void StageDriver::heartbeat() { last_beat_ns_.store(clock_.now_ns()); }
+
+bool StageDriver::assert_position(double x) {
+  const StepGrid& g = carriage_.grid();
+  const double steps = (x - g.x_origin) * g.steps_per_mm;
+  require_in_range("asserted position (steps from home)", steps, -4e18, 4e18);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (busy_) return false;
+  carriage_.set_count(std::llround(steps));
+  position_known_ = true;
+  return true;
+}
+
+bool StageDriver::position_known() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return position_known_;
+}
+
+// Stops the running job when its client stopped beating (see the header).
+void StageDriver::watch_heartbeat() {
+  if (config_.heartbeat_timeout <= 0) return;
+  const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.heartbeat_timeout * 1e9);
+  const std::int64_t beat = last_beat_ns_.load(), now = clock_.now_ns();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (beat == 0 || beat < submitted_ns_ - timeout_ns || now - beat <= timeout_ns || stop_pending_)
+    return;
+  request_stop_locked("client heartbeat lost: none for " + number((now - beat) * 1e-9) +
+                      " s > heartbeat_timeout " + number(config_.heartbeat_timeout) + " s");
+  warn("job '" + active_id_ + "': " + stop_reason_);
 }
 
 bool StageDriver::wait_idle(double timeout_s) {
@@ -147,6 +209,7 @@ void StageDriver::run(const Active& active) {
     }
     const auto period = std::chrono::duration<double>(config_.progress_period);
     while (executor_.busy()) {
+      watch_heartbeat();
       if (cb.progress) {
         try {
           cb.progress(executor_.progress());

@@ -11,6 +11,10 @@
 
 namespace erfinv_stage {
 
+// The latest start time, s: plan times beyond it lose the double's sub-nanosecond resolution
+// that step timing needs (2^53 ns is 104 days), and ROS stamps them as durations.
+constexpr double kMaxStartTime = 1e6;
+
 struct StageLimits {
   double travel_min = -std::numeric_limits<double>::infinity();  // mm
   double travel_max = std::numeric_limits<double>::infinity();   // mm
@@ -24,7 +28,7 @@ struct CaptureRequest {
   double x0 = 0.0;      // mm (Table I, docs/MATH.md §2)
   double xf = 120.0;
   double x_eps = 60.0;
-  double t0 = 0.0;      // s
+  double t0 = 0.0;      // s, 0 .. kMaxStartTime
   bool paper_timing = false;  // the paper's constant v_e outside the window (not executable)
   StageLimits limits;
 };

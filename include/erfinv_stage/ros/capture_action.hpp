@@ -13,6 +13,12 @@ namespace erfinv_stage {
 // boundary "", damping 0 and accelerate false keep the defaults. Throws InvalidArgument naming
 // the goal's bad value (an unknown boundary, iterations or damping out of bounds).
 RestoreOptions restore_options(const CaptureGoal& goal, const RestoreOptions& defaults);
+// Why `goal` may not run, "" when it may: restore_options' bounds, and save_dir within
+// save_root (experiment/save_dir.hpp). The coordinator rejects such a goal before it starts.
+std::string capture_goal_problem(const CaptureGoal& goal, const RestoreOptions& defaults,
+                                 const std::string& save_root);
+// $ROS_HOME/erfinv_captures, ROS_HOME defaulting to ~/.ros as roscpp's own does.
+std::string default_save_root();
 
 // A report with every quality figure NaN (unknown until measured) and success false.
 CaptureReport empty_report();

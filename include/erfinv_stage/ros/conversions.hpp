@@ -69,6 +69,15 @@ CapturePlan plan_from_msg(const StageTrajectory& msg);
 // when x is not the size of t, or v / a are neither empty nor that size; the values are not
 // checked here (check_trajectory_samples in timing/capture_job.hpp does).
 std::vector<TrajectoryState> samples_from_msg(const StageTrajectory& msg);
+// A StageTrajectory from the wire, checked before anything uses it: the sizes (as
+// samples_from_msg), at most kMaxTrajectorySamples samples, all finite, t strictly increasing,
+// every time (t, exposure_start/end, t_center, t_final) within ros::Duration's range and, when
+// header.stamp is set, header.stamp + t within ros::Time's (ros_time.hpp). Throws
+// InvalidArgument naming the field, its value and the bound.
+void validate_trajectory_msg(const StageTrajectory& msg);
+// An ExposureEvent from the wire: end >= start, x_start and x_end finite. Throws InvalidArgument.
+void validate_exposure_msg(const ExposureEvent& msg);
+
 // Sets msg's t, x, v, a to the samples.
 void set_samples(StageTrajectory& msg, const std::vector<TrajectoryState>& samples);
 
@@ -100,7 +109,7 @@ uint8_t to_msg(PsfSource source);
 // ---- nav_msgs/Path ----
 // Positions x (mm) at times t (s, relative to stamp) -> poses along +x of `frame`, in metres,
 // each stamped stamp + t, identity orientation. Throws InvalidArgument on a size mismatch,
-// non-finite values, or a pose time before ROS time 0.
+// non-finite values, or a pose time outside ros::Time's range.
 nav_msgs::Path to_path(const std::vector<double>& t, const std::vector<double>& x,
                        const std::string& frame, const ros::Time& stamp);
 

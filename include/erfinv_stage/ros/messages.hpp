@@ -3,6 +3,7 @@
 // struct erfinv_stage::StageLimits (capture_planner.hpp) in the same namespace.
 #pragma once
 
+#include <erfinv_stage/AssertPosition.h>
 #include <erfinv_stage/CaptureAction.h>
 #include <erfinv_stage/CaptureReport.h>
 #include <erfinv_stage/CaptureSpec.h>

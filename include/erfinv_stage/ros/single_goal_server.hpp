@@ -2,7 +2,8 @@
 // callback thread): a goal that comes while one runs is rejected, a cancel of the running goal
 // raises the flag the worker polls, and the outcome is set from what the worker returns:
 // succeeded, else canceled when the client cancelled, else aborted. Feedback goes to the
-// running goal only (a late one, after the goal ended, is dropped).
+// running goal only (a late one, after the goal ended, is dropped). A validator, when set,
+// checks each goal first: a bad one is rejected with its reason and never reaches the worker.
 #pragma once
 
 #include <actionlib/server/action_server.h>
@@ -31,6 +32,8 @@ class SingleGoalServer {
   using Run = std::function<bool(const Goal& goal, Result& result, std::string& text)>;
   // The result of a goal rejected because one is running, with the reason.
   using Rejected = std::function<Result(const std::string& reason)>;
+  // Empty when the goal may run, else why not (the rejection's text). Must not throw.
+  using Validate = std::function<std::string(const Goal& goal)>;
 
   SingleGoalServer() = default;
   SingleGoalServer(const SingleGoalServer&) = delete;
@@ -48,6 +51,8 @@ class SingleGoalServer {
         false);
     server_->start();
   }
+  // Call before start().
+  void set_validator(Validate validate) { validate_ = std::move(validate); }
   // Waits for the running goal to end (the worker sees stopping()). Declare it after what the
   // worker uses, so that it goes first.
   ~SingleGoalServer() {
@@ -71,6 +76,14 @@ class SingleGoalServer {
       ROS_WARN_STREAM(busy_reason_);
       gh.setRejected(rejected_(busy_reason_), busy_reason_);
       return;
+    }
+    if (validate_) {
+      const std::string bad = validate_(*gh.getGoal());
+      if (!bad.empty()) {
+        ROS_WARN_STREAM("goal rejected: " << bad);
+        gh.setRejected(rejected_(bad), bad);
+        return;
+      }
     }
     if (worker_.joinable()) worker_.join();
     cancel_requested_ = false;
@@ -105,6 +118,7 @@ class SingleGoalServer {
 
   Run run_;
   Rejected rejected_;
+  Validate validate_;
   std::string busy_reason_;
   std::mutex mutex_;
   std::optional<GoalHandle> current_;

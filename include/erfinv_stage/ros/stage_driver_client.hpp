@@ -2,7 +2,9 @@
 // a positioning move (stage_driver/move_to), a planned move (stage_driver/execute) and the stop
 // (stage_driver/stop). Every wait is bounded and stoppable: `stop()` is polled while waiting,
 // and when it holds (or a timeout runs out) the stage is brought to rest before the call
-// returns. The capture coordinator drives the stage through it; a lab's own client can too.
+// returns. While it waits for a move it sends stage_driver/heartbeat (std_msgs/Empty, 10 Hz):
+// should this client die mid-move, the driver stops the stage after its ~heartbeat_timeout.
+// The capture coordinator drives the stage through it; a lab's own client can too.
 // Failures throw std::runtime_error saying what did not happen and within which time.
 #pragma once
 
@@ -11,6 +13,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_srvs/Trigger.h>
 
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -55,10 +58,13 @@ class StageDriverClient {
   using ActionClient = actionlib::SimpleActionClient<ExecuteTrajectoryAction>;
   void on_joint_state(const sensor_msgs::JointState& js);
   void set_position(double x);
+  void beat();  // at most every kHeartbeatPeriod
 
   std::string joint_;
   ros::Subscriber joint_sub_;
   ros::ServiceClient move_client_, stop_client_;
+  ros::Publisher heartbeat_pub_;
+  std::chrono::steady_clock::time_point last_beat_{};
   std::unique_ptr<ActionClient> action_;
   mutable std::mutex mutex_;
   double position_mm_;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/ros/stage_safety.hpp"
 #include "erfinv_stage/timing/gpiod_drive.hpp"
 #include "erfinv_stage/timing/mock_drive.hpp"
 #include "erfinv_stage/timing/stage_driver.hpp"
@@ -24,7 +25,8 @@ struct StageDriverParams {
   std::string backend = "mock";    // mock | gpiod
   StageSetup setup;                // what jobs are checked against (limits = stage.limits)
   ExecutorConfig executor;
-  StageDriverConfig driver;        // lead time
+  StageDriverConfig driver;        // lead time, position known at start, heartbeat timeout
+  EStopConfig estop;               // the optional e-stop input line
   MockDriveConfig mock;            // backend mock
   GpiodDriveConfig gpiod;          // backend gpiod
   double spin_us = 0;              // busy-wait before each deadline

@@ -9,6 +9,16 @@
 // the same for one job only and marks its report canceled. Both are safe from any thread and
 // return at once; wait_idle() waits for the rest.
 //
+// Safety beyond the client's good will:
+//  - Position: open loop, so after a start the carriage's position is unknown until the user
+//    asserts it (assert_position: homed by hand, or measured); until then every job is refused
+//    (Refusal::kPositionUnknown). StageDriverConfig::position_known_at_start skips this (mock).
+//  - E-stop: emergency_stop() ends any job with the stop ramp and latches: every job is refused
+//    (kEStop) until reset_estop(). EStopMonitor (estop_monitor.hpp) feeds it from an input line.
+//  - Heartbeat: with heartbeat_timeout > 0, a job during which (or within heartbeat_timeout
+//    before whose submission) heartbeat() was called is stopped when no heartbeat comes for
+//    heartbeat_timeout: its client is gone. A job whose client never beats is not watched.
+//
 // Threads: submit / stop / cancel / set_enabled take one mutex. submit() calls the job factory
 // and `accepted` under it, on the caller's thread; the worker never holds it while it calls
 // started / progress / done, so those may take the caller's locks (actionlib's) freely.
@@ -37,6 +47,8 @@ namespace erfinv_stage {
 struct StageDriverConfig {
   double lead_time = 0.05;        // s from a job's start to its first edge (DIR setup, reporting)
   double progress_period = 0.05;  // s between progress callbacks while a job plays
+  bool position_known_at_start = false;  // true: the carriage is at `home` (else assert first)
+  double heartbeat_timeout = 0;   // s; 0: no heartbeat watch (see above)
 };
 
 // What became of a job.
@@ -68,7 +80,7 @@ class StageDriver {
     std::function<void(const ExecutorProgress&)> progress;   // every progress_period
     std::function<void(const JobReport&)> done;              // at rest, once idle again
   };
-  enum class Refusal { kNone, kBusy, kDisabled };
+  enum class Refusal { kNone, kBusy, kDisabled, kPositionUnknown, kEStop };
   struct Submission {
     Ticket ticket = 0;  // 0: not queued (refused, or nothing to do)
     Refusal refused = Refusal::kNone;
@@ -89,6 +101,18 @@ class StageDriver {
   bool stop(const std::string& reason);                  // any job; false when idle
   bool cancel(Ticket ticket, const std::string& reason);  // that job only; false otherwise
   bool wait_idle(double timeout_s);                      // false on timeout
+
+  // Latches the e-stop and stops any job (returns true when one ran). Any thread.
+  bool emergency_stop(const std::string& reason);
+  void reset_estop();
+  bool estop_latched() const;
+  std::string estop_reason() const;  // "" when not latched
+  // The client of the running job is alive (see above). Any thread, lock-free.
+  void heartbeat();
+  // The carriage is at x (mm, rounded to the nearest step; must be finite). Refused (false)
+  // while a job runs. Makes the position known.
+  bool assert_position(double x);
+  bool position_known() const;
 
   // The ENABLE line. Disabling while a job runs is refused (returns false); enabling while
   // one runs is a no-op (true). Throws BackendError when the line is gone.
@@ -113,6 +137,7 @@ class StageDriver {
   void work();
   void run(const Active& active);
   void request_stop_locked(const std::string& reason);
+  void watch_heartbeat();
   void warn(const std::string& what) const;
 
   DriveBackend& backend_;
@@ -131,6 +156,10 @@ class StageDriver {
   bool stop_pending_ = false, canceled_ = false, started_ = false;
   std::string stop_reason_;
   std::atomic<bool> playing_{false};
+  bool position_known_ = false, estop_ = false;
+  std::string estop_reason_;
+  std::int64_t submitted_ns_ = 0;               // the running job's submission
+  std::atomic<std::int64_t> last_beat_ns_{0};   // 0: never
   std::optional<JobReport> last_report_;
   std::thread worker_;
 };

@@ -4,6 +4,7 @@
 // carriage at rest and is immutable afterwards; StageDriver plays it (and can stop any job).
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -24,7 +25,12 @@ struct StageSetup {
   double sample_tolerance = 1e-6;  // mm: commanded samples may differ this much from the plan
   double positioning_speed = 50;   // mm/s: a positioning move's cruise speed unless given
   double positioning_accel = 500;  // mm/s^2
+  double max_move_duration = 600;  // s: a longer move (a speed of 1e-9 mm/s, say) is refused
 };
+
+// Throws InvalidArgument naming `what` unless the move lasts at most setup.max_move_duration.
+void require_move_duration(const std::string& what, double value, const Trajectory& move,
+                           const StageSetup& setup, double nearest = NAN);
 
 class StageJob {
  public:

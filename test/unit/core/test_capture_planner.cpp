@@ -222,7 +222,11 @@ TEST(CapturePlanner, BadInputNamesParameterValueAndBound) {
   { auto b = r; b.x0 = NAN; expect_error(b, "x0", "finite"); }
   { auto b = r; b.xf = INFINITY; expect_error(b, "xf", "finite"); }
   { auto b = r; b.x_eps = NAN; expect_error(b, "x_eps", "finite"); }
-  { auto b = r; b.t0 = -1; expect_error(b, "t0", ">= 0"); }
+  { auto b = r; b.t0 = -1; expect_error(b, "t0", "within [0, 1000000]"); }
+  // issue 13: t0 = 1e300 was "feasible" (and took ROS stamps out of range downstream).
+  { auto b = r; b.t0 = 1e300; expect_error(b, "t0", "within [0, 1000000]"); }
+  // issue 13: delta = 1e300 planned with E = -nan.
+  { auto b = r; b.profile.entry_speed = 0; b.profile.delta = 1e300; expect_error(b, "delta", "linear profile"); }
   { auto b = r; b.xf = -5; expect_error(b, "xf", "> x0"); }
   { auto b = r; b.x_eps = 2; expect_error(b, "x_eps", ">= x0"); }
   { auto b = r; b.x_eps = 118; expect_error(b, "x_eps", "<= xf"); }
