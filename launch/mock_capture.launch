@@ -37,6 +37,7 @@
   <arg name="stream_rate" default="200.0"/>
   <arg name="image_timeout" default="60.0" doc="coordinator: exposure / refined PSF within this after the move, s"/>
   <arg name="manager" default="erfinv_manager"/>
+  <arg name="save_root" default="" doc="coordinator: a goal's save_dir must lie within this (empty: $ROS_HOME/erfinv_captures)"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
         required="true">
@@ -91,6 +92,7 @@
          VM (120 stream frames + the exposure), so wait longer than for a real camera -->
     <param name="image_timeout" value="$(arg image_timeout)"/>
     <param name="psf_timeout" value="$(arg image_timeout)"/>
+    <param if="$(eval save_root != '')" name="save_root" value="$(arg save_root)"/>
   </node>
 
   <node if="$(arg live_deblur)" pkg="nodelet" type="nodelet" name="deblur" output="screen"

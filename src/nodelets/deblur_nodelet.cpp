@@ -27,6 +27,7 @@
 #include <ros/ros.h>
 
 #include <boost/bind/bind.hpp>
+#include <atomic>
 #include <memory>
 #include <mutex>
 
@@ -45,7 +46,9 @@ class DeblurNodelet : public nodelet::Nodelet {
  public:
   ~DeblurNodelet() override {
     // Stop every callback source first (each blocks until a running callback returns): the
-    // members they use (mutex_, jobs_) are destroyed before them.
+    // members they use (mutex_, jobs_) are destroyed before them. A running restoration sees
+    // shutting_down_ between two RL iterations, so the unload does not wait for all of them.
+    shutting_down_ = true;
     diag_timer_.stop();
     image_sub_.unsubscribe();
     psf_sub_.unsubscribe();
@@ -166,6 +169,7 @@ class DeblurNodelet : public nodelet::Nodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       options = options_;
     }
+    options.cancelled = [this] { return shutting_down_.load() || !ros::ok(); };
     std::string error;
     double seconds = 0;
     try {
@@ -197,6 +201,8 @@ class DeblurNodelet : public nodelet::Nodelet {
     const cv::Mat observed = image_to_float(msg);
     const Psf psf = from_msg(*job.psf);  // throws unless it sums to 1 and its size is consistent
     const RestoreResult r = restore(observed, psf.kernel, options);
+    if (r.cancelled) throw std::runtime_error("shutting down: restoration cancelled after " +
+                                              std::to_string(r.iterations) + " iterations");
     for (const std::string& w : r.warnings) NODELET_WARN_STREAM("deblur: " << w);
     // Float output, or a 32-bit float input: 32FC<n>; otherwise the input's encoding (per
     // channel, the same channel order), saturating to its range.
@@ -253,6 +259,7 @@ class DeblurNodelet : public nodelet::Nodelet {
   double last_seconds_ = 0, total_seconds_ = 0;
   int last_iterations_ = 0;
   std::string last_error_;
+  std::atomic<bool> shutting_down_{false};
   WorkQueue<Job> jobs_;  // last: its worker uses the members above
 };
 

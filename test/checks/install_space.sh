@@ -202,7 +202,7 @@ phase=$(now)
 erfinv_isolated_master install_space
 launch_log="$out/install_space_launch.log"
 erfinv_launch_start "$launch_log" mock_capture.launch live_deblur:=true \
-  sensor_width:=320 sensor_height:=240 scene_scale:=0.25
+  sensor_width:=320 sensor_height:=240 scene_scale:=0.25 save_root:="$tmp"
 trap cleanup EXIT  # erfinv_launch_start set its own
 if erfinv_wait_for_action /coordinator/capture 60 "$launch_log"; then
   echo "   the stack is up after $(since "$phase") s"

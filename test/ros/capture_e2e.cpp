@@ -16,10 +16,8 @@
 
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>
-#include <ros/network.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
-#include <xmlrpcpp/XmlRpcClient.h>
 
 #include <cmath>
 #include <fstream>
@@ -27,6 +25,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "node_pid.hpp"
 
 using namespace erfinv_stage;
 using Client = actionlib::SimpleActionClient<CaptureAction>;
@@ -60,20 +60,10 @@ void on_joint_state(const sensor_msgs::JointState::ConstPtr& m) {
   if (joints.size() > 1000) joints.erase(joints.begin(), joints.begin() + 500);
 }
 
-// VmRSS of a node's process, kB (the node's XML-RPC getPid, then /proc).
+// VmRSS of a node's process, kB.
 double rss_kb(const std::string& node) {
-  XmlRpc::XmlRpcValue args, result, payload;
-  args[0] = ros::this_node::getName();
-  args[1] = node;
-  if (!ros::master::execute("lookupNode", args, result, payload, true)) return NAN;
-  std::string host;
-  uint32_t port = 0;
-  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port)) return NAN;
-  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
-  XmlRpc::XmlRpcValue pid_args, pid_result;
-  pid_args[0] = ros::this_node::getName();
-  if (!client.execute("getPid", pid_args, pid_result) || pid_result.size() < 3) return NAN;
-  const int pid = static_cast<int>(pid_result[2]);
+  const int pid = test::node_pid(node);
+  if (pid < 0) return NAN;
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
   std::string line;
   while (std::getline(status, line))

@@ -2,13 +2,17 @@
 // carriage's count, and a stop or cancel that reaches any job (queued, playing, positioning).
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
+#include <thread>
 #include <future>
 #include <mutex>
 
 #include "erfinv_stage/timing/capture_job.hpp"
 #include "erfinv_stage/timing/clock.hpp"
 #include "erfinv_stage/timing/driver_status.hpp"
+#include "erfinv_stage/timing/estop_monitor.hpp"
 #include "erfinv_stage/timing/mock_drive.hpp"
 #include "erfinv_stage/timing/positioning_job.hpp"
 #include "erfinv_stage/timing/stage_driver.hpp"
@@ -44,7 +48,8 @@ class Gate {
 };
 
 struct Rig {
-  explicit Rig(SimulatedClock::Lateness lateness = nullptr)
+  explicit Rig(SimulatedClock::Lateness lateness = nullptr,
+               StageDriverConfig config = StageDriverConfig{0.01, 0.001, true})
       : setup(test::stage_setup()), mock([&] {
           MockDriveConfig c;
           c.drive = setup.drive;
@@ -55,7 +60,7 @@ struct Rig {
           ExecutorConfig e;
           e.stop_deceleration = 20000;
           return e;
-        }(), setup.drive.grid(0.0), StageDriverConfig{0.01, 0.001}) {
+        }(), setup.drive.grid(0.0), config) {
     driver.set_enabled(true);
   }
   StageDriver::JobFactory positioning(double target) {
@@ -254,4 +259,115 @@ TEST(DriverStatus, LevelsFromReadyToDisconnected) {
   s = driver_status(rig.driver, rig.mock, rig.setup.drive, &rig.mock);
   EXPECT_EQ(s.level, DriverStatus::Level::kError);
   EXPECT_EQ(s.summary, "drive disconnected");
+}
+
+// ---- issue 13: safety beyond ROS ----
+
+// Slows the simulated executor to ~50 us of wall time per wakeup, so that the worker's 1 ms
+// poll (heartbeat watch) and other threads see the move while it plays.
+std::int64_t slow(std::uint64_t, std::int64_t) {
+  std::this_thread::sleep_for(std::chrono::microseconds(50));
+  return 0;
+}
+
+TEST(StageDriverSafety, PositionUnknownUntilAssertedRefusesEveryMove) {
+  Rig rig(nullptr, StageDriverConfig{0.01, 0.001, false});
+  EXPECT_FALSE(rig.driver.position_known());
+  EXPECT_EQ(rig.driver.submit(rig.positioning(5.0), {}).refused, StageDriver::Refusal::kPositionUnknown);
+  EXPECT_EQ(rig.driver.submit(rig.capture(), {}).refused, StageDriver::Refusal::kPositionUnknown);
+  EXPECT_EQ(rig.mock.counters().steps_received, 0u) << "nothing may move";
+  EXPECT_THROW(rig.driver.assert_position(NAN), InvalidArgument);
+  ASSERT_TRUE(rig.driver.assert_position(2.0));
+  EXPECT_TRUE(rig.driver.position_known());
+  EXPECT_NEAR(rig.driver.position(), 2.0, rig.setup.drive.step_mm());
+  const JobReport r = rig.run(rig.positioning(5.0));
+  EXPECT_TRUE(r.success) << r.summary;
+  EXPECT_NEAR(r.final_position, 5.0, rig.setup.drive.step_mm());
+}
+
+TEST(StageDriverSafety, HeartbeatLostStopsTheMoveOfAClientThatBeat) {
+  // Watched: one beat at the submission, then none; the move stops after heartbeat_timeout.
+  Rig rig(slow, StageDriverConfig{0.01, 0.001, true, 0.05});
+  rig.driver.heartbeat();
+  const JobReport r = rig.run(rig.positioning(30.0));
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(r.execution.stopped);
+  EXPECT_LT(r.final_position, 30.0);
+  ASSERT_FALSE(r.faults.empty());
+  EXPECT_NE(r.summary.find("heartbeat"), std::string::npos) << r.summary;
+}
+
+TEST(StageDriverSafety, ABeatingClientOrOneThatNeverBeatIsNotStopped) {
+  Rig* rig_ptr = nullptr;
+  Rig rig([&](std::uint64_t w, std::int64_t d) {
+    if (rig_ptr) rig_ptr->driver.heartbeat();  // alive throughout
+    return slow(w, d);
+  }, StageDriverConfig{0.01, 0.001, true, 0.05});
+  rig_ptr = &rig;
+  const JobReport beating = rig.run(rig.positioning(10.0));
+  EXPECT_TRUE(beating.success) << beating.summary;
+  rig_ptr = nullptr;
+  Rig silent(slow, StageDriverConfig{0.01, 0.001, true, 0.05});  // never beats: not watched
+  const JobReport r = silent.run(silent.positioning(10.0));
+  EXPECT_TRUE(r.success) << r.summary;
+}
+
+namespace {
+struct FakeEStop : EStopInput {
+  std::atomic<bool> pressed{false}, broken{false};
+  std::string name() const override { return "fake e-stop"; }
+  bool active() override {
+    if (broken) throw BackendError("line gone");
+    return pressed;
+  }
+};
+}  // namespace
+
+TEST(StageDriverSafety, EStopStopsAMoveAndLatchesUntilReset) {
+  FakeEStop input;
+  Rig* rig_ptr = nullptr;
+  std::atomic<std::uint64_t> wakeups{0};
+  Rig rig([&](std::uint64_t w, std::int64_t d) {
+    if (++wakeups == 500) input.pressed = true;  // pressed mid-move
+    return slow(w, d);
+  });
+  rig_ptr = &rig;
+  EStopMonitor monitor(input, rig.driver, 0.0005);
+  const JobReport r = rig.run(rig.positioning(30.0));
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(r.execution.stopped);
+  EXPECT_GT(r.execution.ramp_steps, 0u) << "a stop ramp within the limits";
+  EXPECT_LT(r.final_position, 30.0);
+  EXPECT_NE(r.summary.find("e-stop"), std::string::npos) << r.summary;
+  ASSERT_TRUE(rig.driver.estop_latched());
+  EXPECT_EQ(rig.driver.submit(rig.positioning(0.0), {}).refused, StageDriver::Refusal::kEStop);
+  EXPECT_NE(monitor.reset().find("active"), std::string::npos) << "no reset while pressed";
+  EXPECT_TRUE(rig.driver.estop_latched());
+  input.pressed = false;
+  EXPECT_EQ(monitor.reset(), "");
+  EXPECT_FALSE(rig.driver.estop_latched());
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_FALSE(rig.driver.estop_latched()) << "released: the latch stays clear";
+  // Fail-safe: an input that cannot be read is an e-stop.
+  input.broken = true;
+  for (int i = 0; i < 200 && !rig.driver.estop_latched(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_TRUE(rig.driver.estop_latched());
+  EXPECT_NE(rig.driver.estop_reason().find("cannot read"), std::string::npos);
+  (void)rig_ptr;
+}
+
+TEST(StageDriverSafety, APositioningMoveBeyondMaxMoveDurationIsRefused) {
+  StageSetup setup = test::stage_setup();
+  setup.max_move_duration = 600;
+  const CarriagePosition carriage(setup.drive.grid(0.0));
+  try {
+    PositioningJob::make(10.0, 1e-9, setup, carriage);
+    ADD_FAILURE() << "speed 1e-9 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.parameter(), "move_to speed");
+    EXPECT_NE(std::string(e.what()).find("max_move_duration 600"), std::string::npos) << e.what();
+    EXPECT_GT(e.nearest_feasible(), 10.0 / 600) << e.what();
+    EXPECT_NO_THROW(PositioningJob::make(10.0, e.nearest_feasible() * 1.001, setup, carriage));
+  }
 }
