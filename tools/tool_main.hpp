@@ -39,16 +39,8 @@ inline bool parse(int argc, char** argv, const po::options_description& options,
                   const po::positional_options_description& positional = {},
                   const std::string& usage = "") {
   try {
-    const po::parsed_options parsed =
-        po::command_line_parser(argc, argv).options(options).positional(positional).run();
-    // A word no option takes (a stray "foo", a typo'd value) is an error, never ignored.
-    if (positional.max_total_count() == 0)
-      for (const po::option& opt : parsed.options)
-        if (opt.position_key >= 0 || opt.string_key.empty())
-          throw UsageError("unexpected argument '" +
-                           (opt.original_tokens.empty() ? std::string() : opt.original_tokens.front()) +
-                           "' (this tool takes options only)");
-    po::store(parsed, vm);
+    po::store(po::command_line_parser(argc, argv).options(options).positional(positional).run(),
+              vm);
     if (vm.count("help")) {
       if (!usage.empty()) std::cout << usage << "\n";
       std::cout << options << "\n";

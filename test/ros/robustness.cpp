@@ -28,6 +28,7 @@
 #include <string>
 #include <thread>
 
+#include "issue_13_messages.hpp"
 #include "node_pid.hpp"
 
 using namespace erfinv_stage;
@@ -97,18 +98,6 @@ ExecuteTrajectoryGoal execute_goal(double x0, double xf, const std::string& id) 
   g.trajectory = to_msg(plan_capture(r), 0.002, id);
   g.trajectory.header.frame_id = "stage_base";
   return g;
-}
-
-// The issue's message, as rostopic pub sent it.
-StageTrajectory issue_trajectory() {
-  StageTrajectory m;
-  m.trajectory_id = "g";
-  m.t = {0.0, 1e300};
-  m.x = {0.0, 1e300};
-  m.v = {0.0, 0.0};
-  m.a = {0.0, 0.0};
-  m.exposure_end = 1e300;
-  return m;
 }
 
 class Robustness : public ::testing::Test {
@@ -208,17 +197,17 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
   ASSERT_GT(pid, 0) << "no " << kManager;
 
   // ---- topics: StageTrajectory (motion estimator: commanded; mock camera: executed) ----
-  std::vector<StageTrajectory> trajectories{issue_trajectory()};
+  std::vector<StageTrajectory> trajectories{test::issue_13_trajectory()};
   {
-    StageTrajectory m = issue_trajectory();
+    StageTrajectory m = test::issue_13_trajectory();
     m.t = {0.0, kNaN};
     trajectories.push_back(m);
-    m = issue_trajectory();
+    m = test::issue_13_trajectory();
     m.x = {0.0};  // size mismatch
     trajectories.push_back(m);
     m = StageTrajectory();  // empty
     trajectories.push_back(m);
-    m = issue_trajectory();
+    m = test::issue_13_trajectory();
     m.t = {0.0, 10.0};
     m.x = {0.0, 1.0};
     m.exposure_end = 1.0;
@@ -339,7 +328,7 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
   // ---- actions ----
   {
     ExecuteTrajectoryGoal g;
-    g.trajectory = issue_trajectory();
+    g.trajectory = test::issue_13_trajectory();
     execute_->sendGoal(g);
     ASSERT_TRUE(execute_->waitForResult(ros::Duration(10)));
     EXPECT_EQ(execute_->getState(), State::REJECTED) << execute_->getState().getText();

@@ -14,21 +14,10 @@
 #include "erfinv_stage/ros/conversions.hpp"
 #include "erfinv_stage/ros/guarded.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
+#include "../../ros/issue_13_messages.hpp"
 
 namespace erfinv_stage {
 namespace {
-
-// The message of the issue: rostopic pub -1 /stage_driver/commanded ... t: [0, 1e300] ...
-StageTrajectory issue_message() {
-  StageTrajectory m;
-  m.trajectory_id = "g";
-  m.t = {0.0, 1e300};
-  m.x = {0.0, 1e300};
-  m.v = {0.0, 0.0};
-  m.a = {0.0, 0.0};
-  m.exposure_end = 1e300;
-  return m;
-}
 
 template <class F>
 std::string error_of(F f) {
@@ -56,19 +45,19 @@ TEST(RosTime, ValuesBeyondRosRangeAreRefusedNamingValueAndBound) {
 }
 
 TEST(BoundaryChecks, TheIssuesTrajectoryIsRefusedBeforeUse) {
-  const std::string e = error_of([] { validate_trajectory_msg(issue_message()); });
+  const std::string e = error_of([] { validate_trajectory_msg(test::issue_13_trajectory()); });
   EXPECT_NE(e.find("1e+300"), std::string::npos) << e;
   // ...and the conversions that used to throw the raw "out of dual 32-bit range" name the field.
   const std::string p = error_of([] { to_path({0.0, 1e300}, {0.0, 0.0}, "f", ros::Time(1, 0)); });
   EXPECT_NE(p.find("path t = 1e+300"), std::string::npos) << p;
-  StageTrajectory ok = issue_message();
+  StageTrajectory ok = test::issue_13_trajectory();
   ok.t = {0.0, 1.0};
   ok.x = {0.0, 1.0};
   ok.exposure_end = 0.5;
   EXPECT_NO_THROW(validate_trajectory_msg(ok));
   ok.header.stamp = ros::Time(4294967290u, 0);  // + 1 s is past ros::Time's end
   EXPECT_NE(error_of([&] { validate_trajectory_msg(ok); }), "");
-  StageTrajectory short_x = issue_message();
+  StageTrajectory short_x = test::issue_13_trajectory();
   short_x.x = {0.0};
   EXPECT_NE(error_of([&] { validate_trajectory_msg(short_x); }), "");
   ExposureEvent ev;
@@ -86,7 +75,7 @@ TEST(BoundaryChecks, GuardedContainsWhatACallbackThrows) {
     ++calls;
     validate_trajectory_msg(*m);
   });
-  cb(boost::make_shared<const StageTrajectory>(issue_message()));  // must not throw
+  cb(boost::make_shared<const StageTrajectory>(test::issue_13_trajectory()));  // must not throw
   EXPECT_EQ(calls, 1);
 }
 
