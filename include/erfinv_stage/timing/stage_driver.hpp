@@ -26,6 +26,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <climits>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -159,7 +160,8 @@ class StageDriver {
   bool position_known_ = false, estop_ = false;
   std::string estop_reason_;
   std::int64_t submitted_ns_ = 0;               // the running job's submission
-  std::atomic<std::int64_t> last_beat_ns_{0};   // 0: never
+  static constexpr std::int64_t kNever = INT64_MIN;
+  std::atomic<std::int64_t> last_beat_ns_{kNever};
   std::optional<JobReport> last_report_;
   std::thread worker_;
 };

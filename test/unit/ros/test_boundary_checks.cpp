@@ -3,6 +3,8 @@
 // bounds and save_dir -- and a callback that still throws is contained (guarded).
 #include <gtest/gtest.h>
 
+#include <boost/make_shared.hpp>
+
 #include <unistd.h>
 
 #include <cmath>
@@ -97,7 +99,7 @@ TEST_F(SaveDir, ConfinedToTheRoot) {
   const auto root = std::filesystem::weakly_canonical(root_);
   EXPECT_EQ(confine_save_dir(root_, "run1/erfinv"), root / "run1" / "erfinv");
   EXPECT_EQ(confine_save_dir(root_, (root / "inside" / "x").string()), root / "inside" / "x");
-  for (const std::string bad : {"../outside", "a/../../outside", "/etc", "/tmp",
+  for (const std::string& bad : std::vector<std::string>{"../outside", "a/../../outside", "/etc", "/tmp",
                                 (base_ / "outside").string(), "escape", "escape/deeper"}) {
     const std::string e = error_of([&] { confine_save_dir(root_, bad); });
     EXPECT_NE(e.find("save_dir = '" + bad + "'"), std::string::npos) << bad << ": " << e;
