@@ -1,5 +1,6 @@
 #include "erfinv_stage/timing/stage_driver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -101,7 +102,8 @@ std::string StageDriver::estop_reason() const {
   return estop_reason_;
 }
 
-void StageDriver::heartbeat() { last_beat_ns_.store(clock_.now_ns()); }
+// 0 means "never": a beat at clock time <= 0 (a simulated clock's start) counts as 1 ns.
+void StageDriver::heartbeat() { last_beat_ns_.store(std::max<std::int64_t>(clock_.now_ns(), 1)); }
 
 bool StageDriver::assert_position(double x) {
   const StepGrid& g = carriage_.grid();
@@ -125,7 +127,7 @@ void StageDriver::watch_heartbeat() {
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.heartbeat_timeout * 1e9);
   const std::int64_t beat = last_beat_ns_.load(), now = clock_.now_ns();
   std::lock_guard<std::mutex> lock(mutex_);
-  if (beat == kNever || beat < submitted_ns_ - timeout_ns || now - beat <= timeout_ns || stop_pending_)
+  if (beat == 0 || beat < submitted_ns_ - timeout_ns || now - beat <= timeout_ns || stop_pending_)
     return;
   request_stop_locked("client heartbeat lost: none for " + number((now - beat) * 1e-9) +
                       " s > heartbeat_timeout " + number(config_.heartbeat_timeout) + " s");

@@ -14,6 +14,7 @@
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
 #include <std_srvs/Trigger.h>
@@ -35,7 +36,7 @@ using namespace erfinv_stage;
 using CaptureClient = actionlib::SimpleActionClient<CaptureAction>;
 using ExecuteClient = actionlib::SimpleActionClient<ExecuteTrajectoryAction>;
 using State = actionlib::SimpleClientGoalState;
-using Clock = std::chrono::steady_clock;
+using SteadyClock = std::chrono::steady_clock;
 
 namespace {
 
@@ -43,8 +44,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kManager = "/erfinv_manager";
 constexpr const char* kSaveRoot = "/tmp/erfinv_robustness_rostest";
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+double seconds_since(SteadyClock::time_point t0) {
+  return std::chrono::duration<double>(SteadyClock::now() - t0).count();
 }
 
 // The last joint state of a joint_states topic.
@@ -170,7 +171,7 @@ template <class Msg>
 void publish_all(const std::string& topic, const std::vector<Msg>& msgs) {
   ros::NodeHandle nh;
   ros::Publisher pub = nh.advertise<Msg>(topic, 100);
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   while (pub.getNumSubscribers() == 0 && seconds_since(t0) < 10) ros::WallDuration(0.05).sleep();
   EXPECT_GT(pub.getNumSubscribers(), 0u) << "nobody subscribes " << topic;
   for (const Msg& m : msgs) {
@@ -383,10 +384,10 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
 TEST_F(Robustness, StopInterruptsAMoveTo) {
   at_rest_at(0.0);
   // The issue: move_to 100 at 20 mm/s, ~stop 1.5 s later returned after 3.6 s "at rest at 100".
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   auto move = move_to_async(100.0, 20.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  const auto t_stop = Clock::now();
+  const auto t_stop = SteadyClock::now();
   const std_srvs::Trigger::Response stop = trigger("stage_driver/stop");
   const double stop_s = seconds_since(t_stop);
   ASSERT_EQ(move.wait_for(std::chrono::seconds(30)), std::future_status::ready);
@@ -405,7 +406,7 @@ TEST_F(Robustness, DisableStopsWaitsForRestAndDisables) {
   at_rest_at(0.0);
   auto move = move_to_async(100.0, 20.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-  const auto t = Clock::now();
+  const auto t = SteadyClock::now();
   const std_srvs::Trigger::Response off = trigger("stage_driver/disable");
   const double disable_s = seconds_since(t);
   ASSERT_EQ(move.wait_for(std::chrono::seconds(30)), std::future_status::ready);
@@ -440,7 +441,7 @@ TEST_F(Robustness, ActionCancelStopsACaptureMove) {
   at_rest_at(0.0);
   execute_->sendGoal(execute_goal(0.0, 100.0, "cancel_me"));
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-  const auto t = Clock::now();
+  const auto t = SteadyClock::now();
   execute_->cancelGoal();
   ASSERT_TRUE(execute_->waitForResult(ros::Duration(30)));
   const double cancel_s = seconds_since(t);
@@ -455,7 +456,7 @@ TEST_F(Robustness, CoordinatorCancelDuringPositioningStopsTheStage) {
   at_rest_at(100.0);
   std::mutex m;
   std::string phase;
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   capture_->sendGoal(capture_goal(0.0, 20.0), CaptureClient::SimpleDoneCallback(),
                      CaptureClient::SimpleActiveCallback(),
                      [&](const CaptureFeedbackConstPtr& fb) {
@@ -471,7 +472,7 @@ TEST_F(Robustness, CoordinatorCancelDuringPositioningStopsTheStage) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(700));  // 100 mm back at 40 mm/s: 2.5 s
-  const auto t = Clock::now();
+  const auto t = SteadyClock::now();
   capture_->cancelGoal();
   ASSERT_TRUE(capture_->waitForResult(ros::Duration(30)));
   const double cancel_s = seconds_since(t);
@@ -488,16 +489,16 @@ TEST_F(Robustness, CoordinatorCancelDuringDeblurringEndsRichardsonLucyEarly) {
   auto run = [&](bool cancel) {
     std::mutex m;
     std::string phase;
-    Clock::time_point t_deblur{};
+    SteadyClock::time_point t_deblur{};
     CaptureGoal g = capture_goal();
     g.iterations = 2000;
     capture_->sendGoal(g, CaptureClient::SimpleDoneCallback(), CaptureClient::SimpleActiveCallback(),
                        [&](const CaptureFeedbackConstPtr& fb) {
                          std::lock_guard<std::mutex> l(m);
-                         if (fb->phase == "deblurring" && phase != "deblurring") t_deblur = Clock::now();
+                         if (fb->phase == "deblurring" && phase != "deblurring") t_deblur = SteadyClock::now();
                          phase = fb->phase;
                        });
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     for (;;) {
       {
         std::lock_guard<std::mutex> l(m);
@@ -506,10 +507,10 @@ TEST_F(Robustness, CoordinatorCancelDuringDeblurringEndsRichardsonLucyEarly) {
       if (seconds_since(t0) > 60 || capture_->getState().isDone()) return -1.0;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    Clock::time_point t_cancel = Clock::now();
+    SteadyClock::time_point t_cancel = SteadyClock::now();
     if (cancel) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      t_cancel = Clock::now();
+      t_cancel = SteadyClock::now();
       capture_->cancelGoal();
     }
     EXPECT_TRUE(capture_->waitForResult(ros::Duration(120)));
@@ -533,14 +534,14 @@ TEST_F(Robustness, CoordinatorCancelDuringDeblurringEndsRichardsonLucyEarly) {
 TEST_F(Robustness, AMoveWhoseClientStopsItsHeartbeatIsStopped) {
   at_rest_at(0.0);
   ros::Publisher beat = nh_->advertise<std_msgs::Empty>("stage_driver/heartbeat", 1);
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   while (beat.getNumSubscribers() == 0 && seconds_since(t0) < 10) ros::WallDuration(0.02).sleep();
   execute_->sendGoal(execute_goal(0.0, 100.0, "heartbeat"));
   for (int i = 0; i < 5; ++i) {  // alive for 0.5 s, then "gone"
     beat.publish(std_msgs::Empty());
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  const auto t_last = Clock::now();
+  const auto t_last = SteadyClock::now();
   ASSERT_TRUE(execute_->waitForResult(ros::Duration(30)));
   const auto result = execute_->getResult();
   std::printf("heartbeat stopped 0.5 s into a 100 mm move: result %.3f s after the last beat "

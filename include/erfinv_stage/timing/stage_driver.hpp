@@ -26,7 +26,6 @@
 
 #include <atomic>
 #include <condition_variable>
-#include <climits>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -160,8 +159,7 @@ class StageDriver {
   bool position_known_ = false, estop_ = false;
   std::string estop_reason_;
   std::int64_t submitted_ns_ = 0;               // the running job's submission
-  static constexpr std::int64_t kNever = INT64_MIN;
-  std::atomic<std::int64_t> last_beat_ns_{kNever};
+  std::atomic<std::int64_t> last_beat_ns_{0};   // 0: never
   std::optional<JobReport> last_report_;
   std::thread worker_;
 };

@@ -57,7 +57,7 @@ TEST(BoundaryChecks, TheIssuesTrajectoryIsRefusedBeforeUse) {
   ok.x = {0.0, 1.0};
   ok.exposure_end = 0.5;
   EXPECT_NO_THROW(validate_trajectory_msg(ok));
-  ok.header.stamp = ros::Time(4294967290u, 0);  // + 1 s is past ros::Time's end
+  ok.header.stamp = ros::Time(4294967295u, 0);  // + 1 s is past ros::Time's end
   EXPECT_NE(error_of([&] { validate_trajectory_msg(ok); }), "");
   StageTrajectory short_x = test::issue_13_trajectory();
   short_x.x = {0.0};
@@ -69,6 +69,7 @@ TEST(BoundaryChecks, TheIssuesTrajectoryIsRefusedBeforeUse) {
 }
 
 TEST(BoundaryChecks, GuardedContainsWhatACallbackThrows) {
+  ros::Time::init();  // the throttled log reads ros::Time
   EXPECT_TRUE(guarded("ok", [] {}));
   EXPECT_FALSE(guarded("cb", [] { throw std::runtime_error("Duration is out of dual 32-bit range"); }));
   EXPECT_FALSE(guarded("cb", [] { throw 42; }));
