@@ -30,7 +30,11 @@ DriverStatus driver_status(const StageDriver& driver, const DriveConfig& drive, 
   add("max_speed_mm_s", number(drive.max_speed()));
   add("drive_rule_violations", std::to_string(executor.rule_violations()));
   for (const auto& kv : executor.status()) add(kv.first, kv.second);
+  add("position_known", flag(driver.position_known()));
+  add("estop_latched", flag(driver.estop_latched()));
   s.summary = enabled ? "ready" : "disabled";
+  if (!driver.position_known())
+    raise(Level::kWarn, "position unknown: home the carriage and call ~assert_position");
   if (mock) {
     const double truth = mock->position();
     add("mock_carriage_position_mm", number(truth));
@@ -57,6 +61,10 @@ DriverStatus driver_status(const StageDriver& driver, const DriveConfig& drive, 
       raise(Level::kWarn, "no real-time scheduling: " +
                               (r.realtime.warnings.empty() ? std::string("?") : r.realtime.warnings.front()));
     }
+  }
+  if (driver.estop_latched()) {
+    s.level = Level::kError;
+    s.summary = "E-STOP latched: " + driver.estop_reason() + " (~reset)";
   }
   if (mock && mock->disconnected()) {
     s.level = Level::kError;

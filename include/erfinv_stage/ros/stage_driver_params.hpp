@@ -11,6 +11,7 @@
 #include <string>
 
 #include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/ros/stage_safety.hpp"
 #include "erfinv_stage/timing/gpiod_drive.hpp"
 #include "erfinv_stage/timing/hal_servo_executor.hpp"
 #include "erfinv_stage/timing/mock_drive.hpp"
@@ -25,7 +26,8 @@ struct StageDriverParams {
   std::string backend = "mock";    // mock | gpiod | hal
   StageSetup setup;                // what jobs are checked against (limits = stage.limits)
   ExecutorConfig executor;
-  StageDriverConfig driver;        // lead time
+  StageDriverConfig driver;        // lead time, position known at start, heartbeat timeout
+  EStopConfig estop;               // the optional e-stop input line
   MockDriveConfig mock;            // backend mock
   GpiodDriveConfig gpiod;          // backend gpiod
   HalServoConfig hal;              // backend hal (hal/*)
