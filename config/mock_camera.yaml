@@ -67,6 +67,11 @@ render_mode: fast
 reference_max_step_px: 0.02
 
 # ---- the short-exposure frame stream (for motion estimation) ----
+# What one camera can physically see. second_camera: a separate tracking camera on the carriage
+# streams during the move (the settings below); pulse_train: the capture camera itself, in
+# trigger-width mode, makes one frame per short trigger pulse of the stage driver
+# (trigger/pre_frames, post_frames: none inside the long exposure); none: no frames.
+stream_mode: second_camera
 # Frames at stream_rate Hz (0.1 .. 10000), each a stream_exposure-long exposure (0 .. 1/rate s;
 # 0 = sharp) centred on, and stamped with, its own time. stream_span: window = the exposure
 # window +- stream_margin seconds (clipped to the move); move = the whole executed move.

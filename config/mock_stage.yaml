@@ -55,6 +55,24 @@ trigger_enabled: true
 trigger_mode: width
 # Pulse width in edge mode, s (> 0).
 trigger_pulse_width: 0.001
+# pulse_train (one camera in trigger-width mode): short frame pulses before and after the
+# exposure pulse, for motion estimation from the approach and the exit. pre/post_frames 0..1000
+# (0: none); pre frame k spans [start - k P, start - k P + w], post frame k [end + k P - w,
+# end + k P] with P = frame_period >= camera_min_frame_period (the camera's shortest frame
+# period, s) and 0 < w = frame_width < P; every pulse must lie inside the move.
+trigger:
+  pre_frames: 0
+  post_frames: 0
+  frame_period: 0.01
+  frame_width: 0.001
+  camera_min_frame_period: 0.002
+
+# ---- the executed PSF (~psf, the execute result): the camera geometry of the planner ----
+psf:
+  px_per_mm: 8.0      # > 0, the planner's px_per_mm
+  angle_deg: 180.0    # -360 .. 360, the planner's angle_deg (the mock camera's motion angle)
+  # L1(executed PSF, planned PSF) above this flags the capture (0 .. 2).
+  max_l1: 0.05
 
 # ---- homing, state output ----
 # Where the carriage is at start-up (homed), mm, within the travel. The mock starts there.
@@ -91,3 +109,7 @@ mock:
   stall_after_steps: -1
   # The drive disconnects after N edges (-1: off).
   disconnect_after_edges: -1
+  # missed_steps steps in a row are lost after missed_steps_after steps (a slip; 0: off).
+  missed_steps: 0
+  missed_steps_after: 0
+# The driver reads mock/* again at every capture goal: rosparam set between captures.

@@ -33,6 +33,17 @@ frame_queue_size: 2000      # the mock camera sends its stream in one burst afte
 # ---- motion fit (latency, scale, position jumps) ----
 max_latency: 0.1            # s: the time offset is searched in +-max_latency
 fit_scale: true             # fit the steps_per_mm scale error
+# What the frames can determine (docs/MATH.md): a parameter whose standard error (from the
+# Jacobian and the residuals) is above its bound is held at the executed value (latency 0,
+# scale 1) and named unobservable in ~psf and the capture report. Both > 0.
+max_latency_stderr: 0.002   # s
+max_scale_stderr: 0.002
+# The measured PSF replaces the driver's executed one only when an F-test rejects the executed
+# motion at this level (1e-12 .. 0.5); otherwise "consistent with executed motion".
+significance: 0.001
+# true when the frames come from the capture camera itself (trigger-width pulse train): they
+# share its trigger latency. false (a second camera): the trigger latency is unobservable.
+frames_share_trigger: false
 max_jumps: 4                # missed-step / slip events looked for
 min_jump: 0.002             # mm: smaller position jumps are noise
 # Frames are stamped at their centre time (mock camera); add this to each stamp otherwise.

@@ -37,6 +37,16 @@ positioning_accel: 500.0     # ~move_to acceleration, mm/s^2 (<= a_max)
 trigger_enabled: true
 trigger_mode: width          # width: pulse = exposure; edge: rising edge starts it
 trigger_pulse_width: 0.001   # edge mode pulse, s
+trigger:                     # pulse_train: short frames around the exposure (width mode only)
+  pre_frames: 0              # frame pulses before the exposure pulse (0: none)
+  post_frames: 0             # and after it
+  frame_period: 0.01         # s between frame pulses, >= camera_min_frame_period
+  frame_width: 0.001         # s, each frame's exposure, < frame_period
+  camera_min_frame_period: 0.002  # s, the camera's shortest frame period (its datasheet)
+psf:                         # the executed PSF: the planner's camera geometry
+  px_per_mm: 8.0
+  angle_deg: 0.0
+  max_l1: 0.05               # flag a capture whose executed PSF strays this far from the plan's
 
 # ---- homing, state output ----
 # Open loop: at start-up the carriage must be at home_position (homed by hand or a homing run).

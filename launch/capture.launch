@@ -3,8 +3,13 @@
      Start the camera driver yourself (hardware-triggered; exposure by trigger width or by the
      camera), and remap its image topic here. Check config/str4_stage.yaml (GPIO chip, line
      offsets, steps_per_mm) against your wiring before the first move.
-     A witness camera (or the capture camera in a rehearsal pass) may feed motion estimation
-     through stream:=...; without one, captures restore with the expected PSF (refine_psf false). -->
+     Every capture restores with the stage driver's executed PSF (the motion it played, from the
+     actual edge times). Motion estimation can refine it, with frames from:
+       a second camera on the carriage (stream:=its image topic; free-running during the move), or
+       the capture camera itself in trigger-width mode (pre_frames:=8 post_frames:=8: the driver
+       adds short trigger pulses around the exposure pulse; stream:= the camera's image topic, the
+       camera's shortest frame period in camera_min_frame_period), or
+       none (refine_psf false): the executed PSF is used. -->
 <launch>
   <arg name="image" default="/camera/image_raw" doc="the camera driver's long-exposure image"/>
   <arg name="camera_info" default="/camera/camera_info"/>
@@ -14,6 +19,12 @@
   <arg name="drive_config" default="$(find erfinv_stage)/config/str4_stage.yaml"/>
   <arg name="motion_angle_deg" default="0.0"
        doc="direction the scene moves in the image when the carriage moves +x (PSF angle)"/>
+  <arg name="px_per_mm" default="8.0" doc="camera magnification (planner and executed PSF)"/>
+  <arg name="pre_frames" default="0" doc="pulse_train: frame pulses before the exposure (0: no pulse train)"/>
+  <arg name="post_frames" default="0" doc="pulse_train: frame pulses after the exposure"/>
+  <arg name="frame_period" default="0.01" doc="pulse_train: s between frame pulses"/>
+  <arg name="frame_width" default="0.001" doc="pulse_train: s, each frame's exposure"/>
+  <arg name="camera_min_frame_period" default="0.002" doc="the camera's shortest frame period, s"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="$(find erfinv_stage)/config/erfinv_stage.rviz"/>
   <arg name="record" default="false"/>
@@ -29,6 +40,7 @@
     <rosparam file="$(arg stage_config)" command="load"/>
     <rosparam file="$(find erfinv_stage)/config/planner.yaml" command="load"/>
     <param name="angle_deg" value="$(arg motion_angle_deg)"/>
+    <param name="px_per_mm" value="$(arg px_per_mm)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="stage_driver" output="screen" required="true"
@@ -37,6 +49,13 @@
     <rosparam file="$(arg drive_config)" command="load"/>
     <param name="backend" value="gpiod"/>
     <param name="trigger_mode" value="$(arg trigger_mode)"/>
+    <param name="psf/px_per_mm" value="$(arg px_per_mm)"/>
+    <param name="psf/angle_deg" value="$(arg motion_angle_deg)"/>
+    <param name="trigger/pre_frames" value="$(arg pre_frames)"/>
+    <param name="trigger/post_frames" value="$(arg post_frames)"/>
+    <param name="trigger/frame_period" value="$(arg frame_period)"/>
+    <param name="trigger/frame_width" value="$(arg frame_width)"/>
+    <param name="trigger/camera_min_frame_period" value="$(arg camera_min_frame_period)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="motion_estimator" output="screen"
@@ -57,7 +76,7 @@
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o erfinv_capture /planner/trajectory /planner/psf /stage_driver/commanded
-              /stage_driver/exposure /stage_driver/executed /joint_states /tf /tf_static
+              /stage_driver/exposure /stage_driver/executed /stage_driver/psf /joint_states /tf /tf_static
               $(arg image) $(arg camera_info) /motion_estimator/psf /motion_estimator/measured
               /coordinator/restored /coordinator/report"/>
 </launch>

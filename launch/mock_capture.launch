@@ -25,6 +25,22 @@
   <arg name="fault_trigger_latency" default="0.0" doc="trigger latency, s"/>
   <arg name="fault_torque_accel_limit" default="0.0" doc="missed steps above this accel, mm/s^2 (0: off)"/>
   <arg name="fault_stall_after_steps" default="-1" doc="stall after N steps (-1: off)"/>
+  <arg name="fault_missed_steps" default="0" doc="steps lost in a row (0: off) ..."/>
+  <arg name="fault_missed_steps_after" default="0" doc="... after this many steps"/>
+  <!-- The faults are read again at every capture: rosparam set /stage_driver/mock/lag 0.02 -->
+  <!-- Where the motion estimator's frames come from (mock camera ~stream_mode):
+         second_camera  a tracking camera on the carriage streaming during the move (hardware:
+                        a second camera, its own topic);
+         pulse_train    the capture camera itself, trigger-width mode: the stage driver adds
+                        pre_frames / post_frames short pulses around the exposure pulse (hardware:
+                        one camera whose trigger-width mode takes pulses frame_period apart);
+         none           no frames: the executed PSF is used. -->
+  <arg name="stream_mode" default="second_camera" doc="second_camera | pulse_train | none"/>
+  <arg name="pre_frames" default="8" doc="pulse_train: frame pulses before the exposure"/>
+  <arg name="post_frames" default="8" doc="pulse_train: frame pulses after the exposure"/>
+  <arg name="frame_period" default="0.01" doc="pulse_train: s between frame pulses"/>
+  <arg name="frame_width" default="0.001" doc="pulse_train: s, each frame's exposure"/>
+  <arg name="max_psf_l1" default="0.05" doc="stage driver: flag a capture whose executed PSF is this far from the plan's (L1)"/>
   <!-- mlockall of the whole manager (every image buffer included) costs ~0.4 s at the first move
        on this VM, which made its first step late beyond abort_lateness_us; the mock keeps
        SCHED_FIFO but does not lock memory unless asked. -->
@@ -66,6 +82,16 @@
     <param name="mock/trigger_latency" value="$(arg fault_trigger_latency)"/>
     <param name="mock/torque_accel_limit" value="$(arg fault_torque_accel_limit)"/>
     <param name="mock/stall_after_steps" value="$(arg fault_stall_after_steps)"/>
+    <param name="mock/missed_steps" value="$(arg fault_missed_steps)"/>
+    <param name="mock/missed_steps_after" value="$(arg fault_missed_steps_after)"/>
+    <!-- the executed PSF on the planner's geometry -->
+    <param name="psf/px_per_mm" value="8.0"/>
+    <param name="psf/angle_deg" value="$(arg motion_angle_deg)"/>
+    <param name="psf/max_l1" value="$(arg max_psf_l1)"/>
+    <param if="$(eval stream_mode == 'pulse_train')" name="trigger/pre_frames" value="$(arg pre_frames)"/>
+    <param if="$(eval stream_mode == 'pulse_train')" name="trigger/post_frames" value="$(arg post_frames)"/>
+    <param name="trigger/frame_period" value="$(arg frame_period)"/>
+    <param name="trigger/frame_width" value="$(arg frame_width)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="mock_camera" output="screen" required="true"
@@ -76,12 +102,18 @@
     <param name="scene_scale" value="$(arg scene_scale)"/>
     <param name="stream_rate" value="$(arg stream_rate)"/>
     <param name="motion_angle_deg" value="$(arg motion_angle_deg)"/>
+    <param name="stream_mode" value="$(arg stream_mode)"/>
+    <!-- the camera sees the simulated carriage (and its trigger latency), not the driver's steps -->
+    <remap from="stage_driver/executed" to="stage_driver/ground_truth"/>
   </node>
 
   <node if="$(arg refine)" pkg="nodelet" type="nodelet" name="motion_estimator" output="screen" required="true"
         args="load erfinv_stage/MotionEstimatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/motion_estimator.yaml" command="load"/>
     <param name="motion_angle_deg" value="$(arg motion_angle_deg)"/>
+    <!-- pulse_train: no frame can lie inside the long exposure -->
+    <param if="$(eval stream_mode == 'pulse_train')" name="min_frames_in_window" value="0"/>
+    <param name="frames_share_trigger" value="$(eval stream_mode == 'pulse_train')"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="coordinator" output="screen" required="true"
@@ -104,7 +136,7 @@
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o $(arg bag_prefix) /planner/trajectory /planner/psf /stage_driver/commanded
-              /stage_driver/exposure /stage_driver/executed /joint_states /tf /tf_static
+              /stage_driver/exposure /stage_driver/executed /stage_driver/ground_truth /stage_driver/psf /joint_states /tf /tf_static
               /camera/image_raw /camera/camera_info /camera/exposure /camera/latent
               /motion_estimator/psf /motion_estimator/measured /coordinator/restored
               /coordinator/report"/>

@@ -10,9 +10,16 @@ TimingStats timing
 ExposureEvent exposure
 string[] psf_sources      # e.g. expected, measured (fallback: ...)
 float64 mse_blurred       # NaN when no latent view is known
-float64 mse_restored_expected
-float64 mse_restored_refined
+float64 mse_restored_expected   # with the planned PSF
+float64 mse_restored_executed   # with the executed PSF (the driver's; the baseline)
+float64 mse_restored_refined    # with the PSF used (psf_used)
 float64 psnr_blurred
 float64 psnr_restored_expected
+float64 psnr_restored_executed
 float64 psnr_restored_refined
+string psf_used           # executed | measured | expected (no executed PSF)
+string psf_used_reason    # why (the model comparison, or why refinement could not run)
+string[] unobservable     # fit parameters the frames could not determine (held at executed)
+float64 psf_l1_executed_vs_planned
+bool psf_l1_exceeded      # the stage driver's ~psf/max_l1 bound
 string[] saved_files

@@ -103,15 +103,18 @@ int main(int argc, char** argv) {
       reports.push_back(report);
     }
 
-    std::printf("\n%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", "profile", "delta_mm", "t_f_s",
-                "E", "p99_us", "mse_blurred", "mse_expected", "mse_refined", "psf");
+    std::printf("\n%-10s %9s %7s %10s %9s %12s %12s %12s %12s %9s %s\n", "profile", "delta_mm",
+                "t_f_s", "E", "p99_us", "mse_blurred", "mse_planned", "mse_executed", "mse_chosen",
+                "L1_ex_pl", "psf_used (why)");
     for (const auto& r : reports) {
-      std::printf("%-10s %9s %7s %10s %9s %12s %14s %13s %s\n", r.profile.c_str(),
+      std::printf("%-10s %9s %7s %10s %9s %12s %12s %12s %12s %9s %s\n", r.profile.c_str(),
                   cell(r.delta, 6).c_str(), cell(r.t_final).c_str(),
                   cell(r.control_effort).c_str(), cell(r.timing.p99_us).c_str(),
                   cell(r.mse_blurred).c_str(), cell(r.mse_restored_expected).c_str(),
-                  cell(r.mse_restored_refined).c_str(),
-                  r.success ? boost::join(r.psf_sources, "+").c_str()
+                  cell(r.mse_restored_executed).c_str(), cell(r.mse_restored_refined).c_str(),
+                  cell(r.psf_l1_executed_vs_planned, 4).c_str(),
+                  r.success ? (r.psf_used + (r.psf_l1_exceeded ? " [L1 over bound]" : "") + " (" +
+                               r.psf_used_reason + ")").c_str()
                             : ("FAILED: " + r.message).c_str());
     }
 
@@ -136,8 +139,16 @@ int main(int argc, char** argv) {
           << ", \"lateness_max_us\": " << json_number(r.timing.max_us)
           << ", \"mse_blurred\": " << json_number(r.mse_blurred)
           << ", \"mse_restored_expected\": " << json_number(r.mse_restored_expected)
+          << ", \"mse_restored_executed\": " << json_number(r.mse_restored_executed)
           << ", \"mse_restored_refined\": " << json_number(r.mse_restored_refined)
-          << ", \"psf_sources\": [";
+          << ", \"psf_used\": " << json_string(r.psf_used)
+          << ", \"psf_used_reason\": " << json_string(r.psf_used_reason)
+          << ", \"psf_l1_executed_vs_planned\": " << json_number(r.psf_l1_executed_vs_planned)
+          << ", \"psf_l1_exceeded\": " << (r.psf_l1_exceeded ? "true" : "false")
+          << ", \"unobservable\": [";
+        for (std::size_t k = 0; k < r.unobservable.size(); ++k)
+          f << (k ? ", " : "") << json_string(r.unobservable[k]);
+        f << "], \"psf_sources\": [";
         for (std::size_t k = 0; k < r.psf_sources.size(); ++k)
           f << (k ? ", " : "") << json_string(r.psf_sources[k]);
         f << "], \"saved_files\": [";

@@ -32,9 +32,7 @@ bool score(const cv::Mat& blurred, const cv::Mat& latent, const cv::Mat& psf,
 }  // namespace
 
 CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent,
-                                   const cv::Mat& psf_expected, const std::string& expected_source,
-                                   const cv::Mat& psf_refined, const std::string& refined_source,
-                                   const RestoreOptions& options) {
+                                   const std::vector<NamedPsf>& psfs, const RestoreOptions& options) {
   if (blurred.empty()) throw InvalidArgument("exposure pixels", 0, "the exposure image is empty");
   if (blurred.type() != CV_32FC1)
     throw InvalidArgument("exposure type", blurred.type(), "must be CV_32FC1 (" +
@@ -48,17 +46,25 @@ CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent
     e.mse_blurred = mean_squared_error(blurred, latent);
     e.psnr_blurred = psnr_from_mse(e.mse_blurred);
   }
-  auto add = [&](const cv::Mat& psf, const std::string& source) {
+  for (const NamedPsf& psf : psfs) {
+    if (psf.kernel.empty()) continue;
     Restoration r;
-    if (!score(blurred, latent, psf, source, options, r)) {
+    if (!score(blurred, latent, psf.kernel, psf.source, options, r)) {
       e.cancelled = true;
-      return false;
+      break;
     }
     e.restorations.push_back(std::move(r));
-    return true;
-  };
-  if (add(psf_expected, expected_source) && !psf_refined.empty()) add(psf_refined, refined_source);
+  }
   return e;
+}
+
+CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent,
+                                   const cv::Mat& psf_expected, const std::string& expected_source,
+                                   const cv::Mat& psf_refined, const std::string& refined_source,
+                                   const RestoreOptions& options) {
+  if (psf_expected.empty()) throw InvalidArgument("psf kernel size", 0, "the expected PSF is empty");
+  return evaluate_capture(blurred, latent,
+                          {{expected_source, psf_expected}, {refined_source, psf_refined}}, options);
 }
 
 std::vector<std::string> save_capture_images(const std::string& dir, const cv::Mat& blurred,

@@ -91,8 +91,13 @@ std::vector<double> CaptureRenderer::stream_times() const {
   return times;
 }
 
-cv::Mat CaptureRenderer::stream_frame(std::size_t k, double t) const {
-  const cv::Mat frame = renderer_.render_short(motion_, t, s_.stream_exposure);
+void CaptureRenderer::check_views(double t0, double t1) const {
+  const auto [lo, hi] = motion_.range(t0, t1);
+  renderer_.check_in_scene(lo, hi);
+}
+
+cv::Mat CaptureRenderer::stream_frame(std::size_t k, double t, double exposure) const {
+  const cv::Mat frame = renderer_.render_short(motion_, t, exposure < 0 ? s_.stream_exposure : exposure);
   return quantize(apply_noise(frame, s_.stream_noise, derive_seed(seed_, k + 1)),
                   s_.camera.bit_depth);
 }

@@ -121,6 +121,8 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
     return fail(e, MotionStatus::InvalidInput, std::string("motion fit: ") + ex.what());
   }
   e.fitted = true;
+  e.unobservable = e.fit.unobservable;
+  if (!options.frames_share_trigger) e.unobservable.push_back("trigger latency");
 
   // The measured trajectory, densely over the window (jump instants kept as sample times).
   const ResidualCorrection correction(e.fit.t, e.fit.residual,
@@ -150,16 +152,28 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
   return e;
 }
 
-PsfChoice choose_psf(const MotionEstimate& estimate, const Psf& expected) {
+PsfChoice choose_psf(const MotionEstimate& estimate, const Psf& baseline) {
   PsfChoice c;
-  if (estimate.ok() && !estimate.psf.kernel.empty()) {
+  c.unobservable = estimate.unobservable;
+  const std::string held =
+      c.unobservable.empty() ? "" : "; unobservable, held at the executed value: " + [&] {
+        std::string s;
+        for (const std::string& u : c.unobservable) s += (s.empty() ? "" : ", ") + u;
+        return s;
+      }();
+  if (estimate.ok() && !estimate.psf.kernel.empty() && estimate.fit.comparison.supports_fit) {
     c.psf = estimate.psf;
+    c.reason = "the fit explains the frames better than the executed motion (" +
+               estimate.fit.comparison.summary() + ")" + held;
     return c;
   }
-  c.psf = expected;
+  c.psf = baseline;
   c.fallback = true;
-  c.reason = to_string(estimate.status) + ": " +
-             (estimate.reason.empty() ? "no measured PSF" : estimate.reason);
+  if (estimate.ok())
+    c.reason = "consistent with executed motion (" + estimate.fit.comparison.summary() + ")" + held;
+  else
+    c.reason = to_string(estimate.status) + ": " +
+               (estimate.reason.empty() ? "no measured PSF" : estimate.reason) + held;
   return c;
 }
 

@@ -1,11 +1,13 @@
 #include "erfinv_stage/motion/motion_fit.hpp"
 
 #include <Eigen/Dense>
+#include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/tools/minima.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
 
@@ -22,8 +24,8 @@ struct LinearSolution {
 class Problem {
  public:
   Problem(const Trajectory& commanded, const std::vector<TrackedDisplacement>& s,
-          const MotionFitOptions& o, double pivot)
-      : cmd_(commanded), samples_(s), options_(o), pivot_(pivot) {}
+          const MotionFitOptions& o, double pivot, bool hold_latency)
+      : cmd_(commanded), samples_(s), options_(o), pivot_(pivot), hold_latency_(hold_latency) {}
 
   // Jumps are given as the index of the first sample after them.
   LinearSolution solve(double latency, const std::vector<int>& jumps) const {
@@ -48,6 +50,7 @@ class Problem {
   }
 
   double best_latency(const std::vector<int>& jumps) const {
+    if (hold_latency_) return 0.0;  // held at the executed value
     const double lmax = options_.max_latency, step = options_.latency_grid;
     double best = 0, best_sse = std::numeric_limits<double>::infinity();
     for (double l = -lmax; l <= lmax + 1e-12; l += step) {
@@ -68,6 +71,7 @@ class Problem {
   const std::vector<TrackedDisplacement>& samples_;
   const MotionFitOptions& options_;
   double pivot_;
+  bool hold_latency_;
 };
 
 }  // namespace
@@ -83,33 +87,16 @@ double MotionFit::position(const Trajectory& commanded, double time) const {
   return pivot + scale * (commanded.state(time - latency).x - pivot) + jump_total(time);
 }
 
-MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacement> samples,
-                     const MotionFitOptions& options) {
-  require_positive("motion_fit.max_latency", options.max_latency);
-  require_positive("motion_fit.latency_grid", options.latency_grid);
-  require_at_least("motion_fit.min_samples", options.min_samples, 3);
-  require_non_negative("motion_fit.min_jump", options.min_jump);
-  require_non_negative("motion_fit.jump_threshold", options.jump_threshold);
-  if (commanded.segments().empty())
-    throw InvalidArgument("commanded.segments", 0.0, "a commanded trajectory must not be empty");
-  if (static_cast<int>(samples.size()) < options.min_samples)
-    throw InvalidArgument("motion_fit.samples", static_cast<double>(samples.size()),
-                          "needs at least min_samples = " + number(options.min_samples) +
-                              " tracked frames");
-  for (const TrackedDisplacement& s : samples) {
-    require_finite("motion_fit.sample.t", s.t);
-    require_finite("motion_fit.sample.d", s.d);
-  }
-  std::sort(samples.begin(), samples.end(),
-            [](const TrackedDisplacement& a, const TrackedDisplacement& b) { return a.t < b.t; });
+namespace {
 
+// One fit with latency and scale free or held (options.fit_scale false: s held at 1).
+MotionFit fit_once(const Trajectory& commanded, const std::vector<TrackedDisplacement>& samples,
+                   const MotionFitOptions& options, double pivot, bool hold_latency) {
   MotionFit fit;
-  fit.pivot = options.use_scale_pivot ? options.scale_pivot
-                                      : commanded.state(commanded.t_begin()).x;
-  const Problem problem(commanded, samples, options, fit.pivot);
+  fit.pivot = pivot;
+  const Problem problem(commanded, samples, options, fit.pivot, hold_latency);
   const int n = static_cast<int>(samples.size());
   const int scale_cols = options.fit_scale ? 1 : 0;
-
   std::vector<int> jumps;
   double latency = problem.best_latency(jumps);
   LinearSolution sol = problem.solve(latency, jumps);
@@ -154,7 +141,8 @@ MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacemen
   for (size_t j = 0; j < jumps.size(); ++j) {
     const int b = jumps[j];
     fit.jumps.push_back({0.5 * (samples[b - 1].t + samples[b].t),
-                         sol.coef(scale_cols + 1 + static_cast<int>(j))});
+                         sol.coef(scale_cols + 1 + static_cast<int>(j)), 0.0,
+                         0.5 * (samples[b].t - samples[b - 1].t)});
   }
   fit.samples_used = n;
   for (int i = 0; i < n; ++i) {
@@ -163,30 +151,131 @@ MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacemen
   }
   fit.residual_rms = std::sqrt(sol.sse / n);
 
-  // Standard errors from the Jacobian in (L, s): d/dL = -s v_c(t - L), d/ds = x_c - x_p.
-  const int p = static_cast<int>(sol.coef.size()) + 1;
+  // Standard errors from the Jacobian in (L, s, k, a_j): d/dL = -s v_c(t - L), d/ds = x_c - x_p.
+  const int lat_cols = hold_latency ? 0 : 1;
+  const int p = static_cast<int>(sol.coef.size()) + lat_cols;
+  fit.latency_stderr = fit.scale_stderr = std::numeric_limits<double>::infinity();
+  if (hold_latency) fit.latency_stderr = 0;
+  if (!options.fit_scale) fit.scale_stderr = 0;
   if (n > p) {
     Eigen::MatrixXd J(n, p);
     for (int i = 0; i < n; ++i) {
       const TrajectoryState c = commanded.state(samples[i].t - latency);
-      J(i, 0) = -fit.scale * c.v;
-      int col = 1;
+      int col = 0;
+      if (lat_cols) J(i, col++) = -fit.scale * c.v;
       if (scale_cols) J(i, col++) = c.x - fit.pivot;
       J(i, col++) = 1.0;
       for (int b : jumps) J(i, col++) = i >= b ? 1.0 : 0.0;
     }
     const double sigma2 = sol.sse / (n - p);
-    const Eigen::MatrixXd JtJ = J.transpose() * J;
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(JtJ);
-    if (lu.isInvertible()) {
-      const Eigen::MatrixXd cov = lu.inverse() * sigma2;
-      fit.latency_stderr = std::sqrt(std::max(0.0, cov(0, 0)));
-      if (scale_cols) fit.scale_stderr = std::sqrt(std::max(0.0, cov(1, 1)));
+    // Column-scaled so that a badly scaled but determined parameter is not called singular.
+    const Eigen::VectorXd norms = J.colwise().norm().cwiseMax(1e-300);
+    const Eigen::MatrixXd Js = J * norms.cwiseInverse().asDiagonal();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinV);
+    const Eigen::VectorXd sv = svd.singularValues();
+    if (sv.size() == p && sv(p - 1) > 1e-9 * sv(0)) {
+      const Eigen::MatrixXd V = svd.matrixV();
+      const Eigen::MatrixXd cov_s = V * sv.cwiseInverse().cwiseAbs2().asDiagonal() * V.transpose();
+      const auto se = [&](int k) { return std::sqrt(std::max(0.0, cov_s(k, k) * sigma2)) / norms(k); };
+      int col = 0;
+      if (lat_cols) fit.latency_stderr = se(col++);
+      if (scale_cols) fit.scale_stderr = se(col++);
+      ++col;  // k
+      for (PositionJump& jump : fit.jumps) jump.size_stderr = se(col++);
     } else {
-      fit.latency_stderr = std::numeric_limits<double>::infinity();
+      for (PositionJump& jump : fit.jumps) jump.size_stderr = std::numeric_limits<double>::infinity();
     }
   }
   return fit;
 }
 
-}  // namespace erfinv_stage
+// The F-test of `fit` against the executed motion on the same samples.
+ModelComparison compare_to_executed(const Trajectory& commanded,
+                                    const std::vector<TrackedDisplacement>& samples,
+                                    const MotionFit& fit, const MotionFitOptions& options,
+                                    bool latency_free) {
+  ModelComparison c;
+  const int n = static_cast<int>(samples.size());
+  double mean = 0;
+  std::vector<double> r(n);
+  for (int i = 0; i < n; ++i) {
+    r[i] = samples[i].d - commanded.state(samples[i].t).x;
+    mean += r[i];
+  }
+  mean /= n;
+  for (int i = 0; i < n; ++i) c.sse_executed += (r[i] - mean) * (r[i] - mean);
+  for (const double e : fit.residual) c.sse_fitted += e * e;
+  c.extra_parameters = (latency_free ? 1 : 0) + (options.fit_scale ? 1 : 0) +
+                       2 * static_cast<int>(fit.jumps.size());
+  c.dof = n - 1 - c.extra_parameters;
+  if (c.extra_parameters == 0 || c.dof < 1) return c;
+  const double gain = std::max(0.0, c.sse_executed - c.sse_fitted) / c.extra_parameters;
+  // No tracker resolves better than ~0.1 um: noise-free data must not make any gain "significant".
+  constexpr double kNoiseFloorMm = 1e-4;
+  const double noise = std::max(c.sse_fitted / c.dof, kNoiseFloorMm * kNoiseFloorMm);
+  c.f_statistic = gain / noise;
+  const boost::math::fisher_f dist(c.extra_parameters, c.dof);
+  c.p_value = std::isfinite(c.f_statistic) ? boost::math::cdf(boost::math::complement(dist, c.f_statistic)) : 0.0;
+  c.supports_fit = c.p_value < options.significance;
+  return c;
+}
+
+}  // namespace
+
+std::string ModelComparison::summary() const {
+  std::ostringstream s;
+  s << "F(" << extra_parameters << ", " << dof << ") = " << f_statistic << ", p = " << p_value;
+  return s.str();
+}
+
+MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacement> samples,
+                     const MotionFitOptions& options) {
+  require_positive("motion_fit.max_latency", options.max_latency);
+  require_positive("motion_fit.latency_grid", options.latency_grid);
+  require_at_least("motion_fit.min_samples", options.min_samples, 3);
+  require_non_negative("motion_fit.min_jump", options.min_jump);
+  require_non_negative("motion_fit.jump_threshold", options.jump_threshold);
+  require_positive("motion_fit.max_latency_stderr", options.max_latency_stderr);
+  require_positive("motion_fit.max_scale_stderr", options.max_scale_stderr);
+  require_in_range("motion_fit.significance", options.significance, 1e-12, 0.5);
+  if (commanded.segments().empty())
+    throw InvalidArgument("commanded.segments", 0.0, "a commanded trajectory must not be empty");
+  if (static_cast<int>(samples.size()) < options.min_samples)
+    throw InvalidArgument("motion_fit.samples", static_cast<double>(samples.size()),
+                          "needs at least min_samples = " + number(options.min_samples) +
+                              " tracked frames");
+  for (const TrackedDisplacement& s : samples) {
+    require_finite("motion_fit.sample.t", s.t);
+    require_finite("motion_fit.sample.d", s.d);
+  }
+  std::sort(samples.begin(), samples.end(),
+            [](const TrackedDisplacement& a, const TrackedDisplacement& b) { return a.t < b.t; });
+  const double pivot = options.use_scale_pivot ? options.scale_pivot
+                                               : commanded.state(commanded.t_begin()).x;
+  // Fit everything; hold what the frames cannot determine at its executed value and refit
+  // (holding one parameter can make another determined, so the check runs until nothing changes).
+  MotionFitOptions o = options;
+  bool hold_latency = false;
+  std::vector<std::string> held;
+  MotionFit fit = fit_once(commanded, samples, o, pivot, hold_latency);
+  for (int round = 0; round < 2; ++round) {
+    const bool lat_bad = !hold_latency && !(fit.latency_stderr <= options.max_latency_stderr);
+    const bool scale_bad = o.fit_scale && !(fit.scale_stderr <= options.max_scale_stderr);
+    if (!lat_bad && !scale_bad) break;
+    // The worse-determined one first (relative to its bound): the other may then be fine.
+    const bool hold_lat_now =
+        lat_bad && (!scale_bad || fit.latency_stderr / options.max_latency_stderr >=
+                                      fit.scale_stderr / options.max_scale_stderr);
+    if (hold_lat_now) {
+      hold_latency = true;
+      held.push_back("latency");
+    } else {
+      o.fit_scale = false;
+      held.push_back("scale");
+    }
+    fit = fit_once(commanded, samples, o, pivot, hold_latency);
+  }
+  fit.unobservable = held;
+  fit.comparison = compare_to_executed(commanded, samples, fit, o, !hold_latency);
+  return fit;
+}

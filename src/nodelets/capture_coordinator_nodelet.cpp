@@ -9,7 +9,10 @@
 //           joint_states             where the carriage is (joint ~joint_name)
 //           camera/image_raw         the long exposure (stamp: exposure start)
 //           camera/latent            the sharp view (mock camera only; optional)
-//           motion_estimator/psf     the refined PSF (when the goal asks for refinement)
+//           motion_estimator/psf     the refined PSF (when the goal asks for refinement): measured
+//                                    when its F-test beats the executed motion, else the executed
+// The baseline is the stage driver's executed PSF (in its execute result); the planned one is
+// restored too, for comparison. The report says which PSF was used (psf_used) and why.
 //   publishes ~restored, ~restored_expected (32FC1, the exposure's header), ~report (latched)
 //
 // Every wait has a timeout (parameters: config/coordinator.yaml, the README's nodelet table); a
@@ -212,11 +215,17 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
     if (latent_msg) latent = image_to_float_mono(*latent_msg);
     if (!latent.empty() && latent.size() != blurred.size()) latent.release();
 
-    // ---- estimating ----
+    // ---- estimating: the executed PSF is the baseline; a measured one must beat it ----
     feedback(CapturePhase::Estimating);
-    cv::Mat refined;
-    std::string refined_source;
+    report.psf_l1_executed_vs_planned = moved->psf_l1_executed_vs_planned;
+    report.psf_l1_exceeded = moved->psf_l1_exceeded;
+    std::vector<NamedPsf> psfs{{"expected", from_msg(plan.response.psf).kernel}};
+    if (!moved->psf.kernel.empty()) psfs.push_back({"executed", from_msg(moved->psf).kernel});
+    report.psf_used = psfs.back().source;
+    report.psf_used_reason = moved->psf.kernel.empty() ? "the stage driver sent no executed PSF"
+                                                       : "refinement not asked for";
     report.psf_sources.push_back("expected");
+    if (psfs.size() > 1) report.psf_sources.push_back("executed");
     if (goal.refine_psf) {
       const auto psf = psfs_.wait_for(
           [&](const PSF& m) { return m.trajectory_id == traj.trajectory_id; }, psf_timeout_, stop);
@@ -224,20 +233,20 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
       if (!psf)
         throw CaptureFailed("estimating: no PSF on motion_estimator/psf for trajectory " +
                             traj.trajectory_id + " within " + number(psf_timeout_) + " s");
-      if (psf->fallback) {
-        report.psf_sources.push_back("fallback: " + psf->fallback_reason);
+      report.psf_used_reason = psf->fallback_reason;
+      report.unobservable = psf->unobservable;
+      if (!psf->fallback && psf_source_from_msg(psf->source) == PsfSource::Measured) {
+        psfs.push_back({"measured", from_msg(*psf).kernel});
+        report.psf_used = "measured";
+        report.psf_sources.push_back("measured");
       } else {
-        refined = from_msg(*psf).kernel;
-        refined_source = to_string(psf_source_from_msg(psf->source));
-        report.psf_sources.push_back(refined_source);
+        report.psf_sources.push_back("fallback: " + psf->fallback_reason);
       }
     }
 
     // ---- deblurring ----
     feedback(CapturePhase::Deblurring);
-    const CaptureEvaluation eval = evaluate_capture(
-        blurred, latent, from_msg(plan.response.psf).kernel, "expected", refined, refined_source,
-        restore);
+    const CaptureEvaluation eval = evaluate_capture(blurred, latent, psfs, restore);
     check_cancel("deblurring");
     record_evaluation(eval, report);
     publish_restored(restored_expected_pub_, image->header, eval.restorations.front().image);
@@ -247,7 +256,8 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
       report.saved_files = save_capture_images(goal.save_dir, blurred, latent, eval);
     feedback(CapturePhase::Done);
     report.message = "captured " + report.profile + " in " + number(report.t_final) +
-                     " s; restored with " + eval.restorations.back().psf_source + " PSF";
+                     " s; restored with " + eval.restorations.back().psf_source + " PSF (" +
+                     report.psf_used_reason + ")";
   }
 
   void publish_restored(image_transport::Publisher& pub, const std_msgs::Header& header,

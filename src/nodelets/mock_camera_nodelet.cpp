@@ -8,10 +8,11 @@
 //                           of t = 0 of the samples)
 // When both have arrived for the same trajectory id, a worker thread (never the callback thread)
 // renders the capture and publishes, in this order (public handle, image_transport names):
-//   stream/image_raw + stream/camera_info  short-exposure frames at ~stream_rate during the move
-//                        (the exposure window +- ~stream_margin, or the whole move), each rendered
-//                        as a ~stream_exposure exposure centred on its own time and stamped with
-//                        that time (the time whose carriage position it shows);
+//   stream/image_raw + stream/camera_info  short frames (~stream_mode, imaging/stream_mode.hpp):
+//                        second_camera: at ~stream_rate during the move (the exposure window +-
+//                        ~stream_margin, or the whole move), ~stream_exposure long, stamped at
+//                        their centre; pulse_train: one per frame pulse of the event, stamped at
+//                        the pulse centre; none: no stream;
 //   camera/image_raw + camera/camera_info  the long exposure over [start, end] with the noise model,
 //                        quantized to ~bit_depth, stamped at the exposure start, frame ~frame_id;
 //   camera/latent        the sharp view (32FC1, noiseless, unquantized) at the exposure centre
@@ -44,6 +45,8 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/imaging/capture_renderer.hpp"
 #include "erfinv_stage/imaging/scene.hpp"
+#include "erfinv_stage/imaging/stream_mode.hpp"
+#include "erfinv_stage/ros/mock_capture_inputs.hpp"
 #include "erfinv_stage/ros/image_conversions.hpp"
 #include "erfinv_stage/ros/pair_by_key.hpp"
 #include "erfinv_stage/ros/params.hpp"
@@ -90,8 +93,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
                         << encoding_ << " (" << settings_.camera.bit_depth << " bit), "
                         << settings_.camera.px_per_mm() << " px/mm, motion "
                         << settings_.camera.motion_angle_deg << " deg, scene " << scene_.cols << "x"
-                        << scene_.rows << ", stream " << (settings_.stream_enabled ? settings_.stream_rate : 0.0)
-                        << " Hz");
+                        << scene_.rows << ", stream " << to_string(stream_mode_));
   }
 
   void load_parameters(const ros::NodeHandle& pnh) {
@@ -157,6 +159,9 @@ class MockCameraNodelet : public nodelet::Nodelet {
         params::get_one_of(pnh, "render_mode", to_string(s.render_mode), {"fast", "reference"}));
     s.reference_max_step_px = params::get_in_range(pnh, "reference_max_step_px", 0.02, 1e-4, 1.0);
     s.stream_enabled = params::get_bool(pnh, "stream_enabled", true);
+    stream_mode_ = stream_mode_from_string(params::get_one_of(
+        pnh, "stream_mode", "second_camera", {"second_camera", "pulse_train", "none"}));
+    if (!s.stream_enabled) stream_mode_ = StreamMode::None;
     s.stream_rate = params::get_in_range(pnh, "stream_rate", s.stream_rate, 0.1, 10000.0);
     s.stream_exposure = params::get_in_range(pnh, "stream_exposure", s.stream_exposure, 0.0, 1.0);
     s.stream_span = stream_span_from_string(
@@ -202,22 +207,22 @@ class MockCameraNodelet : public nodelet::Nodelet {
     std::size_t frames = 0;
     try {
       // Nothing is published for an exposure that leaves the samples or the scene.
-      const CaptureRenderer capture(scene_, settings_, SampledMotion(tr.t, tr.x),
-                                    (ev.start - tr.header.stamp).toSec(),
-                                    (ev.end - tr.header.stamp).toSec(), tr.spec.x_eps,
-                                    ev.trajectory_id);
+      const MockCaptureInputs in = mock_capture_inputs(ev, tr);
+      const CaptureRenderer capture(scene_, settings_, SampledMotion(tr.t, tr.x), in.t_begin,
+                                    in.t_end, tr.spec.x_eps, ev.trajectory_id);
       std_msgs::Header header;
       header.frame_id = frame_id_;
       // The short-exposure stream first.
       try {
-        const std::vector<double> times = capture.stream_times();
+        const std::vector<StreamFrameTime> times = stream_frame_times(
+            stream_mode_, capture, in.pulses, in.trigger_latency, settings_.stream_exposure);
         for (std::size_t k = 0; k < times.size() && ros::ok(); ++k, ++frames) {
-          header.stamp = tr.header.stamp + ros::Duration(times[k]);
-          publish_camera(stream_pub_, capture.stream_frame(k, times[k]), header);
+          header.stamp = tr.header.stamp + ros::Duration(times[k].stamp);
+          publish_camera(stream_pub_, capture.stream_frame(k, times[k].centre, times[k].exposure), header);
         }
       } catch (const InvalidArgument& e) {
         NODELET_ERROR_STREAM("mock camera: no frame stream for '" << ev.trajectory_id
-                             << "' (stream_span " << to_string(settings_.stream_span) << "): "
+                             << "' (stream_mode " << to_string(stream_mode_) << "): "
                              << e.what());
         failed(std::string("stream: ") + e.what());
       }
@@ -272,6 +277,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
   }
 
   CaptureRenderSettings settings_;
+  StreamMode stream_mode_ = StreamMode::SecondCamera;
   std::string encoding_ = sensor_msgs::image_encodings::MONO16;
   std::string frame_id_ = "camera";
   cv::Mat scene_;

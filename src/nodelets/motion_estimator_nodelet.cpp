@@ -6,11 +6,14 @@
 //   stage_driver/commanded    StageTrajectory: the plan, header.stamp = ROS time of t = 0
 //   stage_driver/exposure     ExposureEvent: the exposure's start/end
 //   camera/exposure           ExposureEvent echo (optional): the camera has sent all its frames
+//   stage_driver/psf          PSF SOURCE_EXECUTED: the baseline a fit must beat (F-test)
 // Outputs (private ~, latched):
 //   ~measured       StageTrajectory KIND_MEASURED over the exposure window (stamp = commanded's)
 //   ~measured_path  nav_msgs/Path of it (stage_base, metres)
-//   ~psf            PSF: SOURCE_MEASURED, or the expected PSF with fallback = true and the reason
-//                   (textureless, too few frames, tracking lost, poor fit, no plan)
+//   ~psf            PSF: SOURCE_MEASURED when the F-test supports the fit over the executed motion;
+//                   else the executed PSF (the expected one without it) with fallback = true and
+//                   the reason (consistent with executed motion, too few frames, ...); unobservable
+//                   names the parameters held at the executed value
 //   /diagnostics    residual RMS, latency, scale, position jumps, frames tracked / lost
 // Per exposure: frames with stamps on the commanded move are tracked as they arrive; the
 // estimate runs once the move has ended and the stream has gone quiet for ~settle_time after
@@ -67,6 +70,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     commanded_sub_ = nh.subscribe("stage_driver/commanded", 4, &MotionEstimatorNodelet::on_commanded, this);
     exposure_sub_ = nh.subscribe("stage_driver/exposure", 4, &MotionEstimatorNodelet::on_exposure, this);
     echo_sub_ = nh.subscribe("camera/exposure", 4, &MotionEstimatorNodelet::on_camera_exposure, this);
+    executed_psf_sub_ = nh.subscribe("stage_driver/psf", 4, &MotionEstimatorNodelet::on_executed_psf, this);
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     updater_->setHardwareID("motion estimator (" + to_string(o_.tracker.method) + ")");
     updater_->add("motion estimator", this, &MotionEstimatorNodelet::diagnose);
@@ -106,6 +110,9 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     e.fit.fit_scale = get_bool(pnh, "fit_scale", e.fit.fit_scale);
     e.fit.max_jumps = get_int_in_range(pnh, "max_jumps", e.fit.max_jumps, 0, 100);
     e.fit.min_jump = get_non_negative(pnh, "min_jump", e.fit.min_jump);
+    e.fit.max_latency_stderr = get_positive(pnh, "max_latency_stderr", e.fit.max_latency_stderr);
+    e.fit.max_scale_stderr = get_positive(pnh, "max_scale_stderr", e.fit.max_scale_stderr);
+    e.fit.significance = get_in_range(pnh, "significance", e.fit.significance, 1e-12, 0.5);
     e.min_frames = get_int_in_range(pnh, "min_frames", e.min_frames, 3, 1000000);
     e.min_frames_in_window = get_int_in_range(pnh, "min_frames_in_window", e.min_frames_in_window, 0, 1000000);
     e.max_lost_fraction = get_in_range(pnh, "max_lost_fraction", e.max_lost_fraction, 0.0, 1.0);
@@ -113,6 +120,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     e.residual_correction = get_bool(pnh, "residual_correction", e.residual_correction);
     e.residual_smoothing = get_int_in_range(pnh, "residual_smoothing", e.residual_smoothing, 1, 101);
     e.output_dt = get_in_range(pnh, "output_dt", e.output_dt, 1e-5, 0.1);
+    e.frames_share_trigger = get_bool(pnh, "frames_share_trigger", e.frames_share_trigger);
 
     s.frame_time_offset = get_in_range(pnh, "frame_time_offset", s.frame_time_offset, -1.0, 1.0);
     s.settle_time = get_in_range(pnh, "settle_time", s.settle_time, 0.01, 60.0);
@@ -151,6 +159,16 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     }
     capture_->observation.set_exposure(plan_time(msg->start), plan_time(msg->end));
     capture_->exposure = *msg;
+  }
+
+  void on_executed_psf(const PSF::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!capture_ || msg->trajectory_id != capture_->commanded.trajectory_id) return;
+    try {
+      capture_->observation.set_executed_psf(from_msg(*msg));
+    } catch (const std::exception& e) {
+      NODELET_WARN_STREAM("motion estimator: executed PSF of '" << msg->trajectory_id << "' unusable: " << e.what());
+    }
   }
 
   void on_camera_exposure(const ExposureEvent::ConstPtr& msg) {
@@ -219,13 +237,14 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     out.trajectory_id = c->exposure.trajectory_id;
     out.fallback = r.psf->fallback;
     out.fallback_reason = r.psf->reason;
+    out.unobservable = r.psf->unobservable;
     psf_pub_.publish(out);
     if (r.psf->fallback) {
       std::ostringstream fit;
       if (est.fitted)
         fit << "; fit: latency " << est.fit.latency * 1e3 << " ms, scale " << est.fit.scale << ", "
             << est.fit.jumps.size() << " jumps";
-      NODELET_WARN_STREAM("motion estimator: '" << id << "': expected PSF as fallback: "
+      NODELET_WARN_STREAM("motion estimator: '" << id << "': " << to_string(r.psf->psf.source) << " PSF: "
                           << r.psf->reason << " (" << est.frames << " frames, " << est.frames_lost
                           << " lost, " << est.frames_in_window << " in the exposure, "
                           << est.reinitialisations << " template renewals" << fit.str() << ")");
@@ -269,10 +288,16 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
       for (const PositionJump& j : e.fit.jumps) total += j.size;
       st.add("position jumps total (mm)", total);
       st.add("residual RMS (mm)", e.fit.residual_rms);
+      std::string held;
+      for (const std::string& u : e.unobservable) held += (held.empty() ? "" : ", ") + u;
+      st.add("unobservable (held at executed)", held);
+      st.add("model comparison vs executed", e.fit.comparison.summary());
+      st.add("fit supported", e.fit.comparison.supports_fit);
       st.add("samples used", e.fit.samples_used);
     }
-    if (e.ok()) st.summary(diagnostic_msgs::DiagnosticStatus::OK, "measured PSF");
-    else st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "fallback to the expected PSF: " + e.reason);
+    if (!e.ok()) st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "refinement could not run: " + e.reason);
+    else if (e.fit.comparison.supports_fit) st.summary(diagnostic_msgs::DiagnosticStatus::OK, "measured PSF");
+    else st.summary(diagnostic_msgs::DiagnosticStatus::OK, "consistent with executed motion");
   }
 
   MoveObservationOptions o_;
@@ -284,7 +309,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
 
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::Subscriber image_sub_;
-  ros::Subscriber commanded_sub_, exposure_sub_, echo_sub_;
+  ros::Subscriber commanded_sub_, exposure_sub_, echo_sub_, executed_psf_sub_;
   ros::Publisher measured_pub_, path_pub_, psf_pub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_, poll_timer_;

@@ -19,8 +19,12 @@
 //   tf                       stage_base -> carriage (dynamic, same rate), carriage -> camera (static)
 //   ~commanded               StageTrajectory: the goal's plan, header.stamp = ROS time of t = 0
 //   ~exposure                ExposureEvent: actual trigger edges, same clock mapping
-//   ~executed, ~executed_path  StageTrajectory KIND_EXECUTED (mock: ground truth; gpiod: the
-//                            commanded steps at their actual edge times) and its nav_msgs/Path
+//   ~executed, ~executed_path  StageTrajectory KIND_EXECUTED: the motor count at each actual STEP
+//                            edge (every backend), and its nav_msgs/Path
+//   ~psf                     PSF SOURCE_EXECUTED of ~executed over the actual trigger window; the
+//                            result carries it with its L1 to the plan's (~psf/max_l1 flags it)
+//   ~ground_truth            mock only: the simulated carriage (what the mock camera renders)
+// Mock faults (mock/*) are read again at every goal (rosparam set between captures).
 //   /diagnostics             backend, homing, timing statistics, drive-rule violations, faults
 // Time: CLOCK_MONOTONIC is mapped to ROS time once at the start of each execution; every stamp
 // of that execution uses the mapping. Parameters: config/stage.yaml (limits, frames, axis
@@ -42,6 +46,7 @@
 #include <memory>
 #include <mutex>
 
+#include "erfinv_stage/ros/capture_outcome.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
 #include "erfinv_stage/ros/stage_driver_params.hpp"
 #include "erfinv_stage/timing/capture_job.hpp"
@@ -90,6 +95,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
     exposure_pub_ = pnh.advertise<ExposureEvent>("exposure", 10);
     executed_pub_ = pnh.advertise<StageTrajectory>("executed", 2, true);
     executed_path_pub_ = pnh.advertise<nav_msgs::Path>("executed_path", 2, true);
+    psf_pub_ = pnh.advertise<PSF>("psf", 2, true);
+    if (mock_) ground_truth_pub_ = pnh.advertise<StageTrajectory>("ground_truth", 2, true);
     publish_static_camera();
 
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
@@ -132,6 +139,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     cb.done = [this, c](const JobReport& r) { on_capture_done(*c, r); };
     StageDriver::Submission sub;
     try {
+      if (mock_ && !driver_->busy()) mock_->set_faults(load_mock_faults(getPrivateNodeHandle()));
       sub = driver_->submit([&](const CarriagePosition& carriage) {
         return c->job = CaptureJob::make(msg.trajectory_id, samples_from_msg(msg), plan_from_msg(msg),
                                          p_.setup, carriage);
@@ -171,23 +179,29 @@ class StageDriverNodelet : public nodelet::Nodelet {
 
   void on_capture_done(Capture& c, const JobReport& rep) {
     const StageTrajectory& goal = c.gh.getGoal()->trajectory;
-    ExecuteTrajectoryResult res = to_msg(rep);
-    const ExecutedCapture executed =
-        executed_capture(c.job->plan(), rep.motion, rep.execution, rep.clock, p_.executed_sample_dt);
-    res.executed = to_msg(executed, goal);
-    res.executed.header.stamp = c.t_zero;
-    res.executed.header.frame_id = p_.stage.frames.stage_base;
-    if (executed.exposed) {
-      res.exposure = to_exposure_event(executed, c.t_zero, p_.stage.frames.camera, goal.trajectory_id);
-      if (rep.execution.valid) exposure_pub_.publish(res.exposure);  // an aborted exposure is void
-    }
+    const CaptureOutcome out = capture_outcome(*c.job, rep, goal, p_, c.t_zero,
+                                               mock_ ? mock_->config().faults.trigger_latency : 0.0);
+    const ExecuteTrajectoryResult& res = out.result;
+    // The camera's inputs first (ground truth, then the exposure that completes its pair).
+    if (out.ground_truth) ground_truth_pub_.publish(*out.ground_truth);
     executed_pub_.publish(res.executed);
+    if (!res.psf.kernel.empty()) psf_pub_.publish(res.psf);
+    else NODELET_WARN_STREAM("no executed PSF for '" << goal.trajectory_id << "': " << out.psf_error);
+    if (out.exposed) exposure_pub_.publish(res.exposure);
+    {
+      std::lock_guard<std::mutex> lock(goal_mutex_);
+      last_psf_l1_ = res.psf_l1_executed_vs_planned;
+      last_psf_l1_exceeded_ = res.psf_l1_exceeded;
+    }
+    if (res.psf_l1_exceeded)
+      NODELET_WARN_STREAM("'" << goal.trajectory_id << "': executed PSF differs from the plan's by L1 "
+                          << res.psf_l1_executed_vs_planned << " > psf/max_l1 " << p_.psf.max_l1);
     try {
       executed_path_pub_.publish(to_path(res.executed.t, res.executed.x, p_.stage.frames.stage_base, c.t_zero));
     } catch (const std::exception& e) {
       NODELET_WARN_STREAM("executed path not published: " << e.what());
     }
-    NODELET_INFO_STREAM(res.message);
+    NODELET_INFO_STREAM(res.message << "; executed PSF L1 vs planned " << res.psf_l1_executed_vs_planned);
     if (rep.canceled) c.gh.setCanceled(res, res.message);
     else if (res.success) c.gh.setSucceeded(res, res.message);
     else c.gh.setAborted(res, res.message);
@@ -297,6 +311,11 @@ class StageDriverNodelet : public nodelet::Nodelet {
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& st) {
     const DriverStatus s = driver_status(*driver_, *backend_, p_.setup.drive, mock_);
     for (const auto& [key, value] : s.values) st.add(key, value);
+    std::lock_guard<std::mutex> lock(goal_mutex_);
+    st.add("executed PSF L1 vs planned (last capture)", last_psf_l1_);
+    st.add("executed PSF L1 bound (psf/max_l1)", p_.psf.max_l1);
+    if (last_psf_l1_exceeded_ && s.level == DriverStatus::Level::kOk)
+      return st.summary(1, "last capture's executed PSF strays from the plan (L1 " + number(last_psf_l1_) + ")");
     st.summary(static_cast<int>(s.level), s.summary);  // OK, WARN, ERROR are 0, 1, 2 in both
   }
 
@@ -310,8 +329,11 @@ class StageDriverNodelet : public nodelet::Nodelet {
   std::mutex goal_mutex_;  // the goal that cancel may stop
   GoalHandle active_goal_;
   StageDriver::Ticket active_ticket_ = 0;
+  double last_psf_l1_ = 0;
+  bool last_psf_l1_exceeded_ = false;
 
   ros::Publisher joint_pub_, commanded_pub_, exposure_pub_, executed_pub_, executed_path_pub_;
+  ros::Publisher psf_pub_, ground_truth_pub_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;

@@ -20,8 +20,9 @@ RestoreOptions restore_options(const CaptureGoal& goal, const RestoreOptions& de
 CaptureReport empty_report() {
   CaptureReport r;
   r.success = false;
-  r.mse_blurred = r.mse_restored_expected = r.mse_restored_refined = NAN;
-  r.psnr_blurred = r.psnr_restored_expected = r.psnr_restored_refined = NAN;
+  r.mse_blurred = r.mse_restored_expected = r.mse_restored_executed = r.mse_restored_refined = NAN;
+  r.psnr_blurred = r.psnr_restored_expected = r.psnr_restored_executed = r.psnr_restored_refined = NAN;
+  r.psf_l1_executed_vs_planned = NAN;
   return r;
 }
 
@@ -36,9 +37,14 @@ void record_plan(const StageTrajectory& plan, CaptureReport& report) {
 void record_evaluation(const CaptureEvaluation& e, CaptureReport& report) {
   report.mse_blurred = e.mse_blurred;
   report.psnr_blurred = e.psnr_blurred;
-  if (!e.restorations.empty()) {
-    report.mse_restored_expected = e.restorations.front().mse;
-    report.psnr_restored_expected = e.restorations.front().psnr;
+  for (const Restoration& r : e.restorations) {
+    if (r.psf_source == "expected") {
+      report.mse_restored_expected = r.mse;
+      report.psnr_restored_expected = r.psnr;
+    } else if (r.psf_source == "executed") {
+      report.mse_restored_executed = r.mse;
+      report.psnr_restored_executed = r.psnr;
+    }
   }
   if (e.restorations.size() > 1) {
     report.mse_restored_refined = e.restorations.back().mse;

@@ -196,6 +196,10 @@ ExposureEvent to_exposure_event(const ExecutedCapture& executed, const ros::Time
   ev.mid = ev.start + ros::Duration((ev.end - ev.start).toSec() / 2);
   ev.x_start = executed.exposure_start_x;
   ev.x_end = executed.exposure_end_x;
+  for (std::size_t k = 0; k < executed.frame_starts.size(); ++k) {
+    ev.frame_starts.push_back(t_zero + ros::Duration(executed.frame_starts[k]));
+    ev.frame_ends.push_back(t_zero + ros::Duration(executed.frame_ends[k]));
+  }
   return ev;
 }
 

@@ -1,10 +1,24 @@
 #include "erfinv_stage/ros/stage_driver_params.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace erfinv_stage {
 
 using namespace params;
+
+MockFaults load_mock_faults(const ros::NodeHandle& pnh) {
+  MockFaults f;
+  f.torque_accel_limit = get_non_negative(pnh, "mock/torque_accel_limit", 0.0);
+  f.lag = get_in_range(pnh, "mock/lag", 0.0, 0.0, 1.0);
+  f.scale_error = get_in_range(pnh, "mock/scale_error", 0.0, -0.5, 0.5);
+  f.trigger_latency = get_in_range(pnh, "mock/trigger_latency", 0.0, 0.0, 1.0);
+  f.stall_after_steps = get_int_in_range(pnh, "mock/stall_after_steps", -1, -1, 1 << 30);
+  f.disconnect_after_edges = get_int_in_range(pnh, "mock/disconnect_after_edges", -1, -1, 1 << 30);
+  f.missed_steps = get_int_in_range(pnh, "mock/missed_steps", 0, 0, 1 << 30);
+  f.missed_steps_after = get_int_in_range(pnh, "mock/missed_steps_after", 0, 0, 1 << 30);
+  return f;
+}
 
 StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
   StageDriverParams p;
@@ -55,6 +69,23 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
                        ? TriggerConfig::Mode::kWidth
                        : TriggerConfig::Mode::kEdge;
   s.trigger.pulse_width = get_positive(pnh, "trigger_pulse_width", 0.001);
+  // pulse_train: short frames of the same camera before and after the exposure pulse.
+  s.trigger.pre_frames = get_int_in_range(pnh, "trigger/pre_frames", 0, 0, 1000);
+  s.trigger.post_frames = get_int_in_range(pnh, "trigger/post_frames", 0, 0, 1000);
+  s.trigger.min_frame_period = get_in_range(pnh, "trigger/camera_min_frame_period", 0.002, 0.0, 10.0);
+  s.trigger.frame_period = get_in_range(pnh, "trigger/frame_period", 0.01,
+                                        std::max(s.trigger.min_frame_period, 1e-6), 10.0);
+  s.trigger.frame_width = get_in_range(pnh, "trigger/frame_width", 0.001, d.min_pulse_width,
+                                       s.trigger.frame_period);
+  if (s.trigger.frame_width >= s.trigger.frame_period)
+    throw InvalidArgument(pnh.resolveName("trigger/frame_width"), number(s.trigger.frame_width),
+                          "must be < trigger/frame_period " + number(s.trigger.frame_period) + " s");
+  if (s.trigger.pre_frames + s.trigger.post_frames > 0 && s.trigger.mode != TriggerConfig::Mode::kWidth)
+    throw InvalidArgument(pnh.resolveName("trigger/pre_frames"), std::to_string(s.trigger.pre_frames),
+                          "frame pulses need trigger_mode width");
+  p.psf.px_per_mm = get_positive(pnh, "psf/px_per_mm", p.psf.px_per_mm);
+  p.psf.angle_deg = get_in_range(pnh, "psf/angle_deg", p.psf.angle_deg, -360.0, 360.0);
+  p.psf.max_l1 = get_in_range(pnh, "psf/max_l1", p.psf.max_l1, 0.0, 2.0);
 
   p.home_position = get_double(pnh, "home_position", 0.0);
   if (std::isfinite(L.travel_min) && (p.home_position < L.travel_min || p.home_position > L.travel_max))
@@ -72,13 +103,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
                   get_double(pnh, "camera_yaw", 0.0)};
 
   if (p.backend == "mock") {
-    MockFaults& f = p.mock.faults;
-    f.torque_accel_limit = get_non_negative(pnh, "mock/torque_accel_limit", 0.0);
-    f.lag = get_in_range(pnh, "mock/lag", 0.0, 0.0, 1.0);
-    f.scale_error = get_in_range(pnh, "mock/scale_error", 0.0, -0.5, 0.5);
-    f.trigger_latency = get_in_range(pnh, "mock/trigger_latency", 0.0, 0.0, 1.0);
-    f.stall_after_steps = get_int_in_range(pnh, "mock/stall_after_steps", -1, -1, 1 << 30);
-    f.disconnect_after_edges = get_int_in_range(pnh, "mock/disconnect_after_edges", -1, -1, 1 << 30);
+    p.mock.faults = load_mock_faults(pnh);
     p.mock.drive = d;
     p.mock.home_position = p.home_position;
   } else {

@@ -8,11 +8,8 @@
 
 namespace erfinv_stage {
 
-std::vector<MotionSample> executed_motion(const StepSchedule& schedule, const ExecutionResult& result,
-                                          const DriveBackend& backend) {
+std::vector<MotionSample> executed_motion(const StepSchedule& schedule, const ExecutionResult& result) {
   std::vector<MotionSample> motion;
-  if (backend.ground_truth(&motion) && !motion.empty()) return motion;
-  motion.clear();
   const StepGrid grid = schedule.grid();
   motion.push_back({result.start_ns, schedule.position_begin()});
   std::int64_t count = schedule.count_begin;
@@ -69,6 +66,11 @@ ExecutedCapture executed_capture(const CapturePlan& plan, const std::vector<Moti
     e.exposure_start_x = result.trigger_rise_x;
     e.exposure_end_x = result.trigger_fall_x;
   }
+  for (const EdgeRecord& r : result.edges)
+    if (r.line == DriveLine::kTrigger && r.step == kFramePulseStep)
+      (r.active ? e.frame_starts : e.frame_ends).push_back(clock.plan_time(r.actual_ns));
+  e.frame_ends.resize(std::min(e.frame_ends.size(), e.frame_starts.size()));
+  e.frame_starts.resize(e.frame_ends.size());  // a stop may cut the last one
   e.t_center = plan.t_center;
   e.t_final = e.samples.back().t;
   return e;

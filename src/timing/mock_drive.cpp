@@ -27,6 +27,8 @@ void MockDrive::set_faults(const MockFaults& f) {
   require_finite("lag", f.lag);
   require_in_range("scale_error", f.scale_error, -0.5, 0.5);
   require_non_negative("trigger_latency", f.trigger_latency);
+  require_non_negative("missed_steps", static_cast<double>(f.missed_steps));
+  require_non_negative("missed_steps_after", static_cast<double>(f.missed_steps_after));
   std::lock_guard<std::mutex> lock(mutex_);
   config_.faults = f;
   // The true grid from where the carriage is now: a new scale error applies to later steps only.
@@ -147,6 +149,12 @@ void MockDrive::write(DriveLine line, bool active, std::int64_t t) {
           ++c_.stall_misses;
           lost = true;
         }
+        if (!lost && f.missed_steps > 0 &&
+            c_.steps_received > static_cast<std::uint64_t>(f.missed_steps_after) &&
+            c_.steps_received <= static_cast<std::uint64_t>(f.missed_steps_after + f.missed_steps)) {
+          ++c_.injected_misses;
+          lost = true;
+        }
         prev_step_on_ = last_step_on_;
         have_prev_step_ = have_step_;
         last_step_on_ = t;
@@ -192,6 +200,7 @@ std::vector<std::string> MockDrive::faults() const {
   if (c_.steps_while_disabled) out.push_back(n(c_.steps_while_disabled) + " steps while the drive was disabled (ignored)");
   if (c_.torque_misses) out.push_back(n(c_.torque_misses) + " steps missed above the torque limit " + number(config_.faults.torque_accel_limit) + " mm/s^2");
   if (c_.stall_misses) out.push_back("stalled after " + n(c_.steps_taken) + " steps (" + n(c_.stall_misses) + " steps lost)");
+  if (c_.injected_misses) out.push_back(n(c_.injected_misses) + " steps missed (injected)");
   if (disconnected_) out.push_back("drive disconnected after " + n(c_.edges) + " edges");
   const MockFaults& f = config_.faults;
   if (f.lag != 0) out.push_back("injected lag " + number(f.lag) + " s");

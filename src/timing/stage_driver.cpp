@@ -179,7 +179,8 @@ void StageDriver::run(const Active& active) {
   if (!rep.error.empty()) rep.faults.insert(rep.faults.begin(), rep.error);
   rep.drive_rule_violations = backend_.rule_violations();
   rep.success = r.valid && rep.drive_rule_violations == 0 && rep.error.empty();
-  rep.motion = executed_motion(*job.schedule(), r, backend_);
+  rep.motion = executed_motion(*job.schedule(), r);
+  if (!backend_.ground_truth(&rep.ground_truth)) rep.ground_truth.clear();
   std::ostringstream msg;
   msg << (rep.success ? "executed " : "failed ") << rep.id << ": " << r.steps_played << " steps (+"
       << r.ramp_steps << " stop-ramp), final " << rep.final_position << " mm, lateness p50 "
@@ -192,10 +193,11 @@ void StageDriver::run(const Active& active) {
     rep.canceled = canceled_;
     // The copy kept for status queries leaves out the bulk (every edge, every motion sample).
     std::vector<EdgeRecord> edges = std::move(r.edges);
-    std::vector<MotionSample> motion = std::move(rep.motion);
+    std::vector<MotionSample> motion = std::move(rep.motion), truth = std::move(rep.ground_truth);
     last_report_ = rep;
     r.edges = std::move(edges);
     rep.motion = std::move(motion);
+    rep.ground_truth = std::move(truth);
     busy_ = false;
     started_ = false;
     active_id_.clear();

@@ -184,6 +184,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
         break;
       case DriveLine::kTrigger:
         st.trigger_active = active;
+        if (step == kFramePulseStep) break;  // a short frame (pulse_train), not the exposure
         if (active) {
           r.trigger_rise_ns = actual;
           r.trigger_rise_x = position_.load();

@@ -80,6 +80,10 @@ std::vector<LineEdge> StepSchedule::edges() const {
     out.push_back({trigger_rise, DriveLine::kTrigger, true, -1});
     out.push_back({trigger_fall, DriveLine::kTrigger, false, -1});
   }
+  for (const double rise : frame_rise) {
+    out.push_back({rise, DriveLine::kTrigger, true, kFramePulseStep});
+    out.push_back({rise + frame_width, DriveLine::kTrigger, false, kFramePulseStep});
+  }
   // Stable: edges generated in causal order keep it on equal times.
   std::stable_sort(out.begin(), out.end(),
                    [](const LineEdge& a, const LineEdge& b) { return a.t < b.t; });
@@ -100,6 +104,36 @@ void place_dir_changes(StepSchedule& s) {
   }
 }
 
+void place_frame_pulses(StepSchedule& s, const TriggerConfig& c) {
+  s.frame_rise.clear();
+  s.frame_width = 0;
+  if (c.pre_frames == 0 && c.post_frames == 0) return;
+  require_in_range("trigger pre_frames", c.pre_frames, 0, 1000);
+  require_in_range("trigger post_frames", c.post_frames, 0, 1000);
+  if (c.mode != TriggerConfig::Mode::kWidth)
+    throw InvalidArgument("trigger pre_frames + post_frames", c.pre_frames + c.post_frames,
+                          "frame pulses need trigger_mode width (the pulse is the exposure)");
+  require_non_negative("trigger min_frame_period", c.min_frame_period);
+  require_at_least("trigger frame_period (the camera's min_frame_period)", c.frame_period,
+                   std::max(c.min_frame_period, 1e-9));
+  require_positive("trigger frame_width", c.frame_width);
+  if (!(c.frame_width < c.frame_period))
+    throw InvalidArgument("trigger frame_width", c.frame_width,
+                          "must be < frame_period " + number(c.frame_period) + " s");
+  for (int k = c.pre_frames; k >= 1; --k) s.frame_rise.push_back(s.trigger_rise - k * c.frame_period);
+  for (int k = 1; k <= c.post_frames; ++k)
+    s.frame_rise.push_back(s.trigger_fall + k * c.frame_period - c.frame_width);
+  s.frame_width = c.frame_width;
+  if (s.frame_rise.front() < s.t_begin)
+    throw InvalidArgument("trigger pre_frames * frame_period", c.pre_frames * c.frame_period,
+                          "the first frame pulse must not start before the move (at most " +
+                              number(s.trigger_rise - s.t_begin) + " s before the exposure)");
+  if (s.frame_rise.back() + c.frame_width > s.t_end)
+    throw InvalidArgument("trigger post_frames * frame_period", c.post_frames * c.frame_period,
+                          "the last frame pulse must end within the move (at most " +
+                              number(s.t_end - s.trigger_fall) + " s after the exposure)");
+}
+
 void place_trigger(StepSchedule& s, const std::optional<ExposureWindow>& exposure,
                    const TriggerConfig& trigger) {
   s.has_trigger = trigger.enabled && exposure.has_value();
@@ -116,6 +150,7 @@ void place_trigger(StepSchedule& s, const std::optional<ExposureWindow>& exposur
     require_positive("trigger pulse_width", trigger.pulse_width);
     s.trigger_fall = exposure->start + trigger.pulse_width;
   }
+  place_frame_pulses(s, trigger);
 }
 
 }  // namespace

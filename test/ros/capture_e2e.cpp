@@ -2,8 +2,7 @@
 // coordinator plans, positions, executes, images, refines the PSF and restores.
 //   1. every profile captures and restores: MSE(restored) < MSE(blurred), with the expected PSF
 //      and (but linear, see below) with the refined one;
-//   2. on a stack with an injected stage fault (namespace faulty), the refined (measured) PSF
-//      restores better than the expected one;
+//   2. (faults and the PSF choice: test/ros/psf_choice.cpp);
 //   3. cancel mid-capture: a failed (preempted) result that says so, the stage at rest within
 //      its travel (joint_states velocity 0);
 //   4. a goal while a capture runs is rejected with the reason;
@@ -122,32 +121,16 @@ TEST_F(CaptureE2E, EveryProfileCapturesAndRestores) {
     EXPECT_GT(r.exposure.end, r.exposure.start);
     ASSERT_TRUE(std::isfinite(r.mse_blurred)) << "no latent view";
     EXPECT_LT(r.mse_restored_expected, r.mse_blurred);
-    // The refined PSF too, except for linear: its window is at constant speed, where the motion
-    // estimator's time offset is not observable (it lands anywhere in +-max_latency, 16-92 ms
-    // seen with no lag at all), so its refined PSF may be worse than the blur (known issue).
-    if (profile != "linear") {
-      ASSERT_TRUE(std::isfinite(r.mse_restored_refined)) << "no refined PSF";
-      EXPECT_LT(r.mse_restored_refined, r.mse_blurred);
-    }
+    // The PSF used (executed, or measured where the frames support it) too.
+    ASSERT_TRUE(std::isfinite(r.mse_restored_refined)) << "no restoration with the PSF used";
+    EXPECT_LT(r.mse_restored_refined, r.mse_blurred);
+    EXPECT_TRUE(r.psf_used == "executed" || r.psf_used == "measured") << r.psf_used;
     std::ostringstream sources;
     for (const auto& s : r.psf_sources) sources << s << "; ";
     ROS_INFO("%s: t_f %.3f s, MSE blurred %.3g, expected %.3g, refined %.3g (%s)", profile.c_str(),
              r.t_final, r.mse_blurred, r.mse_restored_expected, r.mse_restored_refined,
              sources.str().c_str());
   }
-}
-
-TEST_F(CaptureE2E, RefinedPsfBeatsExpectedUnderAStageFault) {
-  Client faulty("faulty/coordinator/capture", true);
-  ASSERT_TRUE(faulty.waitForServer(ros::Duration(30))) << "faulty/coordinator/capture is not up";
-  const CaptureReport r = capture(faulty, goal_for("erfinv"));
-  ASSERT_TRUE(r.success) << r.message;
-  ASSERT_GE(r.psf_sources.size(), 2u);
-  EXPECT_EQ(r.psf_sources[1], "measured") << "the motion estimator fell back";
-  ASSERT_TRUE(std::isfinite(r.mse_restored_refined));
-  ROS_INFO("faulty stage: MSE blurred %.4g, expected PSF %.4g, refined PSF %.4g", r.mse_blurred,
-           r.mse_restored_expected, r.mse_restored_refined);
-  EXPECT_LT(r.mse_restored_refined, r.mse_restored_expected);
 }
 
 TEST_F(CaptureE2E, CancelMidCaptureLeavesTheStageAtRest) {

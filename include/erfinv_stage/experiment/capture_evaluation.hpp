@@ -29,6 +29,17 @@ struct CaptureEvaluation {
   bool cancelled = false;  // options.cancelled stopped a restoration: it and later ones are missing
 };
 
+// One PSF to restore with, and its name in the report ("expected", "executed", "measured").
+struct NamedPsf {
+  std::string source;
+  cv::Mat kernel;  // empty: skipped
+};
+
+// Restores `blurred` with each of `psfs` in order (empty kernels skipped) through restore() and
+// scores the results; the same checks as below.
+CaptureEvaluation evaluate_capture(const cv::Mat& blurred, const cv::Mat& latent,
+                                   const std::vector<NamedPsf>& psfs, const RestoreOptions& options);
+
 // Restores `blurred` with each PSF through restore() (deconvolution/restore.hpp) and scores the
 // results. `blurred`: CV_32FC1 in [0, 1]. `latent`: empty, or the same size. `psf_refined` may
 // be empty. Throws InvalidArgument on empty or mismatched images, bad options or a bad PSF.

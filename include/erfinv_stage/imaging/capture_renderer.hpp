@@ -72,8 +72,11 @@ class CaptureRenderer {
   // is disabled. Throws InvalidArgument when the stream's views leave the scene (the exposure
   // itself may still be rendered).
   std::vector<double> stream_times() const;
-  // Frame k of the stream, at time t (from stream_times()): CV_32FC1 on [0, 1].
-  cv::Mat stream_frame(std::size_t k, double t) const;
+  // Frame k of the stream, centred at time t (from stream_times()), `exposure` s long (< 0:
+  // stream_exposure): CV_32FC1 on [0, 1].
+  cv::Mat stream_frame(std::size_t k, double t, double exposure = -1) const;
+  // Throws InvalidArgument when the views over [t0, t1] leave the scene.
+  void check_views(double t0, double t1) const;
   // The long exposure, noisy and quantized: CV_32FC1 on [0, 1].
   cv::Mat exposure() const;
   // The sharp view at x_ref: CV_32FC1.

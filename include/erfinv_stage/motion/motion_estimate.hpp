@@ -47,6 +47,10 @@ struct MotionEstimateOptions {
   bool residual_correction = true;
   int residual_smoothing = 3;        // frames averaged in the residual correction (odd)
   double output_dt = 0.0005;         // s: spacing of the measured trajectory's samples
+  // The frames come from the camera that takes the long exposure (pulse_train): they share its
+  // trigger-to-exposure latency, which the fit's L then includes. A second camera's frames do
+  // not: the trigger latency is unobservable for it (named so in the estimate).
+  bool frames_share_trigger = false;
 };
 
 struct MotionEstimate {
@@ -54,6 +58,7 @@ struct MotionEstimate {
   std::string reason;  // empty when Ok
   MotionFit fit;       // valid when the fit ran (status Ok or PoorFit)
   bool fitted = false;
+  std::vector<std::string> unobservable;  // the fit's held parameters (+ "trigger latency")
   // The measured trajectory over [exposure_begin, exposure_end] (absolute x, mm).
   std::vector<double> t, x;
   Psf psf;             // valid when status == Ok
@@ -68,13 +73,17 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
                                const ExposureWindow& window, const ImageToStage& geometry,
                                const MotionEstimateOptions& options = {}, int reinitialisations = 0);
 
-// The PSF to deblur with: the measured one when the estimate is Ok, else `expected` flagged as a
-// fallback with the estimate's reason (never a silently wrong PSF).
+// The PSF to deblur with: the measured one when the estimate is Ok and the model comparison
+// (MotionFit::comparison) supports the fit over the executed motion; else `baseline` (the
+// executed PSF, or the expected one where there is none) flagged as a fallback with the reason:
+// "consistent with executed motion (F..., p ...)" or why the estimate failed. Never a silently
+// wrong PSF, and never a fit the frames do not support.
 struct PsfChoice {
   Psf psf;
   bool fallback = false;
   std::string reason;
+  std::vector<std::string> unobservable;  // the fit's held parameters
 };
-PsfChoice choose_psf(const MotionEstimate& estimate, const Psf& expected);
+PsfChoice choose_psf(const MotionEstimate& estimate, const Psf& baseline);
 
 }  // namespace erfinv_stage

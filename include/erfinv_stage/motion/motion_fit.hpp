@@ -12,9 +12,13 @@
 // (s, k, a_j) solved linearly for each L (Eigen QR): a variable-projection fit. Jumps are found
 // greedily as the step that most reduces the residual, accepted when it is above the noise.
 // Latency is only observable where the commanded speed changes (acceleration, the erfinv
-// window), so frames should cover those parts of the move.
+// window), so frames should cover those parts of the move. Standard errors come from the
+// Jacobian and the residual variance; a parameter the frames do not determine is held at its
+// executed value and named; an F-test says whether the fit explains the frames better than the
+// executed motion does (MotionFit::comparison).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "erfinv_stage/core/trajectory.hpp"
@@ -38,11 +42,32 @@ struct MotionFitOptions {
   double min_jump = 0.002;       // mm: smaller steps are treated as noise
   double jump_threshold = 8.0;   // a jump must cut the cost by jump_threshold^2 sigma^2
   int min_samples = 8;
+  // Observability (docs/MATH.md, "What the frames can determine"): a parameter whose standard
+  // error exceeds its bound is held at its executed value (L = 0, s = 1) and named unobservable.
+  double max_latency_stderr = 0.002;  // s
+  double max_scale_stderr = 0.002;
+  // Model comparison: the fitted model replaces the executed motion only when an F-test of the
+  // two rejects the executed motion at this level.
+  double significance = 1e-3;
 };
 
 struct PositionJump {
   double t = 0;     // s, midway between the samples it falls between
   double size = 0;  // mm
+  double size_stderr = 0;  // mm
+  double t_halfwidth = 0;  // s: it happened somewhere within t +- this (half the frame gap)
+};
+
+// The F-test of the fitted model against the executed motion (L = 0, s = 1, no jumps; only the
+// displacement origin k free), on the same samples.
+struct ModelComparison {
+  double sse_executed = 0, sse_fitted = 0;  // mm^2
+  int extra_parameters = 0;                 // fitted beyond k (a jump counts 2: size and time)
+  int dof = 0;                              // n - parameters of the fitted model
+  double f_statistic = 0;
+  double p_value = 1;                       // of the executed motion explaining the frames
+  bool supports_fit = false;                // p_value < significance
+  std::string summary() const;              // "F = ..., p = ..."
 };
 
 struct MotionFit {
@@ -54,7 +79,9 @@ struct MotionFit {
   std::vector<double> t, residual;  // per sample (sorted by t), mm
   double residual_rms = 0;          // mm
   int samples_used = 0;
-  double latency_stderr = 0, scale_stderr = 0;  // from the linearised fit, for diagnostics
+  double latency_stderr = 0, scale_stderr = 0;  // from the Jacobian (inf: undetermined)
+  std::vector<std::string> unobservable;  // "latency", "scale": held at the executed value
+  ModelComparison comparison;
 
   // x_e(t) per the fitted model (absolute, mm), without the residuals.
   double position(const Trajectory& commanded, double t) const;

@@ -49,7 +49,8 @@ struct MoveResult {
   bool has_exposure = false;     // false: no exposure came for the move, nothing was estimated
   ExposureWindow window;         // plan time
   MotionEstimate estimate;       // InvalidInput when there is no plan
-  std::optional<PsfChoice> psf;  // measured or the expected one as fallback; none without a plan
+  std::optional<PsfChoice> psf;  // measured, or the executed (else expected) one as fallback;
+                                 // none without a plan
 };
 
 class MoveObservation {
@@ -68,6 +69,9 @@ class MoveObservation {
   bool add_frame(double t, const cv::Mat& image, double wall_now);
   // The exposure's trigger times (plan time).
   void set_exposure(double start, double end);
+  // The stage driver's executed PSF: the baseline when the fit is not supported (without it,
+  // the expected PSF of the plan).
+  void set_executed_psf(Psf psf) { executed_psf_ = std::move(psf); }
   // The camera's exposure echo: it has sent every frame of the capture.
   void camera_done(double wall_now);
 
@@ -88,6 +92,7 @@ class MoveObservation {
     double start, end;
   };
   std::optional<Exposure> exposure_;
+  std::optional<Psf> executed_psf_;
   double last_frame_;                // wall time of the last frame (or of the start)
   std::optional<double> ended_;      // wall time the move's end was first seen
   bool passed_exposure_ = false;     // a frame after the exposure end came

@@ -18,7 +18,8 @@ RestoreOptions restore_options(const CaptureGoal& goal, const RestoreOptions& de
 CaptureReport empty_report();
 // The plan's id, profile, delta, t_final and control effort.
 void record_plan(const StageTrajectory& plan, CaptureReport& report);
-// The blurred and restored figures: expected (the first restoration) and refined (a second).
+// The blurred and restored figures: expected (the restoration named "expected"), executed (the
+// one named "executed") and refined (the last one: the PSF used).
 void record_evaluation(const CaptureEvaluation& evaluation, CaptureReport& report);
 
 }  // namespace erfinv_stage

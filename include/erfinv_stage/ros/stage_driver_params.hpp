@@ -11,6 +11,7 @@
 #include <string>
 
 #include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/timing/executed_psf.hpp"
 #include "erfinv_stage/timing/gpiod_drive.hpp"
 #include "erfinv_stage/timing/mock_drive.hpp"
 #include "erfinv_stage/timing/stage_driver.hpp"
@@ -33,11 +34,16 @@ struct StageDriverParams {
   double joint_state_rate = 50;    // Hz
   std::string joint_name = "carriage";
   double executed_sample_dt = 0.001;     // s
+  PsfGeometry psf{8.0, 180.0, 0.05};     // the executed PSF (psf/*: the planner's geometry)
   std::array<double, 3> camera_xyz{{0, 0, 0.05}};  // m, carriage -> camera
   std::array<double, 3> camera_rpy{{0, 0, 0}};     // rad
 };
 
 StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh);
+
+// The mock's injected faults (mock/*). The driver reads them again at every capture goal, so a
+// test or a lab demo can change them with rosparam between captures.
+MockFaults load_mock_faults(const ros::NodeHandle& pnh);
 
 // The backend the parameters name (MockDrive or GpiodDrive; throws BackendError when the GPIO
 // lines cannot be opened).

@@ -13,12 +13,12 @@
 
 namespace erfinv_stage {
 
-// The backend's ground truth where it has one (the mock: the carriage's true positions), else
-// the commanded motion (open-loop GPIO): the schedule's start position at result.start_ns, then
-// the motor count after each STEP active edge at its actual time. Stop-ramp steps carry no count
-// of their own: the last sample is moved to the result's final count instead.
-std::vector<MotionSample> executed_motion(const StepSchedule& schedule, const ExecutionResult& result,
-                                          const DriveBackend& backend);
+// The motion the driver played, on every backend: the schedule's start position at
+// result.start_ns, then the motor count after each STEP active edge at its actual time. Stop-ramp
+// steps carry no count of their own: the last sample is moved to the result's final count
+// instead. (A backend's ground truth, DriveBackend::ground_truth, is kept apart: the mock's
+// simulated carriage is what the camera sees, not what the driver knows.)
+std::vector<MotionSample> executed_motion(const StepSchedule& schedule, const ExecutionResult& result);
 
 // `motion` on plan time (clock: the execution's mapping), every dt from its first sample to
 // max(its last sample, t_end) (a stopped move is shown at rest up to the plan's end), the end
@@ -36,6 +36,8 @@ struct ExecutedCapture {
   double exposure_start_x = 0, exposure_end_x = 0;  // mm, commanded position at those edges
   double t_center = 0;                   // s, the plan's
   double t_final = 0;                    // s, the last sample (the carriage at rest)
+  // pulse_train: the frame pulses' actual rises and falls, s (empty otherwise)
+  std::vector<double> frame_starts, frame_ends;
 };
 
 ExecutedCapture executed_capture(const CapturePlan& plan, const std::vector<MotionSample>& motion,

@@ -27,6 +27,9 @@ struct MockFaults {
   double scale_error = 0;      // relative: true steps_per_mm = nominal * (1 + scale_error)
   double trigger_latency = 0;  // s: the camera's exposure starts/ends this long after the edge
   std::int64_t stall_after_steps = -1;       // the carriage stops after N taken steps; -1 = off
+  // missed_steps steps in a row are lost after the first missed_steps_after steps received (a
+  // slip mid-move; 0 = off).
+  std::int64_t missed_steps = 0, missed_steps_after = 0;
   std::int64_t disconnect_after_edges = -1;  // writes throw BackendError after N edges; -1 = off
 };
 
@@ -43,7 +46,7 @@ struct MockDriveCounters {
   std::uint64_t step_rate_violations = 0;    // STEP interval below 1/max_step_rate
   std::uint64_t dir_setup_violations = 0, dir_hold_violations = 0;
   std::uint64_t steps_while_disabled = 0;
-  std::uint64_t torque_misses = 0, stall_misses = 0;
+  std::uint64_t torque_misses = 0, stall_misses = 0, injected_misses = 0;
   std::uint64_t rule_violations() const {
     return pulse_width_violations + step_rate_violations + dir_setup_violations +
            dir_hold_violations;

@@ -50,7 +50,8 @@ struct JobReport {
   double final_position = 0;        // mm, commanded (the carriage's count after the job)
   bool canceled = false;            // ended by cancel(ticket)
   bool success = false;             // played whole: no stop, abort, fault, drive-rule violation
-  std::vector<MotionSample> motion; // executed_motion() of the job
+  std::vector<MotionSample> motion; // executed_motion() of the job: what the driver played
+  std::vector<MotionSample> ground_truth;  // the backend's, where it has one (the mock)
   std::string summary;              // one line: outcome, steps, final position, lateness
 };
 

@@ -42,7 +42,19 @@ struct TriggerConfig {
   bool enabled = true;
   Mode mode = Mode::kWidth;
   double pulse_width = 1e-3;  // s, edge mode only
+  // pulse_train (one camera in trigger-width mode): short frame pulses before and after the long
+  // exposure pulse. Pre frame k (1..pre_frames) spans [start - k P, start - k P + w], post frame
+  // k [end + k P - w, end + k P] (P = frame_period, w = frame_width): no frame inside the
+  // exposure. Checked by place_trigger: P >= min_frame_period (the camera's), 0 < w < P, every
+  // pulse inside the move.
+  int pre_frames = 0, post_frames = 0;
+  double frame_period = 0.01;      // s
+  double frame_width = 0.001;      // s
+  double min_frame_period = 0.0;   // s, the camera's shortest frame period
 };
+
+// LineEdge::step of a frame pulse's trigger edges (the exposure pulse's is -1).
+constexpr std::int32_t kFramePulseStep = -2;
 
 struct DirChange {
   double t = 0;         // s
@@ -65,6 +77,8 @@ struct StepSchedule {
 
   bool has_trigger = false;
   double trigger_rise = 0, trigger_fall = 0;  // s
+  std::vector<double> frame_rise;  // s, the frame pulses (TriggerConfig pre/post_frames), sorted
+  double frame_width = 0;          // s
 
   std::size_t numeric_fallbacks = 0;  // steps whose segment time_at failed the 10 ns certificate
 

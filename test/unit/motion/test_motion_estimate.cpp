@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -43,6 +44,8 @@ void check_refinement(const test::FaultyMotion& m, TrackingMethod method, const 
   ASSERT_TRUE(est.ok()) << to_string(est.status) << ": " << est.reason;
   EXPECT_EQ(est.psf.source, PsfSource::Measured);
   EXPECT_NO_THROW(validate_psf(est.psf.kernel));
+  // The fault is real and seen: the F-test rejects the executed (commanded) motion.
+  EXPECT_TRUE(est.fit.comparison.supports_fit) << est.fit.comparison.summary();
 
   const std::vector<double> tt = test::times(plan.exposure_start - 0.01, plan.exposure_end + 0.01, 1e-4);
   const Psf truth = psf_from_samples(tt, m.xs(tt), window.start, window.end, window.x_eps,
@@ -116,11 +119,16 @@ TEST_F(FailureModes, GoodSyntheticTrackIsOk) {
   const auto frames = synthetic(test::FaultyMotion(plan.move), window.start - 0.2, window.end, 100);
   const MotionEstimate e = estimate_motion(frames, plan.move, window, geometry);
   ASSERT_TRUE(e.ok()) << e.reason;
+  // With no fault the measured PSF is the expected one ...
+  EXPECT_LT(psf_l1_distance(e.psf.kernel, expected.kernel), 0.02);
+  // ... and the frames are consistent with the executed motion: the baseline is kept.
   const PsfChoice c = choose_psf(e, expected);
-  EXPECT_FALSE(c.fallback);
-  EXPECT_EQ(c.psf.source, PsfSource::Measured);
-  // With no fault the measured PSF is the expected one.
-  EXPECT_LT(psf_l1_distance(c.psf.kernel, expected.kernel), 0.02);
+  EXPECT_TRUE(c.fallback);
+  EXPECT_EQ(c.psf.source, PsfSource::Expected);
+  EXPECT_NE(c.reason.find("consistent with executed motion"), std::string::npos) << c.reason;
+  // A second camera cannot see the capture camera's trigger latency.
+  EXPECT_NE(std::find(c.unobservable.begin(), c.unobservable.end(), "trigger latency"),
+            c.unobservable.end());
   ASSERT_FALSE(e.t.empty());
   EXPECT_DOUBLE_EQ(e.t.front(), window.start);
   EXPECT_DOUBLE_EQ(e.t.back(), window.end);

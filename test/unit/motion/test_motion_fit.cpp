@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -119,6 +120,77 @@ TEST(MotionFit, PartialWindowOfTheMockCameraStream) {
               fit.residual_rms, fit.jumps.size());
   EXPECT_NEAR(fit.latency, 0.020, 0.001);
   EXPECT_NEAR(fit.scale / m.scale, 1.0, 0.005);
+}
+
+TEST(MotionFit, ReportsAStandardErrorForEveryParameterAndTheFTestSupportsARealFault) {
+  const CapturePlan plan = test::lab_plan();
+  FaultyMotion m(plan.move);
+  m.lag = 0.020;
+  m.jump_t = plan.exposure_start + 0.1;
+  m.jump = -10.0 / 160.0;
+  const auto samples = observe(m, plan.exposure_start - 0.25, plan.exposure_end + 0.25, 200.0,
+                               0.02 / 8.0, 3);
+  const MotionFit fit = fit_motion(plan.move, samples);
+  EXPECT_TRUE(fit.unobservable.empty());
+  EXPECT_GT(fit.latency_stderr, 0.0);
+  EXPECT_LT(fit.latency_stderr, 0.0005);
+  EXPECT_GT(fit.scale_stderr, 0.0);
+  ASSERT_EQ(fit.jumps.size(), 1u);
+  EXPECT_GT(fit.jumps[0].size_stderr, 0.0);
+  EXPECT_LT(fit.jumps[0].size_stderr, 0.002);
+  EXPECT_NEAR(fit.jumps[0].t_halfwidth, 0.5 / 200.0, 1e-9);
+  // |size| is many standard errors: the F-test rejects the executed motion.
+  EXPECT_TRUE(fit.comparison.supports_fit) << fit.comparison.summary();
+  EXPECT_LT(fit.comparison.p_value, 1e-6);
+  EXPECT_EQ(fit.comparison.extra_parameters, 1 + 1 + 2);
+  EXPECT_GT(fit.comparison.sse_executed, fit.comparison.sse_fitted);
+}
+
+TEST(MotionFit, NoFaultIsConsistentWithTheExecutedMotion) {
+  const CapturePlan plan = test::lab_plan();
+  FaultyMotion m(plan.move);
+  int supported = 0;
+  for (int seed = 1; seed <= 20; ++seed) {
+    const auto samples = observe(m, plan.exposure_start - 0.05, plan.exposure_end + 0.05, 200.0,
+                                 0.05 / 8.0, seed);
+    const MotionFit fit = fit_motion(plan.move, samples);
+    supported += fit.comparison.supports_fit ? 1 : 0;
+    EXPECT_GT(fit.comparison.p_value, 0.0);
+  }
+  // At the 1e-3 level, 20 noise-only sequences should (almost surely) all be consistent.
+  EXPECT_EQ(supported, 0);
+}
+
+TEST(MotionFit, LatencyAtConstantSpeedIsUnobservableAndHeldAtTheExecutedValue) {
+  // The linear profile: the window (and +-40 ms) at constant v_e; a lag is a shift there, which
+  // the displacement origin k absorbs.
+  CaptureRequest r = test::lab_plan().request;
+  r.profile.name = "linear";
+  const CapturePlan plan = plan_capture(r);
+  FaultyMotion m(plan.move);
+  m.lag = 0.020;
+  const auto samples = observe(m, plan.exposure_start + 0.01, plan.exposure_end - 0.01, 200.0,
+                               0.02 / 8.0, 7);
+  const MotionFit fit = fit_motion(plan.move, samples);
+  ASSERT_EQ(fit.unobservable.size(), 1u);
+  EXPECT_EQ(fit.unobservable[0], "latency");
+  EXPECT_EQ(fit.latency, 0.0) << "held at the executed value";
+  EXPECT_FALSE(fit.comparison.supports_fit) << fit.comparison.summary();
+}
+
+TEST(MotionFit, ScaleWithTooLittleDisplacementIsUnobservable) {
+  // A dwell: the carriage rests through the exposure, so frames inside it see no displacement.
+  CaptureRequest r = test::lab_plan().request;
+  r.profile.name = "dwell";
+  const CapturePlan plan = plan_capture(r);
+  FaultyMotion m(plan.move);
+  const double mid = 0.5 * (plan.exposure_start + plan.exposure_end);
+  const auto samples = observe(m, mid - 0.1, mid + 0.1, 200.0, 0.02 / 8.0, 9);
+  const MotionFit fit = fit_motion(plan.move, samples);
+  EXPECT_NE(std::find(fit.unobservable.begin(), fit.unobservable.end(), "latency"), fit.unobservable.end());
+  EXPECT_NE(std::find(fit.unobservable.begin(), fit.unobservable.end(), "scale"), fit.unobservable.end());
+  EXPECT_EQ(fit.scale, 1.0);
+  EXPECT_FALSE(fit.comparison.supports_fit);
 }
 
 }  // namespace

@@ -68,15 +68,22 @@ TEST(CaptureAction, Report) {
   CaptureEvaluation e;
   e.mse_blurred = 0.01;
   e.restorations.resize(1);
+  e.restorations[0].psf_source = "expected";
   e.restorations[0].mse = 0.004;
   record_evaluation(e, r);
   EXPECT_EQ(r.mse_blurred, 0.01);
   EXPECT_EQ(r.mse_restored_expected, 0.004);
   EXPECT_TRUE(std::isnan(r.mse_restored_refined)) << "no refined restoration";
-  e.restorations.resize(2);
-  e.restorations[1].mse = 0.002;
+  EXPECT_TRUE(std::isnan(r.mse_restored_executed)) << "no executed restoration";
+  e.restorations.resize(3);
+  e.restorations[1].psf_source = "executed";
+  e.restorations[1].mse = 0.003;
+  e.restorations[2].psf_source = "measured";
+  e.restorations[2].mse = 0.002;
   record_evaluation(e, r);
-  EXPECT_EQ(r.mse_restored_refined, 0.002);
+  EXPECT_EQ(r.mse_restored_expected, 0.004);
+  EXPECT_EQ(r.mse_restored_executed, 0.003);
+  EXPECT_EQ(r.mse_restored_refined, 0.002) << "the last one is the PSF used";
 }
 
 TEST(MeasuredMsg, SamplesDerivativesAndTheFit) {

@@ -5,19 +5,11 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/timing/clock.hpp"
 #include "erfinv_stage/timing/executed_motion.hpp"
-#include "erfinv_stage/timing/mock_drive.hpp"
 #include "timing_test_util.hpp"
 
 using namespace erfinv_stage;
 
 namespace {
-
-// An open-loop backend: no ground truth.
-class NoTruth : public DriveBackend {
- public:
-  std::string name() const override { return "no truth"; }
-  void write(DriveLine, bool, std::int64_t) override {}
-};
 
 constexpr std::int64_t kStart = 5000000000;
 
@@ -34,7 +26,7 @@ TEST(ExecutedMotion, OpenLoopIsTheCommandedCountAtEachActualStepEdge) {
              {0, kStart + 1008000, DriveLine::kStep, false, false, 0},
              {0, kStart + 2003000, DriveLine::kStep, true, false, 1},
              {0, kStart + 4003000, DriveLine::kStep, true, false, 2}};
-  const std::vector<MotionSample> m = executed_motion(s, r, NoTruth{});
+  const std::vector<MotionSample> m = executed_motion(s, r);
   ASSERT_EQ(m.size(), 4u);
   EXPECT_EQ(m[0].t_ns, kStart);
   EXPECT_DOUBLE_EQ(m[0].x, 1.0 + 8.0 / 800);
@@ -46,24 +38,31 @@ TEST(ExecutedMotion, OpenLoopIsTheCommandedCountAtEachActualStepEdge) {
   r.edges.push_back({0, kStart + 5003000, DriveLine::kStep, true, true, -1});
   r.ramp_steps = 1;
   r.final_count = 8;
-  const std::vector<MotionSample> stopped = executed_motion(s, r, NoTruth{});
+  const std::vector<MotionSample> stopped = executed_motion(s, r);
   ASSERT_EQ(stopped.size(), 5u);
   EXPECT_DOUBLE_EQ(stopped.back().x, 1.0 + 8.0 / 800);
 }
 
-TEST(ExecutedMotion, GroundTruthWinsWhenTheBackendHasIt) {
-  MockDriveConfig mc;
-  mc.drive = test::fast_drive();
-  MockDrive mock(mc);
-  mock.write(DriveLine::kEnable, true, 100);
-  mock.write(DriveLine::kDir, true, 200);
-  mock.write(DriveLine::kStep, true, 10000);
-  mock.write(DriveLine::kStep, false, 20000);
-  const StepSchedule s = step_schedule_from_times(mc.drive, 0.0, 0, 0.0, 0.01, {0.001}, {1});
-  const std::vector<MotionSample> m = executed_motion(s, ExecutionResult{}, mock);
-  ASSERT_EQ(m.size(), 2u);  // the first write, then the step the carriage took
-  EXPECT_EQ(m[1].t_ns, 10000);
-  EXPECT_DOUBLE_EQ(m[1].x, 1.0 / 800);
+TEST(ExecutedMotion, FramePulsesAreNotTheExposure) {
+  // pulse_train: frame pulses around the exposure; the exposure is the long pulse only.
+  const PlanClock clock{kStart, 0.0};
+  ExecutionResult r;
+  r.start_ns = kStart;
+  r.trigger_rise_ns = kStart + 20000000;
+  r.trigger_fall_ns = kStart + 30000000;
+  r.edges = {{0, kStart + 10000000, DriveLine::kTrigger, true, false, kFramePulseStep},
+             {0, kStart + 11000000, DriveLine::kTrigger, false, false, kFramePulseStep},
+             {0, kStart + 20000000, DriveLine::kTrigger, true, false, -1},
+             {0, kStart + 30000000, DriveLine::kTrigger, false, false, -1},
+             {0, kStart + 39000000, DriveLine::kTrigger, true, false, kFramePulseStep}};
+  CapturePlan plan;
+  const std::vector<MotionSample> m = {{kStart, 0.0}, {kStart + 50000000, 1.0}};
+  const ExecutedCapture e = executed_capture(plan, m, r, clock, 0.001);
+  EXPECT_NEAR(e.exposure_start, 0.02, 1e-12);
+  EXPECT_NEAR(e.exposure_end, 0.03, 1e-12);
+  ASSERT_EQ(e.frame_starts.size(), 1u);  // the last pulse has no fall (a stop cut it): dropped
+  EXPECT_NEAR(e.frame_starts[0], 0.010, 1e-12);
+  EXPECT_NEAR(e.frame_ends[0], 0.011, 1e-12);
 }
 
 TEST(ResampleMotion, EveryDtOnPlanTimeEndOnceLinearBetweenSamples) {

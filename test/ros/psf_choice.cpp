@@ -1,0 +1,205 @@
+// rostest: the PSF the deblur uses is never worse than the plan (test/psf_choice.test).
+// Whole captures on the mock stage and camera, in both stream modes (second_camera,
+// pulse_train), the captures x0 50 .. xf 70 mm, x_eps 60, v_e 50 mm/s, gamma 3 mm, tau 0.5 s:
+//   1. no fault, each of linear, parabolic, erfinv, dwell: MSE(PSF used) <= 1.02 MSE(planned),
+//      and L1(executed PSF, PSF of the mock's ground-truth motion) <= 0.01;
+//   2. faults on erfinv (20 ms lag, 2 % scale, 10 missed steps mid-exposure, 5 ms trigger
+//      latency), one at a time: where the frames can see the fault (kFaults), the PSF used beats
+//      the planned one by >= 10 %; where they cannot, it is within 1.02 x and the report names
+//      the unobservable parameter. L1(executed, ground truth) is printed: with a lag or missed
+//      steps the two differ, which is what the measured PSF is for.
+#include "erfinv_stage/ros/conversions.hpp"
+
+#include <actionlib/client/simple_action_client.h>
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/core/psf_distance.hpp"
+
+using namespace erfinv_stage;
+using Client = actionlib::SimpleActionClient<CaptureAction>;
+
+namespace {
+
+constexpr double kCaptureTimeout = 90.0;  // s, generous: the VM is shared
+constexpr double kPxPerMm = 8.0, kAngle = 180.0;  // mock_capture.launch's geometry
+constexpr int kStepsToXeps = 1600;  // (x_eps - x0) * steps_per_mm = 10 mm * 160
+
+CaptureGoal goal_for(const std::string& profile) {
+  CaptureGoal g;
+  g.spec.profile = profile;
+  g.spec.x0 = 50;
+  g.spec.xf = 70;
+  g.spec.x_eps = 60;
+  g.spec.tau = 0.5;
+  g.spec.gamma = 3;
+  g.spec.entry_speed = 50;
+  g.refine_psf = true;
+  g.iterations = 30;
+  return g;
+}
+
+struct Fault {
+  std::string name;
+  std::map<std::string, double> params;  // mock/<key>
+  // What the frames of each mode can determine: observable -> beat the plan by 10 %;
+  // otherwise the unobservable parameter the report must name.
+  bool observable_second_camera;
+  std::string unobservable_second_camera;
+  bool observable_pulse_train;
+  std::string unobservable_pulse_train;
+};
+
+const std::vector<Fault> kFaults = {
+    {"lag 20 ms", {{"lag", 0.02}}, true, "", false, "latency"},
+    {"scale 2 %", {{"scale_error", 0.02}}, true, "", true, ""},
+    {"10 missed steps", {{"missed_steps", 10}, {"missed_steps_after", kStepsToXeps}}, true, "", true, ""},
+    {"trigger latency 5 ms", {{"trigger_latency", 0.005}}, false, "trigger latency", false, "latency"},
+};
+
+const std::vector<std::string> kFaultKeys = {"lag", "scale_error", "trigger_latency", "missed_steps",
+                                            "missed_steps_after"};
+
+// The last message of each trajectory id on a topic.
+template <class M>
+class ById {
+ public:
+  ById(ros::NodeHandle& nh, const std::string& topic)
+      : sub_(nh.subscribe<M>(topic, 8, [this](const boost::shared_ptr<const M>& m) {
+          std::lock_guard<std::mutex> l(mutex_);
+          by_id_[m->trajectory_id] = *m;
+        })) {}
+  bool get(const std::string& id, M& out, double timeout) {
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(timeout);
+    while (ros::WallTime::now() < until) {
+      {
+        std::lock_guard<std::mutex> l(mutex_);
+        auto it = by_id_.find(id);
+        if (it != by_id_.end()) {
+          out = it->second;
+          return true;
+        }
+      }
+      ros::WallDuration(0.02).sleep();
+    }
+    return false;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, M> by_id_;
+  ros::Subscriber sub_;
+};
+
+class PsfChoice : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    ns_ = GetParam();
+    client_ = std::make_unique<Client>(ns_ + "/coordinator/capture", true);
+    ASSERT_TRUE(client_->waitForServer(ros::Duration(90))) << ns_ << "/coordinator/capture is not up";
+    truth_ = std::make_unique<ById<StageTrajectory>>(nh_, ns_ + "/stage_driver/ground_truth");
+    executed_ = std::make_unique<ById<PSF>>(nh_, ns_ + "/stage_driver/psf");
+    set_faults({});
+  }
+  void TearDown() override { set_faults({}); }
+
+  void set_faults(const std::map<std::string, double>& faults) {
+    for (const std::string& k : kFaultKeys) {
+      const auto it = faults.find(k);
+      const std::string key = ns_ + "/stage_driver/mock/" + k;
+      if (k == "missed_steps" || k == "missed_steps_after")
+        ros::param::set(key, it == faults.end() ? 0 : static_cast<int>(it->second));
+      else
+        ros::param::set(key, it == faults.end() ? 0.0 : it->second);
+    }
+  }
+
+  CaptureReport capture(const std::string& profile) {
+    client_->sendGoal(goal_for(profile));
+    EXPECT_TRUE(client_->waitForResult(ros::Duration(kCaptureTimeout)))
+        << profile << " did not finish within " << kCaptureTimeout << " s";
+    const auto result = client_->getResult();
+    return result ? result->report : CaptureReport();
+  }
+
+  // L1(executed PSF, PSF of the mock's ground-truth motion over its true exposure).
+  double l1_executed_vs_truth(const std::string& id) {
+    StageTrajectory truth;
+    PSF executed;
+    if (!truth_->get(id, truth, 10.0) || !executed_->get(id, executed, 10.0)) {
+      ADD_FAILURE() << "no ground truth or executed PSF for " << id;
+      return NAN;
+    }
+    EXPECT_EQ(executed.source, PSF::SOURCE_EXECUTED);
+    const Psf gt = psf_from_samples(truth.t, truth.x, truth.exposure_start, truth.exposure_end,
+                                    truth.spec.x_eps, kPxPerMm, kAngle, PsfSource::Executed);
+    return psf_l1_distance(from_msg(executed).kernel, gt.kernel);
+  }
+
+  static bool names(const CaptureReport& r, const std::string& parameter) {
+    return std::find(r.unobservable.begin(), r.unobservable.end(), parameter) != r.unobservable.end();
+  }
+
+  static void log(const std::string& ns, const std::string& what, const CaptureReport& r, double l1_truth) {
+    ROS_INFO("%s | %-22s | MSE planned %.5f executed %.5f used %.5f (%.3f x planned) | used %s | "
+             "L1 exec-plan %.4f exec-truth %.4f | %s", ns.c_str(), what.c_str(),
+             r.mse_restored_expected, r.mse_restored_executed, r.mse_restored_refined,
+             r.mse_restored_refined / r.mse_restored_expected, r.psf_used.c_str(),
+             r.psf_l1_executed_vs_planned, l1_truth, r.psf_used_reason.c_str());
+  }
+
+  ros::NodeHandle nh_;
+  std::string ns_;
+  std::unique_ptr<Client> client_;
+  std::unique_ptr<ById<StageTrajectory>> truth_;
+  std::unique_ptr<ById<PSF>> executed_;
+};
+
+TEST_P(PsfChoice, NoFaultTheUsedPsfIsNoWorseThanThePlanAndTheExecutedPsfIsTheTruth) {
+  for (const std::string profile : {"linear", "parabolic", "erfinv", "dwell"}) {
+    SCOPED_TRACE(profile);
+    const CaptureReport r = capture(profile);
+    ASSERT_TRUE(r.success) << r.message;
+    ASSERT_TRUE(std::isfinite(r.mse_restored_expected) && std::isfinite(r.mse_restored_refined));
+    ASSERT_TRUE(std::isfinite(r.mse_restored_executed)) << "no executed PSF in the report";
+    const double l1 = l1_executed_vs_truth(r.trajectory_id);
+    log(ns_, profile + ", no fault", r, l1);
+    EXPECT_LE(r.mse_restored_refined, 1.02 * r.mse_restored_expected) << r.psf_used_reason;
+    EXPECT_LE(l1, 0.01);
+    EXPECT_FALSE(r.psf_l1_exceeded) << r.psf_l1_executed_vs_planned;
+  }
+}
+
+TEST_P(PsfChoice, FaultsObservableOnesBeatThePlanUnobservableOnesAreNamed) {
+  const bool pulse = ns_ == "pulse_train";
+  for (const Fault& f : kFaults) {
+    SCOPED_TRACE(f.name);
+    set_faults(f.params);
+    const CaptureReport r = capture("erfinv");
+    ASSERT_TRUE(r.success) << r.message;
+    const double l1 = l1_executed_vs_truth(r.trajectory_id);
+    log(ns_, "erfinv, " + f.name, r, l1);
+    const bool observable = pulse ? f.observable_pulse_train : f.observable_second_camera;
+    const std::string& hidden = pulse ? f.unobservable_pulse_train : f.unobservable_second_camera;
+    if (observable) {
+      EXPECT_EQ(r.psf_used, "measured") << r.psf_used_reason;
+      EXPECT_LE(r.mse_restored_refined, 0.9 * r.mse_restored_expected) << r.psf_used_reason;
+    } else {
+      EXPECT_LE(r.mse_restored_refined, 1.02 * r.mse_restored_expected) << r.psf_used_reason;
+      EXPECT_TRUE(names(r, hidden)) << "the report does not name '" << hidden << "' unobservable";
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(StreamModes, PsfChoice, ::testing::Values("second_camera", "pulse_train"),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+
+}  // namespace
