@@ -279,3 +279,5 @@ MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacemen
   fit.comparison = compare_to_executed(commanded, samples, fit, o, !hold_latency);
   return fit;
 }
+
+}  // namespace erfinv_stage

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -99,7 +100,7 @@ class ById {
   ros::Subscriber sub_;
 };
 
-class PsfChoice : public ::testing::TestWithParam<std::string> {
+class PsfUsed : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
     ns_ = GetParam();
@@ -163,7 +164,7 @@ class PsfChoice : public ::testing::TestWithParam<std::string> {
   std::unique_ptr<ById<PSF>> executed_;
 };
 
-TEST_P(PsfChoice, NoFaultTheUsedPsfIsNoWorseThanThePlanAndTheExecutedPsfIsTheTruth) {
+TEST_P(PsfUsed, NoFaultTheUsedPsfIsNoWorseThanThePlanAndTheExecutedPsfIsTheTruth) {
   for (const std::string profile : {"linear", "parabolic", "erfinv", "dwell"}) {
     SCOPED_TRACE(profile);
     const CaptureReport r = capture(profile);
@@ -178,7 +179,7 @@ TEST_P(PsfChoice, NoFaultTheUsedPsfIsNoWorseThanThePlanAndTheExecutedPsfIsTheTru
   }
 }
 
-TEST_P(PsfChoice, FaultsObservableOnesBeatThePlanUnobservableOnesAreNamed) {
+TEST_P(PsfUsed, FaultsObservableOnesBeatThePlanUnobservableOnesAreNamed) {
   const bool pulse = ns_ == "pulse_train";
   for (const Fault& f : kFaults) {
     SCOPED_TRACE(f.name);
@@ -199,7 +200,7 @@ TEST_P(PsfChoice, FaultsObservableOnesBeatThePlanUnobservableOnesAreNamed) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(StreamModes, PsfChoice, ::testing::Values("second_camera", "pulse_train"),
+INSTANTIATE_TEST_SUITE_P(StreamModes, PsfUsed, ::testing::Values("second_camera", "pulse_train"),
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/exposure_segment.hpp"
 #include "erfinv_stage/core/profile_factory.hpp"
 #include "erfinv_stage/timing/step_schedule.hpp"
@@ -94,6 +95,44 @@ TEST(StepSchedule, WholePlanStepsAreCertifiedAndTriggered) {
   edge.pulse_width = 2e-4;
   const StepSchedule e = build_step_schedule(plan, d, edge);
   EXPECT_DOUBLE_EQ(e.trigger_fall, plan.exposure_start + 2e-4);
+}
+
+TEST(StepSchedule, PulseTrainFramesLieOutsideTheExposureAndAreChecked) {
+  const CapturePlan plan = plan_capture(test::short_capture());
+  const DriveConfig d = test::fast_drive();
+  TriggerConfig t;
+  t.pre_frames = 3;
+  t.post_frames = 2;
+  t.frame_period = 0.01;
+  t.frame_width = 0.002;
+  t.min_frame_period = 0.005;
+  const StepSchedule s = build_step_schedule(plan, d, t);
+  ASSERT_EQ(s.frame_rise.size(), 5u);
+  EXPECT_NEAR(s.frame_rise[0], plan.exposure_start - 0.03, 1e-12);
+  EXPECT_NEAR(s.frame_rise[2], plan.exposure_start - 0.01, 1e-12);
+  EXPECT_NEAR(s.frame_rise[3] + t.frame_width, plan.exposure_end + 0.01, 1e-12);
+  for (const double r : s.frame_rise)
+    EXPECT_TRUE(r + t.frame_width <= s.trigger_rise || r >= s.trigger_fall) << "a frame inside the exposure";
+  int frame_edges = 0;
+  for (const LineEdge& e : s.edges())
+    if (e.line == DriveLine::kTrigger && e.step == kFramePulseStep) ++frame_edges;
+  EXPECT_EQ(frame_edges, 10);
+  // Faster than the camera can take frames, a frame as long as its period, or pulses outside
+  // the move: refused, naming the setting.
+  TriggerConfig fast = t;
+  fast.frame_period = 0.004;
+  EXPECT_THROW(build_step_schedule(plan, d, fast), InvalidArgument);
+  TriggerConfig wide = t;
+  wide.frame_width = 0.01;
+  EXPECT_THROW(build_step_schedule(plan, d, wide), InvalidArgument);
+  TriggerConfig many = t;
+  many.pre_frames = 1000;
+  try {
+    build_step_schedule(plan, d, many);
+    ADD_FAILURE() << "1000 pre frames fit before the move";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("pre_frames"), std::string::npos) << e.what();
+  }
 }
 
 TEST(StepSchedule, ReversalPlacesDirChangeAndCountsDown) {
