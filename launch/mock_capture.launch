@@ -36,9 +36,9 @@
                         one camera whose trigger-width mode takes pulses frame_period apart);
          none           no frames: the executed PSF is used. -->
   <arg name="stream_mode" default="second_camera" doc="second_camera | pulse_train | none"/>
-  <arg name="pre_frames" default="8" doc="pulse_train: frame pulses before the exposure"/>
-  <arg name="post_frames" default="8" doc="pulse_train: frame pulses after the exposure"/>
-  <arg name="frame_period" default="0.01" doc="pulse_train: s between frame pulses"/>
+  <arg name="pre_frames" default="6" doc="pulse_train: frame pulses before the exposure"/>
+  <arg name="post_frames" default="6" doc="pulse_train: frame pulses after the exposure"/>
+  <arg name="frame_period" default="0.005" doc="pulse_train: s between frame pulses"/>
   <arg name="frame_width" default="0.001" doc="pulse_train: s, each frame's exposure"/>
   <arg name="max_psf_l1" default="0.05" doc="stage driver: flag a capture whose executed PSF is this far from the plan's (L1)"/>
   <!-- mlockall of the whole manager (every image buffer included) costs ~0.4 s at the first move
@@ -114,6 +114,10 @@
     <!-- pulse_train: no frame can lie inside the long exposure -->
     <param if="$(eval stream_mode == 'pulse_train')" name="min_frames_in_window" value="0"/>
     <param name="frames_share_trigger" value="$(eval stream_mode == 'pulse_train')"/>
+    <!-- the content moves the whole window (~50 px) between the last pre and the first post
+         frame: a smaller template stays inside the frame -->
+    <param if="$(eval stream_mode == 'pulse_train')" name="template_width" value="96"/>
+    <param if="$(eval stream_mode == 'pulse_train')" name="template_height" value="96"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="coordinator" output="screen" required="true"
