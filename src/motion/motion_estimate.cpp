@@ -115,13 +115,26 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
     return fail(e, MotionStatus::TooFewFrames, why.str());
   }
 
+  // No frame inside the exposure (pulse_train): a scale error and a position jump somewhere in
+  // the gap both only offset the exit against the approach, and the jump's time inside the
+  // exposure, which is what the PSF depends on, cannot be seen at all. Both are held (seen on the
+  // mock: a free scale absorbed 10 lost steps and made the restoration 35x worse).
+  MotionFitOptions fit_options = options.fit;
+  std::vector<std::string> blind;
+  if (e.frames_in_window == 0) {
+    if (fit_options.fit_scale) blind.push_back("scale");
+    if (fit_options.max_jumps > 0) blind.push_back("jumps");
+    fit_options.fit_scale = false;
+    fit_options.max_jumps = 0;
+  }
   try {
-    e.fit = fit_motion(commanded, samples, options.fit);
+    e.fit = fit_motion(commanded, samples, fit_options);
   } catch (const std::exception& ex) {
     return fail(e, MotionStatus::InvalidInput, std::string("motion fit: ") + ex.what());
   }
   e.fitted = true;
   e.unobservable = e.fit.unobservable;
+  e.unobservable.insert(e.unobservable.end(), blind.begin(), blind.end());
   if (!options.frames_share_trigger) e.unobservable.push_back("trigger latency");
 
   // The measured trajectory, densely over the window (jump instants kept as sample times).

@@ -3,7 +3,7 @@
 // pulse_train), the captures x0 50 .. xf 70 mm, x_eps 60, v_e 50 mm/s, gamma 3 mm, tau 0.5 s:
 //   1. no fault, each of linear, parabolic, erfinv, dwell: MSE(PSF used) <= 1.02 MSE(planned),
 //      and L1(executed PSF, PSF of the mock's ground-truth motion) <= 0.01;
-//   2. faults on dwell (20 ms lag, 2 % scale, 10 missed steps mid-exposure, 5 ms trigger
+//   2. faults on dwell (20 ms lag, 2 % scale, 10 missed steps before the exposure, 5 ms trigger
 //      latency), one at a time: where the frames can see the fault (kFaults), the PSF used beats
 //      the planned one by >= 10 %; where they cannot, it is within 1.02 x and the report names
 //      the unobservable parameter. L1(executed, ground truth) is printed: with a lag or missed
@@ -32,12 +32,11 @@ namespace {
 
 constexpr double kCaptureTimeout = 90.0;  // s, generous: the VM is shared
 constexpr double kPxPerMm = 8.0, kAngle = 180.0;  // mock_capture.launch's geometry
-constexpr int kStepsToXeps = 1600;
 // The faults run on dwell: its PSF is compact (the carriage rests through most of the window),
 // so the restoration's error is the PSF's and a 10 % gain is measurable; erfinv's long Gaussian
 // PSF leaves an RL error floor (~0.011 here) that a perfect PSF lowers by only 3-10 % (measured
 // on the first run of this test: lag 0.904, scale 0.973, missed steps 0.974 x planned).
-constexpr const char* kFaultProfile = "dwell";  // (x_eps - x0) * steps_per_mm = 10 mm * 160
+constexpr const char* kFaultProfile = "dwell";
 
 CaptureGoal goal_for(const std::string& profile) {
   CaptureGoal g;
@@ -64,10 +63,16 @@ struct Fault {
   std::string unobservable_pulse_train;
 };
 
+// The missed steps come 1000 steps after x0 (56.25 mm): just before the exposure window
+// (57 mm), inside the second camera's stream and between the pulse train's pre frames, so the
+// whole exposure sees the loss. Physics, decided before the run: a second camera cannot see the
+// capture camera's trigger latency; a pulse train sees no frame inside the exposure, so scale
+// and jumps are held (motion_estimate.cpp), and its latency is seen only where the approach or
+// exit changes speed (dwell: yes).
 const std::vector<Fault> kFaults = {
-    {"lag 20 ms", {{"lag", 0.02}}, true, "", false, "latency"},
-    {"scale 2 %", {{"scale_error", 0.02}}, true, "", true, ""},
-    {"10 missed steps", {{"missed_steps", 10}, {"missed_steps_after", kStepsToXeps}}, true, "", true, ""},
+    {"lag 20 ms", {{"lag", 0.02}}, true, "", true, ""},
+    {"scale 2 %", {{"scale_error", 0.02}}, true, "", false, "scale"},
+    {"10 missed steps", {{"missed_steps", 10}, {"missed_steps_after", 1000}}, true, "", false, "jumps"},
     {"trigger latency 5 ms", {{"trigger_latency", 0.005}}, false, "trigger latency", false, "latency"},
 };
 
