@@ -20,7 +20,7 @@ void EdgeMotionExecutor::set_enabled(bool on, std::int64_t now_ns) {
 
 std::vector<MotionSample> EdgeMotionExecutor::executed_motion(const StageJob& job,
                                                               const ExecutionResult& result) const {
-  return erfinv_stage::executed_motion(*job.schedule(), result, backend_);
+  return erfinv_stage::executed_motion(*job.schedule(), result);
 }
 
 }  // namespace erfinv_stage

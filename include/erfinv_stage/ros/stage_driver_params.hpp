@@ -12,6 +12,7 @@
 
 #include "erfinv_stage/ros/params.hpp"
 #include "erfinv_stage/ros/stage_safety.hpp"
+#include "erfinv_stage/timing/executed_psf.hpp"
 #include "erfinv_stage/timing/gpiod_drive.hpp"
 #include "erfinv_stage/timing/hal_servo_executor.hpp"
 #include "erfinv_stage/timing/mock_drive.hpp"
@@ -39,11 +40,16 @@ struct StageDriverParams {
   std::string joint_name = "carriage";
   double executed_sample_dt = 0.001;     // s
   int lateness_max_points = 2000;        // points of ~lateness per capture (decimated beyond)
+  PsfGeometry psf{8.0, 180.0, 0.05};     // the executed PSF (psf/*: the planner's geometry)
   std::array<double, 3> camera_xyz{{0, 0, 0.05}};  // m, carriage -> camera
   std::array<double, 3> camera_rpy{{0, 0, 0}};     // rad
 };
 
 StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh);
+
+// The mock's injected faults (mock/*). The driver reads them again at every capture goal, so a
+// test or a lab demo can change them with rosparam between captures.
+MockFaults load_mock_faults(const ros::NodeHandle& pnh);
 
 // The edge backend the parameters name (MockDrive or GpiodDrive; throws BackendError when the
 // GPIO lines cannot be opened). Null for backend hal: it is a HalServoExecutor (params.hal).

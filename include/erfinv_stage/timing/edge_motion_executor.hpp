@@ -30,6 +30,9 @@ class EdgeMotionExecutor : public MotionExecutor {
   void set_enabled(bool on, std::int64_t now_ns) override;
   std::vector<MotionSample> executed_motion(const StageJob& job,
                                             const ExecutionResult& result) const override;
+  bool ground_truth(std::vector<MotionSample>* motion) const override {
+    return backend_.ground_truth(motion);
+  }
   std::vector<std::string> faults() const override { return backend_.faults(); }
   std::uint64_t rule_violations() const override { return backend_.rule_violations(); }
 

@@ -52,10 +52,13 @@ class MotionExecutor {
   // The ENABLE line, while idle. Throws BackendError when it cannot be set.
   virtual void set_enabled(bool on, std::int64_t now_ns) = 0;
 
-  // The carriage's motion during the last job, on the executor's clock: ground truth where the
-  // backend has it (mock carriage, HAL's stepgen counts per tick), else the commanded steps.
+  // The motion the driver played during the last job, on the executor's clock: the steps at
+  // their actual edge times (edge executor), HAL's stepgen feedback per tick (servo executor).
   virtual std::vector<MotionSample> executed_motion(const StageJob& job,
                                                     const ExecutionResult& result) const = 0;
+  // A simulated carriage's own motion (the mock's: what the camera sees, faults included), kept
+  // apart from what the driver knows. False where there is none.
+  virtual bool ground_truth(std::vector<MotionSample>* /*motion*/) const { return false; }
   virtual std::vector<std::string> faults() const = 0;
   virtual std::uint64_t rule_violations() const = 0;
   // Backend-specific values for diagnostics (key, value).
