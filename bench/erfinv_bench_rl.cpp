@@ -49,8 +49,9 @@ const cv::Mat& gaussian65() {
   return k;
 }
 
-// args: threads, boundary (0 zero, 1 symmetric), accelerate, cancel poll (1: a cancel flag is
-// polled between iterations, as a node that can be cancelled sets it; never raised here)
+// args: threads, boundary (0 zero, 1 symmetric), accelerate, variant (1: a cancel flag is
+// polled between iterations, as a node that can be cancelled sets it, never raised here;
+// 2: the one-row-at-a-time solver)
 void run(benchmark::State& state, const cv::Mat& psf) {
   RlOptions o;
   o.iterations = kRlIterations;
@@ -58,7 +59,10 @@ void run(benchmark::State& state, const cv::Mat& psf) {
   o.boundary = state.range(1) ? RlBoundary::Symmetric : RlBoundary::Zero;
   o.accelerate = state.range(2) != 0;
   std::atomic<bool> cancel{false};
-  if (state.range(3)) o.cancelled = [&cancel] { return cancel.load(std::memory_order_relaxed); };
+  if (state.range(3) == 1) o.cancelled = [&cancel] { return cancel.load(std::memory_order_relaxed); };
+  // 2: a stopping rule never met (1e-30) keeps the row engine on its one-row-at-a-time solver,
+  // the engine before rows were interleaved: the same work, side by side.
+  if (state.range(3) == 2) o.stop_relative_change = 1e-30;
   std::string engine;
   for (auto _ : state) {
     RlResult r = richardson_lucy(observed(), psf, o);
@@ -69,7 +73,8 @@ void run(benchmark::State& state, const cv::Mat& psf) {
       kRlIterations, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.SetLabel(engine + (o.accelerate ? " accelerated " : " ") + to_string(o.boundary) + " " +
                  std::to_string(psf.rows) + "x" + std::to_string(psf.cols) +
-                 (o.cancelled ? " cancel-poll" : ""));
+                 (o.cancelled ? " cancel-poll" : "") +
+                 (state.range(3) == 2 ? " one-row-at-a-time" : ""));
 }
 
 void BM_rl_erfinv51(benchmark::State& state) { run(state, erfinv_psf()); }
@@ -82,6 +87,7 @@ void args(benchmark::internal::Benchmark* b) {
   b->Args({2, 1, 1, 0});
   b->Args({1, 0, 1, 0});
   b->Args({1, 1, 0, 1});  // beside {1, 1, 0, 0}: the cost of polling a cancel flag
+  for (int t : {1, 2}) b->Args({t, 0, 0, 2});  // beside {t, 0, 0, 0}: interleaved rows
   b->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.2);
 }
 

@@ -11,6 +11,7 @@
 #include <boost/program_options.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -70,16 +71,19 @@ int run(const Args& a) {
     reference = read_image(a.reference, a.gray ? ImageColour::Gray : ImageColour::Keep);
 
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();  // CPU time of all threads: what a loaded machine keeps
   const RlResult r = richardson_lucy(image, psf, a.rl, weights);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   for (const std::string& w : r.warnings) std::cerr << "warning: " << w << "\n";
   write_image(a.output, r.image);
 
   std::ostringstream os;
   os.precision(9);
   if (a.json) {
-    os << "{\"seconds\":" << seconds << ",\"iterations\":" << r.iterations;
+    os << "{\"seconds\":" << seconds << ",\"cpu_seconds\":" << cpu_seconds
+       << ",\"iterations\":" << r.iterations;
     if (!reference.empty()) {
       const double m = mse(r.image, reference);
       os << ",\"mse\":" << m << ",\"psnr\":" << psnr_from_mse(m);

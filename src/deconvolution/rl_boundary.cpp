@@ -33,11 +33,28 @@ void RowExtension::extend(const float* row, float* ext) const {
   for (int t = 0; t < right_; ++t) ext[left_ + n_ + t] = row[right_src_[t]];
 }
 
-void RowExtension::fold(const float* ext, float* out) const {
-  std::copy(ext + left_, ext + left_ + n_, out);
+void RowExtension::fill_halo(float* ext, int lanes) const {
+  const std::size_t L = lanes;
+  if (zero_) {
+    std::fill(ext, ext + left_ * L, 0.f);
+    std::fill(ext + (left_ + n_) * L, ext + size() * L, 0.f);
+    return;
+  }
+  const float* row = ext + left_ * L;
+  for (int t = 0; t < left_; ++t) std::copy_n(row + left_src_[t] * L, L, ext + t * L);
+  for (int t = 0; t < right_; ++t)
+    std::copy_n(row + right_src_[t] * L, L, ext + (left_ + n_ + t) * L);
+}
+
+void RowExtension::fold(const float* ext, float* out, int lanes) const {
+  const std::size_t L = lanes;
+  std::copy(ext + left_ * L, ext + (left_ + n_) * L, out);
   if (zero_) return;
-  for (int t = 0; t < left_; ++t) out[left_src_[t]] += ext[t];
-  for (int t = 0; t < right_; ++t) out[right_src_[t]] += ext[left_ + n_ + t];
+  auto add = [&](const float* from, int to) {
+    for (std::size_t l = 0; l < L; ++l) out[to * L + l] += from[l];
+  };
+  for (int t = 0; t < left_; ++t) add(ext + t * L, left_src_[t]);
+  for (int t = 0; t < right_; ++t) add(ext + (left_ + n_ + t) * L, right_src_[t]);
 }
 
 void fold_2d(const cv::Mat& full, int top, int left, int h, int w, int border, cv::Mat& out,

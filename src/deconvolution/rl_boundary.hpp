@@ -22,7 +22,11 @@ class RowExtension {
   // ext[0 .. size()) from row[0 .. n)
   void extend(const float* row, float* ext) const;
   // out[0 .. n) = interior of ext + every halo value added at its source pixel.
-  void fold(const float* ext, float* out) const;
+  void fold(const float* ext, float* out) const { fold(ext, out, 1); }
+  // The same on rows of `lanes` floats per pixel (interleaved rows, lane_correlation.hpp):
+  // fill_halo sets ext's halos from its own interior; fold as above.
+  void fill_halo(float* ext, int lanes) const;
+  void fold(const float* ext, float* out, int lanes) const;
 
  private:
   int n_, left_, right_;

@@ -9,21 +9,13 @@
 #include "rl_acceleration.hpp"
 #include "rl_boundary.hpp"
 #include "rl_engine.hpp"
+#include "rl_row_group.hpp"
 #include "rl_step.hpp"
+#include "lane_correlation.hpp"
 #include "row_correlation.hpp"
 
 namespace erfinv_stage {
 namespace {
-
-struct RowSetup {
-  int n, k, c, left;  // row length, taps, kernel centre, left halo of the forward extension
-  RlBoundary boundary;
-  float init_value;   // the start when the problem has no init image
-  bool use_fft;
-  bool need_scale;
-  cv::Mat a;          // kernel reversed: the forward model as a correlation
-  cv::Mat h;          // kernel as is: the backward (adjoint) step as a correlation
-};
 
 // Per-thread state for solving rows one after the other.
 class RowSolver {
@@ -185,31 +177,62 @@ RlChannelResult rl_row_engine(const RlChannelProblem& pb, const RlOptions& o) {
   std::atomic<int> max_it{0}, fallbacks{0};
   std::atomic<bool> all_converged{true}, cancelled{false};
   const int rows = pb.observed.rows;
-  const int stripes = std::max(1, std::min(rows, 8 * std::max(1, cv::getNumThreads())));
-  cv::parallel_for_(
-      cv::Range(0, rows),
-      [&](const cv::Range& range) {
-        RowSolver solver(s, o);
-        int local_max = 0, local_fb = 0;
-        bool local_conv = true;
-        for (int r = range.start; r < range.end && !cancelled; ++r) {
-          bool conv = false, stop = false;
-          const int it = solver.solve(pb.observed.ptr<float>(r),
-                                      pb.weights.empty() ? nullptr : pb.weights.ptr<float>(r),
-                                      pb.init.empty() ? nullptr : pb.init.ptr<float>(r),
-                                      res.estimate.ptr<float>(r), conv, stop,
-                                      local_fb);
-          if (stop) cancelled = true;
-          local_max = std::max(local_max, it);
-          local_conv = local_conv && conv;
-        }
-        int cur = max_it.load();
-        while (local_max > cur && !max_it.compare_exchange_weak(cur, local_max)) {
-        }
-        fallbacks += local_fb;
-        if (!local_conv) all_converged = false;
-      },
-      stripes);
+  const int threads = std::max(1, cv::getNumThreads());
+  auto merge = [&](int local_max, int local_fb, bool local_conv) {
+    int cur = max_it.load();
+    while (local_max > cur && !max_it.compare_exchange_weak(cur, local_max)) {
+    }
+    fallbacks += local_fb;
+    if (!local_conv) all_converged = false;
+  };
+  auto row_ptr = [](const cv::Mat& m, int r) { return m.empty() ? nullptr : m.ptr<float>(r); };
+  if (group_solvable(s, o)) {
+    // kLanes rows per group, interleaved: the vectorised correlation's fast layout.
+    const int groups = (rows + kLanes - 1) / kLanes;
+    cv::parallel_for_(
+        cv::Range(0, groups),
+        [&](const cv::Range& range) {
+          RowGroupSolver solver(s, o);
+          int local_max = 0;
+          for (int gi = range.start; gi < range.end && !cancelled; ++gi) {
+            const int r0 = gi * kLanes, nr = std::min(kLanes, rows - r0);
+            const float* g[kLanes];
+            const float* w[kLanes];
+            const float* init[kLanes];
+            float* out[kLanes];
+            for (int r = 0; r < nr; ++r) {
+              g[r] = pb.observed.ptr<float>(r0 + r);
+              w[r] = row_ptr(pb.weights, r0 + r);
+              init[r] = row_ptr(pb.init, r0 + r);
+              out[r] = res.estimate.ptr<float>(r0 + r);
+            }
+            bool stop = false;
+            local_max = std::max(local_max, solver.solve(nr, g, w, init, out, stop));
+            if (stop) cancelled = true;
+          }
+          merge(local_max, 0, false);
+        },
+        std::max(1, std::min(groups, 4 * threads)));
+  } else {
+    cv::parallel_for_(
+        cv::Range(0, rows),
+        [&](const cv::Range& range) {
+          RowSolver solver(s, o);
+          int local_max = 0, local_fb = 0;
+          bool local_conv = true;
+          for (int r = range.start; r < range.end && !cancelled; ++r) {
+            bool conv = false, stop = false;
+            const int it = solver.solve(pb.observed.ptr<float>(r), row_ptr(pb.weights, r),
+                                        row_ptr(pb.init, r), res.estimate.ptr<float>(r), conv,
+                                        stop, local_fb);
+            if (stop) cancelled = true;
+            local_max = std::max(local_max, it);
+            local_conv = local_conv && conv;
+          }
+          merge(local_max, local_fb, local_conv);
+        },
+        std::max(1, std::min(rows, 8 * threads)));
+  }
   res.iterations = max_it;
   res.acceleration_fallbacks = fallbacks;
   res.cancelled = cancelled;

@@ -2,25 +2,47 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <vector>
+
+#include "lane_correlation.hpp"
 #include "rl_boundary.hpp"
 #include "row_correlation.hpp"
 
 namespace erfinv_stage {
 namespace {
 
-// y (rows_out x cols) = valid row correlation of x with a, threaded over rows.
+// y (rows_out x cols) = valid row correlation of x with a, threaded over groups of kLanes
+// rows, which are interleaved for the lane correlation and back.
 void rows_pass(const cv::Mat& x, const cv::Mat& a, cv::Mat& y, int cols) {
-  cv::parallel_for_(cv::Range(0, y.rows), [&](const cv::Range& r) {
-    for (int i = r.start; i < r.end; ++i)
-      correlate_valid(x.ptr<float>(i), cols, a.ptr<float>(), a.cols, y.ptr<float>(i));
+  const int k = a.cols, groups = (y.rows + kLanes - 1) / kLanes;
+  cv::parallel_for_(cv::Range(0, groups), [&](const cv::Range& range) {
+    std::vector<float> in(static_cast<std::size_t>(cols + k - 1) * kLanes), out(cols * kLanes);
+    for (int gi = range.start; gi < range.end; ++gi) {
+      const int r0 = gi * kLanes, nr = std::min(kLanes, y.rows - r0);
+      const float* src[kLanes];
+      float* dst[kLanes];
+      for (int r = 0; r < nr; ++r) src[r] = x.ptr<float>(r0 + r), dst[r] = y.ptr<float>(r0 + r);
+      interleave_rows(src, nr, cols + k - 1, in.data());
+      correlate_lanes(in.data(), kLanes, cols, a.ptr<float>(), k, out.data(), kLanes);
+      deinterleave_rows(out.data(), nr, cols, dst);
+    }
   });
 }
 
-// y (rows_out x cols) = valid column correlation of x with a, threaded over output rows.
+// y (rows_out x cols) = valid column correlation of x with a, threaded over output rows: strips
+// of kLanes columns by the lane correlation, the last cols % kLanes tap by tap.
 void columns_pass(const cv::Mat& x, const cv::Mat& a, cv::Mat& y) {
+  const int k = static_cast<int>(a.total()), strips = y.cols / kLanes;
   cv::parallel_for_(cv::Range(0, y.rows), [&](const cv::Range& r) {
-    correlate_columns(x.ptr<float>(r.start), x.step1(), r.end - r.start, y.cols, a.ptr<float>(),
-                      static_cast<int>(a.total()), y.ptr<float>(r.start), y.step1());
+    const int rows = r.end - r.start;
+    for (int j = 0; j < strips * kLanes; j += kLanes)
+      correlate_lanes(x.ptr<float>(r.start) + j, x.step1(), rows, a.ptr<float>(), k,
+                      y.ptr<float>(r.start) + j, y.step1());
+    if (strips * kLanes < y.cols)
+      correlate_columns(x.ptr<float>(r.start) + strips * kLanes, x.step1(), rows,
+                        y.cols - strips * kLanes, a.ptr<float>(), k,
+                        y.ptr<float>(r.start) + strips * kLanes, y.step1());
   });
 }
 

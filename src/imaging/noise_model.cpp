@@ -1,7 +1,11 @@
 #include "erfinv_stage/imaging/noise_model.hpp"
 
+#include <boost/random/poisson_distribution.hpp>
+
+#include <algorithm>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
@@ -33,6 +37,12 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) {
   return z ^ (z >> 31);
 }
 
+double poisson_count(double mean, double z, std::mt19937_64& rng) {
+  if (!(mean > 0)) return 0.0;
+  if (mean >= kPoissonNormalMinMean) return std::max(0.0, std::nearbyint(mean + std::sqrt(mean) * z));
+  return static_cast<double>(boost::random::poisson_distribution<long long, double>(mean)(rng));
+}
+
 cv::Mat apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed) {
   model.validate();
   if (expected.empty()) throw InvalidArgument("expected image size", 0, "must not be empty");
@@ -51,25 +61,35 @@ cv::Mat apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint6
   const double lambda = model.lambda, sigma = model.sigma;
   const bool alpha_mode = model.mode == NoiseMode::AlphaSampling;
   const bool fixed_alpha = alpha_mode && !std::isnan(model.alpha);
+  // Per row: standard normals in bulk from cv::RNG (its vectorised fill is ~5 ns a value,
+  // std::normal_distribution ~30), and std::mt19937_64 for the exact Poisson draws (Boost's
+  // PTRS sampler: ~50 ns a draw against ~230 for std::poisson_distribution, whose set-up per
+  // mean dominates when every pixel has its own mean).
+  const bool shot_normals = alpha_mode ? !fixed_alpha : lambda > 0;
+  const bool read_normals = !alpha_mode && sigma > 0;
   cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
+    std::vector<float> z1(shot_normals ? out.cols : 0), z2(read_normals ? out.cols : 0);
     for (int r = rows.start; r < rows.end; ++r) {
-      std::mt19937_64 rng(derive_seed(seed, static_cast<std::uint64_t>(r)));
-      std::normal_distribution<double> normal(0.0, 1.0);
+      const std::uint64_t row_seed = derive_seed(seed, static_cast<std::uint64_t>(r));
+      cv::RNG normals(row_seed);
+      if (shot_normals) normals.fill(cv::Mat(1, out.cols, CV_32F, z1.data()), cv::RNG::NORMAL, 0, 1);
+      if (read_normals) normals.fill(cv::Mat(1, out.cols, CV_32F, z2.data()), cv::RNG::NORMAL, 0, 1);
+      std::mt19937_64 rng(derive_seed(row_seed, 1));
       float* row = out.ptr<float>(r);
       for (int c = 0; c < out.cols; ++c) {
         const double b = row[c];
         double v;
         if (alpha_mode) {
           const double variance = (lambda > 0 ? b / lambda : 0.0) + sigma * sigma;  // eq. 5-7
-          const double alpha = fixed_alpha ? model.alpha : normal(rng);
+          const double alpha = fixed_alpha ? model.alpha : z1[c];
           v = b + alpha * std::sqrt(variance);
         } else {
           v = b;
           if (lambda > 0) {
             const double mean = lambda * b;
-            v = mean > 0 ? std::poisson_distribution<long long>(mean)(rng) / lambda : 0.0;
+            v = poisson_count(mean, shot_normals ? z1[c] : 0.0, rng) / lambda;
           }
-          if (sigma > 0) v += sigma * normal(rng);
+          if (sigma > 0) v += sigma * z2[c];
         }
         row[c] = static_cast<float>(v);
       }

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <random>
 #include <string>
 
 namespace erfinv_stage {
@@ -39,6 +40,14 @@ struct NoiseModel {
 // Adds noise to the expected image `expected` (CV_32FC1, finite, >= 0; B in eq. 2). Returns a
 // new CV_32FC1 image. Throws InvalidArgument on a bad model or image.
 cv::Mat apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed);
+
+// Photo-electron counts at or above this mean are drawn from the normal approximation of the
+// Poisson law, round(mean + sqrt(mean) z) (clamped at 0), below it exactly: the largest CDF
+// difference is 0.0021 at mean 1000, falling as 1/sqrt(mean) (docs/MATH.md, shot noise sampling).
+constexpr double kPoissonNormalMinMean = 1000.0;
+// One count of Poisson(mean): `z` is the standard normal used above kPoissonNormalMinMean,
+// `rng` draws the exact count below it. 0 for mean <= 0.
+double poisson_count(double mean, double z, std::mt19937_64& rng);
 
 // A seed for one image of a series (e.g. frame k of a capture): mixes the two with SplitMix64
 // so that neighbouring indices give unrelated streams.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <tuple>
@@ -29,6 +30,12 @@ cv::Mat scene(int rows, int cols, int seed = 1) {
 cv::Mat row_kernel(int taps) {
   cv::Mat k(1, taps, CV_32F);
   for (int i = 0; i < taps; ++i) k.at<float>(0, i) = 1.0f + 0.5f * i + 0.1f * (i % 3);
+  return k / cv::sum(k)[0];
+}
+// Symmetric (odd taps, a[m] == a[k-1-m]): the row engine folds it.
+cv::Mat symmetric_row_kernel(int taps) {
+  cv::Mat k(1, taps, CV_32F);
+  for (int i = 0; i < taps; ++i) k.at<float>(0, i) = 1.0f + std::min(i, taps - 1 - i) * 0.7f;
   return k / cv::sum(k)[0];
 }
 cv::Mat kernel_2d(int rows, int cols) {
@@ -76,6 +83,8 @@ KernelCase kcase(const std::string& n, cv::Mat k, RlEngine e = RlEngine::Auto,
 std::vector<KernelCase> kernel_cases() {
   return {kcase("row7", row_kernel(7)),
           kcase("row4_even", row_kernel(4)),
+          kcase("row9_symmetric", symmetric_row_kernel(9)),
+          kcase("col11_symmetric", symmetric_row_kernel(11).t()),
           kcase("row9_fft", row_kernel(9), RlEngine::Rows, RlRowConvolution::Fft),
           kcase("col5", row_kernel(5).t()),
           kcase("row7_dft", row_kernel(7), RlEngine::Dft),
@@ -110,7 +119,7 @@ INSTANTIATE_TEST_SUITE_P(
     AllBoundaries, ReferenceAgreement,
     ::testing::Combine(::testing::Values(RlBoundary::Zero, RlBoundary::Symmetric,
                                          RlBoundary::Periodic, RlBoundary::Taper),
-                       ::testing::Range(0, 8)),
+                       ::testing::Range(0, 10)),
     [](const auto& info) {
       return to_string(std::get<0>(info.param)) + "_" + kernel_cases()[std::get<1>(info.param)].name;
     });

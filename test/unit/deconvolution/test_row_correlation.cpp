@@ -2,6 +2,7 @@
 // of correlate_valid (192-wide AVX-512, 96 and 32-wide AVX2, 8-wide, scalar tail) and the
 // seams between them: the RL unit tests use images too small to reach the wide blocks.
 #include "row_correlation.hpp"
+#include "lane_correlation.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -53,4 +54,49 @@ TEST(RowCorrelation, PointwiseKernelsMatchScalarFormulas) {
   for (int i = 0; i < n; ++i) EXPECT_EQ(out[i], std::max(b[i] + 0.5f, 0.f)) << i;
   offset_clamped(b.data(), 0.5f, n, false, out.data());
   EXPECT_EQ(out[5], -1.5f);
+}
+
+// Interleaved lanes and strided strips, folded (symmetric, odd k) and tap by tap, at lengths
+// around the 8- and 12-output blocks; every lane against its own double loop.
+TEST(LaneCorrelation, MatchesDoubleLoopPerLaneFoldedAndPlain) {
+  for (int k : {1, 3, 4, 9, 49}) {
+    for (bool symmetric : {true, false}) {
+      std::vector<float> a = random_row(k, 3 + k);
+      if (symmetric)
+        for (int m = 0; m < k / 2; ++m) a[k - 1 - m] = a[m];
+      EXPECT_EQ(folds(a.data(), k), symmetric && k % 2 == 1 && k >= 3) << k;
+      for (int n : {1, 7, 8, 9, 12, 13, 25, 100}) {
+        for (std::size_t step : {std::size_t(kLanes), std::size_t(kLanes + 5)}) {
+          const std::vector<float> x = random_row(static_cast<int>((n + k - 1) * step), n + k);
+          std::vector<float> y(n * step, -7.f);
+          correlate_lanes(x.data(), step, n, a.data(), k, y.data(), step);
+          for (int i = 0; i < n; ++i)
+            for (int l = 0; l < kLanes; ++l) {
+              double s = 0;
+              for (int m = 0; m < k; ++m) s += static_cast<double>(a[m]) * x[(i + m) * step + l];
+              ASSERT_NEAR(y[i * step + l], s, 1e-5 * (1 + std::abs(s)))
+                  << "k " << k << " n " << n << " i " << i << " lane " << l << " step " << step;
+            }
+          for (std::size_t t = kLanes; t < step; ++t) ASSERT_EQ(y[t], -7.f) << "gap overwritten";
+        }
+      }
+    }
+  }
+}
+
+TEST(LaneCorrelation, InterleaveRoundTripsAndZeroesPadLanes) {
+  const int n = 5, rows = 3;
+  std::vector<std::vector<float>> src(rows);
+  const float* in[rows];
+  for (int r = 0; r < rows; ++r) src[r] = random_row(n, 40 + r), in[r] = src[r].data();
+  std::vector<float> lanes(n * kLanes, 9.f);
+  interleave_rows(in, rows, n, lanes.data());
+  for (int j = 0; j < n; ++j)
+    for (int l = 0; l < kLanes; ++l)
+      EXPECT_EQ(lanes[j * kLanes + l], l < rows ? src[l][j] : 0.f) << j << " " << l;
+  std::vector<std::vector<float>> back(rows, std::vector<float>(n));
+  float* out[rows];
+  for (int r = 0; r < rows; ++r) out[r] = back[r].data();
+  deinterleave_rows(lanes.data(), rows, n, out);
+  for (int r = 0; r < rows; ++r) EXPECT_EQ(back[r], src[r]);
 }
