@@ -19,6 +19,7 @@
 #include <string>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/huge_page_allocator.hpp"
 #include "erfinv_stage/core/image_io.hpp"
 #include "erfinv_stage/experiment/image_quality.hpp"
 #include "erfinv_stage/deconvolution/richardson_lucy.hpp"
@@ -108,6 +109,7 @@ int run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  use_huge_pages_for_large_images();  // a one-shot process: first-touch faults cost ~30 %
   Args a;
   po::options_description d("erfinv_deblur options");
   d.add_options()

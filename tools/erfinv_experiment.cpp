@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "erfinv_stage/core/huge_page_allocator.hpp"
 #include "erfinv_stage/experiment/experiment_config.hpp"
 #include "erfinv_stage/experiment/experiment_images.hpp"
 #include "erfinv_stage/experiment/experiment_report.hpp"
@@ -44,6 +45,7 @@ std::string shell_quoted(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  use_huge_pages_for_large_images();  // a one-shot process: fewer first-touch faults
   ExperimentConfig cfg;
   std::vector<std::string> inputs;
   std::string crop, resize, entry_speeds = "25,50,100", gammas = "2,3,5",

@@ -9,6 +9,7 @@
 #include "rl_engine.hpp"
 #include "rl_separable.hpp"
 #include "rl_step.hpp"
+#include "row_correlation.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -80,9 +81,17 @@ RlChannelResult iterate(Model& model, RlBoundary boundary, const RlChannelProble
   RlChannelResult res;
   auto step = [&](const cv::Mat& from, cv::Mat& to) {
     model.forward(from, reblur);
-    rl_ratio(reblur.ptr<float>(), wdata.ptr<float>(), n, p, ratio.ptr<float>());
+    if (p.damp22 == 0)  // the vectorised forms of the plain ratio and update (same results)
+      divide_offset(wdata.ptr<float>(), reblur.ptr<float>(), p.readout, kRlDivisionEps, n,
+                    ratio.ptr<float>());
+    else
+      rl_ratio(reblur.ptr<float>(), wdata.ptr<float>(), n, p, ratio.ptr<float>());
     model.backward(ratio, back);
-    rl_update(from.ptr<float>(), back.ptr<float>(), sp, n, o.non_negative, to.ptr<float>());
+    if (sp)
+      update_scaled(from.ptr<float>(), back.ptr<float>(), sp, kRlMinScale, n, o.non_negative,
+                    to.ptr<float>());
+    else
+      multiply_clamped(from.ptr<float>(), back.ptr<float>(), n, o.non_negative, to.ptr<float>());
   };
   for (int it = 0; it < o.iterations;) {
     if (o.cancelled && o.cancelled()) {

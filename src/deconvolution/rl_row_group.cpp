@@ -76,7 +76,7 @@ int RowGroupSolver::solve(int rows, const float* const* g, const float* const* w
       rl_ratio(reblur_.data(), wdata_.data(), nl, p_, ratio);
     backward(ratio, back_.data());
     if (scale)
-      rl_update(x, back_.data(), scale, nl, o_.non_negative, x);
+      update_scaled(x, back_.data(), scale, kRlMinScale, nl, o_.non_negative, x);
     else
       multiply_clamped(x, back_.data(), nl, o_.non_negative, x);
   }

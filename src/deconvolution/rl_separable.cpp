@@ -34,15 +34,20 @@ void rows_pass(const cv::Mat& x, const cv::Mat& a, cv::Mat& y, int cols) {
 // of kLanes columns by the lane correlation, the last cols % kLanes tap by tap.
 void columns_pass(const cv::Mat& x, const cv::Mat& a, cv::Mat& y) {
   const int k = static_cast<int>(a.total()), strips = y.cols / kLanes;
-  cv::parallel_for_(cv::Range(0, y.rows), [&](const cv::Range& r) {
-    const int rows = r.end - r.start;
-    for (int j = 0; j < strips * kLanes; j += kLanes)
-      correlate_lanes(x.ptr<float>(r.start) + j, x.step1(), rows, a.ptr<float>(), k,
-                      y.ptr<float>(r.start) + j, y.step1());
-    if (strips * kLanes < y.cols)
-      correlate_columns(x.ptr<float>(r.start) + strips * kLanes, x.step1(), rows,
-                        y.cols - strips * kLanes, a.ptr<float>(), k,
-                        y.ptr<float>(r.start) + strips * kLanes, y.step1());
+  // Bands of 64 output rows (threads take whole bands): the band's k + 63 input rows stay in L2 while every strip uses them.
+  constexpr int kBand = 64;
+  const int bands = (y.rows + kBand - 1) / kBand;
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+    for (int b = r.start; b < r.end; ++b) {
+      const int i0 = b * kBand, rows = std::min(kBand, y.rows - i0);
+      for (int j = 0; j < strips * kLanes; j += kLanes)
+        correlate_lanes(x.ptr<float>(i0) + j, x.step1(), rows, a.ptr<float>(), k,
+                        y.ptr<float>(i0) + j, y.step1());
+      if (strips * kLanes < y.cols)
+        correlate_columns(x.ptr<float>(i0) + strips * kLanes, x.step1(), rows,
+                          y.cols - strips * kLanes, a.ptr<float>(), k,
+                          y.ptr<float>(i0) + strips * kLanes, y.step1());
+    }
   });
 }
 

@@ -233,6 +233,28 @@ void multiply_clamped(const float* y, const float* b, int n, bool non_negative, 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
+void update_scaled(const float* y, const float* b, const float* scale, float min_scale, int n,
+                   bool non_negative, float* out) {
+  int i = 0;
+  const vf8 zero = {}, ms = zero + min_scale;
+  for (; i + 8 <= n; i += 8) {
+    vf8 vy, vb, vs;
+    std::memcpy(&vy, y + i, 32);
+    std::memcpy(&vb, b + i, 32);
+    std::memcpy(&vs, scale + i, 32);
+    vf8 v = vs > ms ? vy * vb / vs : vy;
+    if (non_negative) v = v < zero ? zero : v;
+    std::memcpy(out + i, &v, 32);
+  }
+  for (; i < n; ++i) {
+    const float v = scale[i] > min_scale ? y[i] * b[i] / scale[i] : y[i];
+    out[i] = non_negative ? std::max(v, 0.f) : v;
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
 void offset_clamped(const float* g, float c, int n, bool non_negative, float* out) {
   int i = 0;
   const vf8 zero = {};

@@ -23,6 +23,10 @@ void correlate_columns(const float* x, std::size_t x_stride, int rows_out, int c
 // Same operations in the same order as the scalar versions in rl_step.hpp: same results.
 void divide_offset(const float* d, const float* b, float c1, float c2, int n, float* out);
 void multiply_clamped(const float* y, const float* b, int n, bool non_negative, float* out);
+// out[i] = scale[i] > min_scale ? y[i] * b[i] / scale[i] : y[i], clamped at 0 when
+// non_negative (rl_update with a scale).
+void update_scaled(const float* y, const float* b, const float* scale, float min_scale, int n,
+                   bool non_negative, float* out);
 // out[i] = g[i] + c, clamped at 0 when non_negative (rl_weighted_data without weights).
 void offset_clamped(const float* g, float c, int n, bool non_negative, float* out);
 

@@ -54,6 +54,16 @@ TEST(RowCorrelation, PointwiseKernelsMatchScalarFormulas) {
   for (int i = 0; i < n; ++i) EXPECT_EQ(out[i], std::max(b[i] + 0.5f, 0.f)) << i;
   offset_clamped(b.data(), 0.5f, n, false, out.data());
   EXPECT_EQ(out[5], -1.5f);
+  std::vector<float> s = random_row(n, 3);
+  s[2] = 1e-7f;   // below the minimum scale: the value is kept
+  s[41] = 0.f;    // in the scalar tail too
+  for (bool nn : {true, false}) {
+    update_scaled(d.data(), b.data(), s.data(), 1e-6f, n, nn, out.data());
+    for (int i = 0; i < n; ++i) {
+      const float v = s[i] > 1e-6f ? d[i] * b[i] / s[i] : d[i];
+      EXPECT_EQ(out[i], nn ? std::max(v, 0.f) : v) << i;
+    }
+  }
 }
 
 // Interleaved lanes and strided strips, folded (symmetric, odd k) and tap by tap, at lengths
