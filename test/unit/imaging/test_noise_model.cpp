@@ -6,7 +6,10 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/normal.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/imaging/noise_model.hpp"
@@ -145,4 +148,36 @@ TEST(NoiseModel, RejectsBadParametersAndImages) {
   }
   EXPECT_EQ(noise_mode_from_string("alpha"), NoiseMode::AlphaSampling);
   EXPECT_THROW(noise_mode_from_string("gauss"), InvalidArgument);
+}
+
+// The sampler's two branches: the exact draw below kPoissonNormalMinMean (its counts follow the
+// Poisson pmf: a chi-squared goodness-of-fit at mean 5), and at or above it exactly the
+// normal approximation round(mean + sqrt(mean) z), clamped at 0, that docs/MATH.md bounds.
+TEST(NoiseModel, PoissonCountIsExactBelowTheThresholdAndNormalAbove) {
+  std::mt19937_64 rng(3);
+  EXPECT_EQ(poisson_count(0.0, 1.0, rng), 0.0);
+  EXPECT_EQ(poisson_count(-1.0, 1.0, rng), 0.0);
+  for (double mean : {kPoissonNormalMinMean, 2500.0, 1e6})
+    for (double z : {-2.5, -0.3, 0.0, 0.7, 3.0})
+      EXPECT_EQ(poisson_count(mean, z, rng), std::nearbyint(mean + std::sqrt(mean) * z))
+          << mean << " " << z;
+  EXPECT_EQ(poisson_count(kPoissonNormalMinMean, -1e3, rng), 0.0);  // clamped
+  // Below: z is not used (the same z gives different counts) and the counts fit the pmf.
+  const double mean = 5.0;
+  const int n = 200000;
+  std::vector<double> counts(16, 0.0);
+  for (int i = 0; i < n; ++i) {
+    const double c = poisson_count(mean, 0.0, rng);
+    ASSERT_EQ(c, std::round(c));
+    counts[std::min<std::size_t>(static_cast<std::size_t>(c), counts.size() - 1)] += 1;
+  }
+  double chi2 = 0, tail = 1;
+  for (std::size_t k = 0; k < counts.size(); ++k) {
+    double p = std::exp(-mean + k * std::log(mean) - std::lgamma(k + 1.0));
+    if (k + 1 == counts.size()) p = tail;  // the last bin holds k >= 15
+    tail -= p;
+    chi2 += (counts[k] - n * p) * (counts[k] - n * p) / (n * p);
+  }
+  boost::math::chi_squared dist(static_cast<double>(counts.size() - 1));
+  EXPECT_LT(chi2, boost::math::quantile(dist, 1 - kLevel)) << "counts do not fit Poisson(5)";
 }
