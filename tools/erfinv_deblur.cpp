@@ -31,7 +31,8 @@ using namespace erfinv_stage;
 namespace {
 
 struct Args {
-  std::string input, psf, output, reference, weights, boundary = "zero", init = "0.5";
+  std::string input, psf, output, reference, weights, boundary = "zero", init = "0.5",
+      row_convolution = "auto";
   bool json = false, gray = false;
   RlOptions rl;
 };
@@ -134,6 +135,8 @@ int main(int argc, char** argv) {
       ("allow-negative", "do not clamp the estimate at 0")
       ("gray", po::bool_switch(&a.gray), "convert colour input (and reference) to gray")
       ("threads", po::value(&a.rl.threads)->default_value(0), "threads (0 = all)")
+      ("row-convolution", po::value(&a.row_convolution)->default_value(a.row_convolution),
+       "1-D PSFs: auto (direct below 160 taps, FFT from there), direct or fft")
       ("reference", po::value(&a.reference), "latent image: report MSE and PSNR against it")
       ("json", po::bool_switch(&a.json),
        "print {\"seconds\":..,\"iterations\":..[,\"mse\":..,\"psnr\":..]}");
@@ -143,6 +146,13 @@ int main(int argc, char** argv) {
     a.rl.non_negative = vm.count("allow-negative") == 0;
     a.rl.boundary = parse_rl_boundary(a.boundary);
     a.rl.init = parse_init(a.init, a.rl.init_value);
+    if (a.row_convolution == "direct")
+      a.rl.row_convolution = RlRowConvolution::Direct;
+    else if (a.row_convolution == "fft")
+      a.rl.row_convolution = RlRowConvolution::Fft;
+    else if (a.row_convolution != "auto")
+      throw tool::UsageError("--row-convolution '" + a.row_convolution +
+                             "' must be auto, direct or fft");
     return run(a);
   });
 }

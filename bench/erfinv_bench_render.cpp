@@ -1,0 +1,95 @@
+// The mock camera's image formation at the XiC's 1936x1216, the work behind its real-time
+// targets: the long exposure (PSF render, noise, quantize; target <= 150 ms from the exposure
+// end to publishing) and one tracking-stream frame at 640x480 (target <= 5 ms), p50 / p99 over
+// N renders, with the noise alone beside the per-pixel std::poisson_distribution it replaced.
+//   erfinv_bench_render [N=10] [threads=0]
+// The last line is JSON. Timings on a loaded machine are upper bounds (give `uptime`).
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+#include "erfinv_stage/imaging/capture_renderer.hpp"
+#include "erfinv_stage/imaging/scene.hpp"
+
+using namespace erfinv_stage;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+struct Stats {
+  double p50, p99, max;
+};
+
+Stats stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))]; };
+  return {at(0.5) * 1e3, at(0.99) * 1e3, v.back() * 1e3};
+}
+
+template <class F>
+Stats time_it(int n, F f) {
+  std::vector<double> t;
+  for (int i = 0; i < n; ++i) {
+    const double t0 = now();
+    f(i);
+    t.push_back(now() - t0);
+  }
+  return stats(t);
+}
+
+// The sampler before: a std::poisson_distribution constructed per pixel.
+cv::Mat std_poisson(const cv::Mat& b, double lambda, std::uint64_t seed) {
+  cv::Mat out = b.clone();
+  cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& r) {
+    for (int y = r.start; y < r.end; ++y) {
+      std::mt19937_64 rng(derive_seed(seed, y));
+      float* p = out.ptr<float>(y);
+      for (int x = 0; x < out.cols; ++x)
+        p[x] = p[x] > 0 ? std::poisson_distribution<long long>(lambda * p[x])(rng) / lambda : 0.f;
+    }
+  });
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int n = argc > 1 ? std::max(1, std::atoi(argv[1])) : 10;
+  if (argc > 2) cv::setNumThreads(std::atoi(argv[2]));
+  // 60 mm/s through the 0.1 s exposure: 6 mm, 48 px of blur at 8 px/mm.
+  std::vector<double> t, x;
+  for (int i = 0; i <= 1000; ++i) t.push_back(i * 1e-3), x.push_back(50.0 + 60.0 * i * 1e-3);
+  CaptureRenderSettings s;  // the XiC, 12 bit, the nodelet's default noise
+  const cv::Mat scene = generate_scene("texture", cv::Size(1936 + 400, 1216 + 200), 1);
+  const CaptureRenderer full(scene, s, SampledMotion(t, x), 0.45, 0.55, 53.0, "bench");
+  CaptureRenderSettings st = s;
+  st.camera.roi = cv::Rect((1936 - 640) / 2, (1216 - 480) / 2, 640, 480);
+  const CaptureRenderer stream(scene, st, SampledMotion(t, x), 0.45, 0.55, 53.0, "bench");
+  const std::vector<double> times = stream.stream_times();
+
+  const Stats exposure = time_it(n, [&](int) { cv::Mat e = full.exposure(); });
+  const Stats frame = time_it(static_cast<int>(times.size()),
+                              [&](int k) { cv::Mat f = stream.stream_frame(k, times[k]); });
+  const cv::Mat b = full.latent();
+  const Stats noise = time_it(n, [&](int i) { cv::Mat e = apply_noise(b, s.noise, i); });
+  const Stats noise_std = time_it(n, [&](int i) { cv::Mat e = std_poisson(b, s.noise.lambda, i); });
+  std::printf("long exposure 1936x1216 (render + noise + quantize): p50 %.1f ms, max %.1f ms (target 150)\n",
+              exposure.p50, exposure.max);
+  std::printf("stream frame 640x480 (%zu frames): p50 %.2f ms, p99 %.2f ms (target 5)\n",
+              times.size(), frame.p50, frame.p99);
+  std::printf("noise 1936x1216: %.1f ms p50 (std::poisson_distribution per pixel: %.1f ms)\n",
+              noise.p50, noise_std.p50);
+  std::printf("{\"sensor\":\"1936x1216\",\"threads\":%d,\"exposure_p50_ms\":%.2f,"
+              "\"stream_640x480_p50_ms\":%.3f,\"stream_640x480_p99_ms\":%.3f,\"noise_p50_ms\":%.2f,"
+              "\"noise_std_poisson_p50_ms\":%.2f}\n",
+              cv::getNumThreads(), exposure.p50, frame.p50, frame.p99, noise.p50, noise_std.p50);
+  return 0;
+}
