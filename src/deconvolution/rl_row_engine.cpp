@@ -163,8 +163,12 @@ RlChannelResult rl_row_engine(const RlChannelProblem& pb, const RlOptions& o) {
   s.left = s.k - 1 - s.c;
   s.init_value = pb.init_value;
   s.boundary = o.boundary == RlBoundary::Taper ? RlBoundary::Periodic : o.boundary;
+  // Auto: the plain iteration runs on interleaved rows, whose direct correlation beats the
+  // row FFT at every length measured (up to 851 taps on 892-px rows, bench/rl_scaling); the
+  // one-row-at-a-time solver (acceleration, stopping rule) hands over at fft_min_taps.
+  const bool plain = !o.accelerate && o.stop_relative_change == 0;
   s.use_fft = o.row_convolution == RlRowConvolution::Fft ||
-              (o.row_convolution == RlRowConvolution::Auto && s.k >= o.fft_min_taps);
+              (o.row_convolution == RlRowConvolution::Auto && !plain && s.k >= o.fft_min_taps);
   // The symmetric model's H^T 1 is not 1 for an asymmetric PSF; the others' is (zero: by
   // scikit-image's definition, which leaves the border fall-off in).
   s.need_scale = !pb.weights.empty() || s.boundary == RlBoundary::Symmetric;

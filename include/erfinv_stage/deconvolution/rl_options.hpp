@@ -28,7 +28,9 @@ RlInit parse_rl_init(const std::string& name);
 // Which engine runs a problem. Auto: a 1 x N (or N x 1) PSF uses the row engine, anything
 // else the 2-D DFT engine.
 enum class RlEngine { Auto, Rows, Dft };
-// Convolution inside the row engine. Auto: direct below fft_min_taps taps, else FFT.
+// Convolution inside the row engine. Auto: direct for the plain iteration (no acceleration, no
+// stopping rule: interleaved rows, faster than the FFT at every length measured); otherwise
+// direct below fft_min_taps taps, else FFT.
 enum class RlRowConvolution { Auto, Direct, Fft };
 
 struct RlOptions {
@@ -54,7 +56,7 @@ struct RlOptions {
   int threads = 0;  // 0 = OpenCV's default thread count
   RlEngine engine = RlEngine::Auto;
   RlRowConvolution row_convolution = RlRowConvolution::Auto;
-  int fft_min_taps = 160;  // row engine: kernels at least this long use the FFT
+  int fft_min_taps = 160;  // row engine, one row at a time: kernels this long use the FFT
   // 2-D engine: a rank-1 (separable, e.g. Gaussian) PSF runs as a row pass and a column pass of
   // direct vectorised correlation instead of DFTs (about 4x less work for 65x65).
   bool separable = true;
