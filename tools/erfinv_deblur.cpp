@@ -11,6 +11,7 @@
 #include <boost/program_options.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -18,6 +19,7 @@
 #include <string>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/huge_page_allocator.hpp"
 #include "erfinv_stage/core/image_io.hpp"
 #include "erfinv_stage/experiment/image_quality.hpp"
 #include "erfinv_stage/deconvolution/richardson_lucy.hpp"
@@ -29,7 +31,8 @@ using namespace erfinv_stage;
 namespace {
 
 struct Args {
-  std::string input, psf, output, reference, weights, boundary = "zero", init = "0.5";
+  std::string input, psf, output, reference, weights, boundary = "zero", init = "0.5",
+      row_convolution = "auto";
   bool json = false, gray = false;
   RlOptions rl;
 };
@@ -70,16 +73,19 @@ int run(const Args& a) {
     reference = read_image(a.reference, a.gray ? ImageColour::Gray : ImageColour::Keep);
 
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();  // CPU time of all threads: what a loaded machine keeps
   const RlResult r = richardson_lucy(image, psf, a.rl, weights);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   for (const std::string& w : r.warnings) std::cerr << "warning: " << w << "\n";
   write_image(a.output, r.image);
 
   std::ostringstream os;
   os.precision(9);
   if (a.json) {
-    os << "{\"seconds\":" << seconds << ",\"iterations\":" << r.iterations;
+    os << "{\"seconds\":" << seconds << ",\"cpu_seconds\":" << cpu_seconds
+       << ",\"iterations\":" << r.iterations;
     if (!reference.empty()) {
       const double m = mse(r.image, reference);
       os << ",\"mse\":" << m << ",\"psnr\":" << psnr_from_mse(m);
@@ -104,6 +110,7 @@ int run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  use_huge_pages_for_large_images();  // a one-shot process: first-touch faults cost ~30 %
   Args a;
   po::options_description d("erfinv_deblur options");
   d.add_options()
@@ -128,6 +135,8 @@ int main(int argc, char** argv) {
       ("allow-negative", "do not clamp the estimate at 0")
       ("gray", po::bool_switch(&a.gray), "convert colour input (and reference) to gray")
       ("threads", po::value(&a.rl.threads)->default_value(0), "threads (0 = all)")
+      ("row-convolution", po::value(&a.row_convolution)->default_value(a.row_convolution),
+       "1-D PSFs: auto (direct below 160 taps, FFT from there), direct or fft")
       ("reference", po::value(&a.reference), "latent image: report MSE and PSNR against it")
       ("json", po::bool_switch(&a.json),
        "print {\"seconds\":..,\"iterations\":..[,\"mse\":..,\"psnr\":..]}");
@@ -137,6 +146,13 @@ int main(int argc, char** argv) {
     a.rl.non_negative = vm.count("allow-negative") == 0;
     a.rl.boundary = parse_rl_boundary(a.boundary);
     a.rl.init = parse_init(a.init, a.rl.init_value);
+    if (a.row_convolution == "direct")
+      a.rl.row_convolution = RlRowConvolution::Direct;
+    else if (a.row_convolution == "fft")
+      a.rl.row_convolution = RlRowConvolution::Fft;
+    else if (a.row_convolution != "auto")
+      throw tool::UsageError("--row-convolution '" + a.row_convolution +
+                             "' must be auto, direct or fft");
     return run(a);
   });
 }
