@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/psf_distance.hpp"
 
 namespace erfinv_stage {
 
@@ -165,7 +166,16 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
   return e;
 }
 
+namespace {
+// The measured PSF must also differ from the baseline by at least this L1: the F-test assumes
+// white tracking noise, and a tracker's small systematic errors make it reject the executed
+// motion for fits that change nothing the deblur could use (seen: a spurious jump on a dwell
+// with no fault, 1.029 x the planned MSE).
+constexpr double kMinPsfChange = 0.02;
+}  // namespace
+
 PsfChoice choose_psf(const MotionEstimate& estimate, const Psf& baseline) {
+  const double min_change = kMinPsfChange;
   PsfChoice c;
   c.unobservable = estimate.unobservable;
   const std::string held =
@@ -174,16 +184,20 @@ PsfChoice choose_psf(const MotionEstimate& estimate, const Psf& baseline) {
         for (const std::string& u : c.unobservable) s += (s.empty() ? "" : ", ") + u;
         return s;
       }();
-  if (estimate.ok() && !estimate.psf.kernel.empty() && estimate.fit.comparison.supports_fit) {
+  const double change = estimate.ok() && !estimate.psf.kernel.empty() && !baseline.kernel.empty()
+                            ? psf_l1_distance(estimate.psf.kernel, baseline.kernel)
+                            : 0.0;
+  if (estimate.ok() && estimate.fit.comparison.supports_fit && change >= min_change) {
     c.psf = estimate.psf;
     c.reason = "the fit explains the frames better than the executed motion (" +
-               estimate.fit.comparison.summary() + ")" + held;
+               estimate.fit.comparison.summary() + ", L1 to it " + number(change) + ")" + held;
     return c;
   }
   c.psf = baseline;
   c.fallback = true;
   if (estimate.ok())
-    c.reason = "consistent with executed motion (" + estimate.fit.comparison.summary() + ")" + held;
+    c.reason = "consistent with executed motion (" + estimate.fit.comparison.summary() +
+               ", L1 to it " + number(change) + " vs min " + number(min_change) + ")" + held;
   else
     c.reason = to_string(estimate.status) + ": " +
                (estimate.reason.empty() ? "no measured PSF" : estimate.reason) + held;
