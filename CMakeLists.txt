@@ -248,8 +248,14 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
 
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/*.test)
+  # The HAL rostest runs a real halrun session (scripts/erfinv_hal): opt in with
+  # -DERFINV_HAL_TESTS=ON (a left-over HAL session from a killed run could hang it).
+  option(ERFINV_HAL_TESTS "run the tests that start LinuxCNC HAL" OFF)
   foreach(t ${ROSTESTS})
     get_filename_component(name ${t} NAME_WE)
+    if(name STREQUAL "hal_stage" AND NOT ERFINV_HAL_TESTS)
+      continue()
+    endif()
     if(EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${name}.cpp)
       add_rostest_gtest(${name}_rostest test/${name}.test test/ros/${name}.cpp
         test/ros/rostest_main.cpp)

@@ -22,6 +22,9 @@ class HalSession {
   static std::string script() { return std::string(ERFINV_SOURCE_DIR) + "/scripts/erfinv_hal"; }
   // Empty when HAL can run here, else why not (erfinv_hal --check).
   static std::string unavailable() {
+    // Opt-in (ERFINV_HAL_TESTS=1): a HAL session left over by a killed run can hang these.
+    const char* opt = std::getenv("ERFINV_HAL_TESTS");
+    if (!opt || std::string(opt) != "1") return "set ERFINV_HAL_TESTS=1 to run the HAL tests";
     const std::string cmd = script() + " --check 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return "cannot run " + script();
