@@ -33,8 +33,15 @@ void MockDrive::set_faults(const MockFaults& f) {
   require_non_negative("missed_steps", static_cast<double>(f.missed_steps));
   require_non_negative("missed_steps_after", static_cast<double>(f.missed_steps_after));
   std::lock_guard<std::mutex> lock(mutex_);
+  // The driver sets the faults again at every goal: the hiccups left count down across goals
+  // until the hiccup settings themselves change.
+  const MockFaults& old = config_.faults;
+  const bool same_hiccup = old.hiccup_us == f.hiccup_us && old.hiccup_moves == f.hiccup_moves &&
+                           old.hiccup_after_edges == f.hiccup_after_edges;
+  const bool first = !faults_set_;
+  faults_set_ = true;
   config_.faults = f;
-  hiccups_left_ = f.hiccup_us > 0 ? f.hiccup_moves : 0;
+  if (first || !same_hiccup) hiccups_left_ = f.hiccup_us > 0 ? f.hiccup_moves : 0;
   // The true grid from where the carriage is now: a new scale error applies to later steps only.
   truth_ = StepGrid{truth_.position(true_count_), config_.drive.steps_per_mm * (1.0 + f.scale_error)};
   true_count_ = 0;

@@ -104,6 +104,7 @@ class MockDrive : public DriveBackend {
   std::int64_t true_count_ = 0;
   bool disconnected_ = false;
   int hiccups_left_ = 0;
+  bool faults_set_ = false;  // set_faults has run (the constructor's call is the first)
   std::vector<MotionSample> motion_;
   std::vector<MockExposure> exposures_;
 };
