@@ -84,9 +84,10 @@ done
 for f in "$root"/tools/*.py; do expect_program "$(basename "$f")"; done
 expect_file share/erfinv_stage/package.xml
 expect_file share/erfinv_stage/nodelet_plugins.xml
-for f in "$root"/launch/* "$root"/config/* "$root"/cfg/*; do
+# every file of launch/, config/ (config/hal/ included) and cfg/
+while IFS= read -r f; do
   expect_file "share/erfinv_stage/${f#"$root"/}"
-done
+done < <(find "$root"/launch "$root"/config "$root"/cfg -type f)
 for f in "$root"/include/erfinv_stage/*/*.hpp; do expect_file "include/${f#"$root"/include/}"; done
 for f in "$root"/msg/*.msg "$root"/srv/*.srv; do
   n=$(basename "$f"); expect_file "include/erfinv_stage/${n%.*}.h"
@@ -131,7 +132,7 @@ for f in "${elves[@]}"; do
   rp=$(readelf -d "$f" 2> /dev/null | grep -E "R(UN)?PATH" | grep -E "$root|$build")
   [ -z "$rp" ] || fail "$f has an RPATH into the build: $rp"
 done
-for f in "$prefix"/share/erfinv_stage/launch/* "$prefix"/share/erfinv_stage/config/*; do
+for f in $(find "$prefix"/share/erfinv_stage/launch "$prefix"/share/erfinv_stage/config -type f); do
   grep -nE '(^|[" =])/(work|home|root)/' "$f" && fail "$f holds a machine path"
 done
 echo "2. no path into $root or $build in the installed files ($(since "$phase") s)"
