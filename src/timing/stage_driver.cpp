@@ -138,7 +138,7 @@ void StageDriver::watch_heartbeat() {
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.heartbeat_timeout * 1e9);
   const std::int64_t beat = last_beat_ns_.load(), now = clock_.now_ns();
   std::lock_guard<std::mutex> lock(mutex_);
-  if (beat == 0 || beat < submitted_ns_ - timeout_ns || now - beat <= timeout_ns || stop_pending_)
+  if (beat < submitted_ns_ || now - beat <= timeout_ns || stop_pending_)
     return;
   request_stop_locked("client heartbeat lost: none for " + number((now - beat) * 1e-9) +
                       " s > heartbeat_timeout " + number(config_.heartbeat_timeout) + " s");

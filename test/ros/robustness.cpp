@@ -197,7 +197,7 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
   const int pid = test::node_pid(kManager);
   ASSERT_GT(pid, 0) << "no " << kManager;
 
-  // ---- topics: StageTrajectory (motion estimator: commanded; mock camera: executed) ----
+  // ---- topics: StageTrajectory (motion estimator: commanded; mock camera: ground_truth) ----
   std::vector<StageTrajectory> trajectories{test::issue_13_trajectory()};
   {
     StageTrajectory m = test::issue_13_trajectory();
@@ -218,7 +218,7 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
     m.t = {0.0, -1e12};  // decreasing, before time 0
     trajectories.push_back(m);
   }
-  for (const char* topic : {"stage_driver/commanded", "stage_driver/executed"})
+  for (const char* topic : {"stage_driver/commanded", "stage_driver/ground_truth"})
     publish_all(topic, trajectories);
 
   // ---- ExposureEvent (motion estimator, mock camera, the echo) ----

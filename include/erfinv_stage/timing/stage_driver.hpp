@@ -15,9 +15,11 @@
 //    (Refusal::kPositionUnknown). StageDriverConfig::position_known_at_start skips this (mock).
 //  - E-stop: emergency_stop() ends any job with the stop ramp and latches: every job is refused
 //    (kEStop) until reset_estop(). EStopMonitor (estop_monitor.hpp) feeds it from an input line.
-//  - Heartbeat: with heartbeat_timeout > 0, a job during which (or within heartbeat_timeout
-//    before whose submission) heartbeat() was called is stopped when no heartbeat comes for
-//    heartbeat_timeout: its client is gone. A job whose client never beats is not watched.
+//  - Heartbeat: with heartbeat_timeout > 0, a job during which heartbeat() was called is
+//    stopped when no heartbeat comes for heartbeat_timeout: its client is gone. A job whose
+//    client never beats is not watched. Beats from before the submission do not count: the
+//    topic is shared, and the last client's beats must not arm the watch on the next job (a
+//    `rosservice call move_to` right after a capture).
 //
 // Threads: submit / stop / cancel / set_enabled take one mutex. submit() calls the job factory
 // and `accepted` under it, on the caller's thread; the worker never holds it while it calls

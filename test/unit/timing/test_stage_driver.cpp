@@ -286,9 +286,15 @@ TEST(StageDriverSafety, PositionUnknownUntilAssertedRefusesEveryMove) {
 }
 
 TEST(StageDriverSafety, HeartbeatLostStopsTheMoveOfAClientThatBeat) {
-  // Watched: one beat at the submission, then none; the move stops after heartbeat_timeout.
-  Rig rig(slow, StageDriverConfig{0.01, 0.001, true, 0.05});
-  rig.driver.heartbeat();
+  // Watched: one beat once the move plays, then none; it stops after heartbeat_timeout.
+  Rig* rig_ptr = nullptr;
+  bool beaten = false;
+  Rig rig([&](std::uint64_t w, std::int64_t d) {
+    if (rig_ptr && !beaten) rig_ptr->driver.heartbeat();
+    beaten = rig_ptr != nullptr;
+    return slow(w, d);
+  }, StageDriverConfig{0.01, 0.001, true, 0.05});
+  rig_ptr = &rig;
   const JobReport r = rig.run(rig.positioning(30.0));
   EXPECT_FALSE(r.success);
   EXPECT_TRUE(r.execution.stopped);
@@ -309,6 +315,14 @@ TEST(StageDriverSafety, ABeatingClientOrOneThatNeverBeatIsNotStopped) {
   rig_ptr = nullptr;
   Rig silent(slow, StageDriverConfig{0.01, 0.001, true, 0.05});  // never beats: not watched
   const JobReport r = silent.run(silent.positioning(10.0));
+  EXPECT_TRUE(r.success) << r.summary;
+}
+
+TEST(StageDriverSafety, BeatsFromBeforeTheSubmissionDoNotArmTheWatch) {
+  // The last client beat just before; this one never beats (rosservice call move_to).
+  Rig rig(slow, StageDriverConfig{0.01, 0.001, true, 0.05});
+  rig.driver.heartbeat();
+  const JobReport r = rig.run(rig.positioning(30.0));
   EXPECT_TRUE(r.success) << r.summary;
 }
 
