@@ -10,6 +10,8 @@
 #   run:ARGS   run with ARGS appended (a shorter benchmark)
 #   hardware   needs the STR4 and a camera: not run
 #   check:NAME run by test/checks/NAME.sh (which must exist and run that launch file)
+#   rostest:NAME run by test/NAME.test (which must exist and include that launch file); the
+#              HAL one is opt-in (ERFINV_HAL_TESTS=ON: it starts a real-time HAL session)
 # Usage: readme_commands.sh BUILD_DIR   (exit 77: the build's prefix is not BUILD_DIR/.install)
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -20,7 +22,11 @@ readme=$root/README.md
 
 KNOWN=$(cat <<'LIST'
 cmake --install build && source build/.install/setup.bash	run
-roslaunch erfinv_stage capture.launch image:=/my_camera/image_raw trigger_mode:=width rviz:=true	hardware
+roslaunch erfinv_stage capture.launch camera_id:=<id, IP or serial> trigger_mode:=width rviz:=true	hardware
+roslaunch erfinv_stage capture.launch backend:=hal hal_config:=mesa_7i96s image:=...	hardware
+roslaunch erfinv_stage hal_stage.launch hal_config:=sim	rostest:hal_stage
+rosservice call /stage_driver/assert_position "position: 0.0"	run
+rosservice call /stage_driver/reset	run
 rosservice call /stage_driver/enable	run
 rosrun erfinv_stage erfinv_capture --profiles erfinv --entry-speed 50 --no-refine --out captures	run
 build/devel/lib/erfinv_stage/erfinv_bench_timing	run:--seconds 0.5
@@ -34,7 +40,11 @@ rosrun erfinv_stage erfinv_capture --help	run
 rosrun erfinv_stage erfinv_bench_timing --help	run
 rosrun erfinv_stage erfinv_bench_rl --help	run
 rosrun erfinv_stage erfinv_bench_track --help	run
+rosrun erfinv_stage erfinv_bench_hal --help	run
+rosrun erfinv_stage erfinv_bench_design --help	run
+rosrun erfinv_stage erfinv_bench_render --help	run
 bench/compare_skimage --help	run
+bench/rl_scaling --help	run
 LIST
 )
 
@@ -60,8 +70,9 @@ for s in sections:
         out += [l.split(" #")[0].strip() for l in block.splitlines() if l.strip() and not l.strip().startswith("#")]
     body = re.sub(r"```.*?```", "", s, flags=re.S)
     out += [c.strip() for c in re.findall(r"`([^`\n]+)`", body) if c.startswith(starts)]
-    # the tools table: one "--help" per tool in its first column
-    for row in re.findall(r"^\| (`[^|]+`) \|", body, flags=re.M):
+    # the tools table: one "--help" per tool in its first column (the lab section's tables
+    # list settings, not tools)
+    for row in re.findall(r"^\| (`[^|]+`) \|", body if title == "Tools" else "", flags=re.M):
         for tool in re.findall(r"`([^`]+)`", row):
             out.append(tool + " --help" if tool.startswith("bench/") else "rosrun erfinv_stage %s --help" % tool)
 seen = set()
@@ -140,6 +151,12 @@ for c in "${in_readme[@]}"; do
       fi
       ;;
     hardware) echo "not run (needs the STR4 and a camera): $c" ;;
+    rostest:*)
+      f=$root/test/${h#rostest:}.test
+      launch=$(grep -o '[a-z_]*\.launch' <<< "$c")
+      [ -f "$f" ] && grep -q "$launch" "$f" && pass "$c: run by test/${h#rostest:}.test" ||
+        fail "$c: test/${h#rostest:}.test does not include $launch"
+      ;;
     check:*)
       f=$here/${h#check:}.sh
       launch=$(grep -o '[a-z_]*\.launch' <<< "$c")
