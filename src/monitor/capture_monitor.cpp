@@ -118,8 +118,9 @@ bool CaptureMonitor::set_psf(MonitorPsf psf) {
   psf_axis_profile(psf.psf);  // throws for a kernel the plot cannot lay out (no centre pixel)
   if (!take(psf.id)) return false;
   if (psf.fallback) {
-    // The expected PSF again: no curve of its own, only the reason.
-    psf_note_ = "measured: fallback to planned (" + psf.fallback_reason + ")";
+    // The executed (or planned) PSF again: no curve of its own, only the reason.
+    psf_note_ = "measured: not used, " + psf_source_label(psf.psf.source) + " kept (" +
+                psf.fallback_reason + ")";
   } else {
     psfs_[psf.psf.source] = std::move(psf.psf);
   }

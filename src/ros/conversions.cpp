@@ -433,6 +433,7 @@ MonitorReport to_monitor(const CaptureReport& msg) {
   r.mse_restored_expected = msg.mse_restored_expected;
   r.mse_restored_refined = msg.mse_restored_refined;
   r.psf_sources = msg.psf_sources;
+  r.psf_used = msg.psf_used;
   return r;
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # rviz check of the Capture Monitor panel (erfinv_stage/CaptureMonitorPanel, docked in
 # config/erfinv_stage.rviz): under Xvfb, start launch/mock_capture.launch rviz:=true, run one
-# capture (erfinv, Table I: x0 0 .. xf 120 mm) with erfinv_capture --plots, take a screenshot
+# capture (erfinv, Table I: x0 0 .. xf 120 mm, 20 ms lag) with erfinv_capture --plots, take a screenshot
 # and count, inside the panel (the box of its background #181a21), the pixels of each curve
 # colour: planned 00ff00, executed 00ffff, measured ff80c0, trigger edges ff00ff, lateness
 # points 0096ff. A missing curve fails. The PNG plots erfinv_capture wrote are counted the
@@ -42,9 +42,11 @@ if [ "${2:-}" = "--inner" ]; then
   [ "$sensor" = 320x240 ] || scale=1.0
   # The abort bound at 0.5 s: on a loaded CI machine the first step can be 100 ms late, which
   # aborts the capture at the lab's 20 ms; this check is about the panel, not the timing.
+  # A 20 ms actuation lag: the frames see it, so the measured PSF is fitted, used and drawn
+  # (with no fault it only confirms the executed one and is a note, not a curve).
   erfinv_launch_start "$launch_log" mock_capture.launch rviz:=true rviz_respawn:=true \
     sensor_width:="${sensor%x*}" sensor_height:="${sensor#*x}" scene_scale:=$scale \
-    abort_lateness_us:=500000 ${ERFINV_RVIZ_LAUNCH_ARGS:-} \
+    abort_lateness_us:=500000 fault_lag:=0.02 ${ERFINV_RVIZ_LAUNCH_ARGS:-} \
     ${ERFINV_RVIZ_CONFIG:+rviz_config:="$ERFINV_RVIZ_CONFIG"}
   echo "$ERFINV_LAUNCH_PID" > "$3"
   erfinv_wait_for_action /coordinator/capture 60 "$launch_log" || { echo "FAIL: no coordinator"; exit 1; }

@@ -204,8 +204,12 @@ TEST(CaptureMonitor, PsfsTheirDistancesAndTheOneUsed) {
   fallback.fallback = true;
   fallback.fallback_reason = "too few frames";
   ASSERT_TRUE(m.set_psf(fallback));
-  EXPECT_EQ(m.plots().psf.note, "measured: fallback to planned (too few frames)");
+  EXPECT_EQ(m.plots().psf.note, "measured: not used, planned kept (too few frames)");
   EXPECT_EQ(m.plots().psf.curves.size(), 2u);
+  fallback.psf.source = PsfSource::Executed;  // the stage driver's PSF, confirmed by the fit
+  fallback.fallback_reason = "consistent with executed motion";
+  ASSERT_TRUE(m.set_psf(fallback));
+  EXPECT_EQ(m.plots().psf.note, "measured: not used, executed kept (consistent with executed motion)");
 }
 
 TEST(PsfUsed, FieldFirstThenTheSources) {
