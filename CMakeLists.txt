@@ -248,9 +248,9 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
 
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/*.test)
-  # The HAL rostest runs a real halrun session (scripts/erfinv_hal): opt in with
-  # -DERFINV_HAL_TESTS=ON (a left-over HAL session from a killed run could hang it).
-  option(ERFINV_HAL_TESTS "run the tests that start LinuxCNC HAL" OFF)
+  # The HAL rostest runs a real halrun session (scripts/erfinv_hal; one per machine, which
+  # the RESOURCE_LOCK below keeps to one test at a time): -DERFINV_HAL_TESTS=OFF leaves it out.
+  option(ERFINV_HAL_TESTS "run the tests that start LinuxCNC HAL" ON)
   foreach(t ${ROSTESTS})
     get_filename_component(name ${t} NAME_WE)
     if(name STREQUAL "hal_stage" AND NOT ERFINV_HAL_TESTS)
@@ -265,6 +265,10 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(test/${name}.test)
     endif()
   endforeach()
+  if(ERFINV_HAL_TESTS)
+    set_tests_properties(_ctest_erfinv_stage_rostest_test_hal_stage.test
+      _ctest_erfinv_stage_gtest_test_timing PROPERTIES RESOURCE_LOCK linuxcnc_hal)
+  endif()
 
   file(GLOB CHECKS CONFIGURE_DEPENDS test/checks/*.sh)
   foreach(s ${CHECKS})

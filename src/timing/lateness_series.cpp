@@ -14,9 +14,14 @@ LatenessSeries lateness_series(const ExecutionResult& result, const PlanClock& c
   LatenessSeries s;
   s.stats = result.stats;
   s.abort_lateness_us = abort_lateness_us;
-  const std::vector<EdgeRecord>& edges = result.edges;
+  // The idle levels set in the lead time (scheduled "now", before t_begin) are not the move's.
+  std::vector<EdgeRecord> edges;
+  edges.reserve(result.edges.size());
+  for (const EdgeRecord& e : result.edges)
+    if (e.stop_ramp || e.scheduled_ns >= clock.start_ns) edges.push_back(e);
   const std::size_t n = edges.size();
-  s.edges_per_point = std::max<std::size_t>(1, (n + max_points - 1) / max_points);
+  const std::size_t all = result.edges.size();  // the runs' length counts every edge, as stats do
+  s.edges_per_point = std::max<std::size_t>(1, (all + max_points - 1) / max_points);
   s.t.reserve(n / s.edges_per_point + 1);
   s.lateness_us.reserve(s.t.capacity());
   for (std::size_t begin = 0; begin < n; begin += s.edges_per_point) {

@@ -10,8 +10,7 @@
 #   run:ARGS   run with ARGS appended (a shorter benchmark)
 #   hardware   needs the STR4 and a camera: not run
 #   check:NAME run by test/checks/NAME.sh (which must exist and run that launch file)
-#   rostest:NAME run by test/NAME.test (which must exist and include that launch file); the
-#              HAL one is opt-in (ERFINV_HAL_TESTS=ON: it starts a real-time HAL session)
+#   rostest:NAME run by test/NAME.test (which must exist and include that launch file)
 # Usage: readme_commands.sh BUILD_DIR   (exit 77: the build's prefix is not BUILD_DIR/.install)
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)

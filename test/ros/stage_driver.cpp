@@ -229,7 +229,7 @@ TEST_F(StageDriverTest, PlanExecutesAndStatesMatchThePlan) {
   EXPECT_GE(late.t.size(), 1000u);
   EXPECT_EQ(late.edges_per_point, (late.timing.edges + 1999) / 2000);
   EXPECT_GE(late.t.front(), plan.move.t_begin());
-  EXPECT_LE(late.t.back(), plan.move.t_end() + 1e-6);
+  EXPECT_LE(late.t.back(), plan.move.t_end() + 1e-3);  // the last STEP pulse ends after the move
   EXPECT_NEAR(*std::max_element(late.lateness_us.begin(), late.lateness_us.end()),
               late.timing.max_us, 1e-3 * late.timing.max_us + 1e-3);
 }

@@ -23,7 +23,8 @@ struct LatenessSeries {
   double abort_lateness_us = 0;     // the executor's abort bound; 0: never aborts
 };
 
-// Every edge of `result` (plan and stop ramp, in the order played) on `clock`'s plan time.
+// Every edge of `result` (plan and stop ramp, in the order played; not the idle levels set
+// before t_begin) on `clock`'s plan time.
 // Throws InvalidArgument when max_points < 1.
 LatenessSeries lateness_series(const ExecutionResult& result, const PlanClock& clock,
                                std::size_t max_points, double abort_lateness_us);

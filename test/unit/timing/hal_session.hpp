@@ -22,9 +22,10 @@ class HalSession {
   static std::string script() { return std::string(ERFINV_SOURCE_DIR) + "/scripts/erfinv_hal"; }
   // Empty when HAL can run here, else why not (erfinv_hal --check).
   static std::string unavailable() {
-    // Opt-in (ERFINV_HAL_TESTS=1): a HAL session left over by a killed run can hang these.
+    // Opt-in (ERFINV_HAL_TESTS=1): these check the stepgen tick by tick, and POSIX HAL is not
+    // real time here (a busy machine starves its servo thread). The rostest runs by default.
     const char* opt = std::getenv("ERFINV_HAL_TESTS");
-    if (!opt || std::string(opt) != "1") return "set ERFINV_HAL_TESTS=1 to run the HAL tests";
+    if (!opt || std::string(opt) != "1") return "set ERFINV_HAL_TESTS=1 to run the tick-level HAL tests";
     const std::string cmd = script() + " --check 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return "cannot run " + script();

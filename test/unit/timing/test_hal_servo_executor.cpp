@@ -3,6 +3,8 @@
 // when HAL cannot run on this machine (erfinv_hal --check).
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include <cmath>
 #include <future>
 #include <memory>
@@ -77,7 +79,7 @@ class HalBackend : public ::testing::Test {
     const StageSetup setup = hal_setup();
     MonotonicClock clock;
     HalServoExecutor hal(clock, c);
-    StageDriver driver(hal, clock, setup.drive.grid(0.0), StageDriverConfig{0.01, 0.005});
+    StageDriver driver(hal, clock, setup.drive.grid(0.0), StageDriverConfig{0.01, 0.005, true});
     driver.set_enabled(true);
     const CapturePlan plan = plan_capture(test::short_capture());
     std::shared_ptr<const CaptureJob> job;
@@ -88,9 +90,18 @@ class HalBackend : public ::testing::Test {
     const auto sub = driver.submit([&](const CarriagePosition& carriage) {
       return job = CaptureJob::make("cap", plan.move.sample(0.002), plan, setup, carriage);
     }, cb);
-    EXPECT_NE(sub.ticket, 0u);
-    if (during) during(driver);
     Run r;
+    if (sub.ticket == 0) {  // refused: no report will come
+      ADD_FAILURE() << "the driver refused the capture (refusal " << static_cast<int>(sub.refused) << ")";
+      return r;
+    }
+    if (during) during(driver);
+    if (f.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
+      ADD_FAILURE() << "no report within 120 s";
+      driver.stop("test timeout");
+      driver.wait_idle(10);
+      return r;
+    }
     r.report = f.get();
     r.ticks = hal.ticks();
     if (const char* dump = std::getenv("ERFINV_HAL_TICKS_CSV")) {  // for a look at the motion
@@ -249,7 +260,10 @@ TEST_F(HalBackend, StartUpFailsNamingWhatIsMissing) {
 // process (a death test re-runs the binary): a process that attached to HAL once stays mapped.
 TEST(HalBackendAbsent, StartUpSaysHalIsNotRunning) {
   if (!test::HalSession::unavailable().empty()) GTEST_SKIP() << test::HalSession::unavailable();
-  test::HalLock lock;
+  // The parent holds the lock; the death test's child re-runs this body and must not wait
+  // for it (it would wait for good).
+  std::optional<test::HalLock> lock;
+  if (GTEST_FLAG_GET(internal_run_death_test).empty()) lock.emplace();
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {
@@ -262,7 +276,7 @@ TEST(HalBackendAbsent, StartUpSaysHalIsNotRunning) {
         }
         std::exit(0);
       },
-      ::testing::ExitedWithCode(3), "HAL is not running");
+      ::testing::ExitedWithCode(3), "HAL is not running|streamer.0 .*missing");  // the last session's memory may linger a moment
 }
 
 }  // namespace

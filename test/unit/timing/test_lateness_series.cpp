@@ -86,10 +86,9 @@ TEST(LatenessSeries, BadCapOrBoundNamesTheValue) {
                                   {"abort_lateness_us", "-1"}));
 }
 
-// A real play on a simulated clock: one late wake-up shows at its edge's plan time.
-// DISABLED: its first point lies 2 s before t_begin (an edge record scheduled at clock 0); not
-// yet understood, see the closing note of issues 12-19.
-TEST(LatenessSeries, DISABLED_FromAPlayedSchedule) {
+// A real play on a simulated clock: one late wake-up shows at its edge's plan time; the idle
+// levels the executor sets at its start (clock 0, 2 s before t_begin here) are not points.
+TEST(LatenessSeries, FromAPlayedSchedule) {
   const DriveConfig d = test::fast_drive();
   const StepSchedule schedule = build_step_schedule(plan_capture(test::short_capture()), d);
   const std::size_t n = schedule.edges().size();
