@@ -64,11 +64,15 @@ Figures measure(StageDriver& driver, const CapturePlan& plan, const StageSetup& 
   std::future<JobReport> f = done->get_future();
   StageDriver::Callbacks cb;
   cb.done = [done](const JobReport& r) { done->set_value(r); };
-  driver.submit([&](const CarriagePosition& c) {
+  const StageDriver::Submission sub = driver.submit([&](const CarriagePosition& c) {
     return CaptureJob::make("bench", plan.move.sample(0.002), plan, setup, c);
   }, cb);
-  const JobReport rep = f.get();
   Figures out;
+  if (sub.ticket == 0) {
+    out.summary = "refused (" + std::to_string(static_cast<int>(sub.refused)) + ")";
+    return out;
+  }
+  const JobReport rep = f.get();
   out.ok = rep.success;
   out.summary = rep.summary;
   out.p50 = rep.execution.stats.p50_us;
@@ -144,7 +148,7 @@ int main(int argc, char** argv) {
     MockDrive mock(mc);
     ExecutorConfig ec;
     ec.stop_deceleration = 2000;
-    StageDriver driver(mock, clock, ec, setup.drive.grid(0.0), StageDriverConfig{0.05, 0.01});
+    StageDriver driver(mock, clock, ec, setup.drive.grid(0.0), StageDriverConfig{0.05, 0.01, true});
     driver.set_enabled(true);
     for (int i = 0; i < runs; ++i) {
       const Figures f = measure(driver, plan, setup, px_per_mm);
@@ -161,7 +165,7 @@ int main(int argc, char** argv) {
     hc.sampling.position_lead = kStepgenLagPeriods * hc.sampling.period;
     hc.sampling.px_per_mm = px_per_mm;
     HalServoExecutor hal(clock, hc);
-    StageDriver driver(hal, clock, setup.drive.grid(0.0), StageDriverConfig{0.05, 0.01});
+    StageDriver driver(hal, clock, setup.drive.grid(0.0), StageDriverConfig{0.05, 0.01, true});
     driver.set_enabled(true);
     for (int i = 0; i < runs; ++i) {
       const Figures f = measure(driver, plan, setup, px_per_mm);
