@@ -205,7 +205,9 @@ TEST_P(PsfUsed, FaultsObservableOnesBeatThePlanUnobservableOnesAreNamed) {
     const bool observable = pulse ? f.observable_pulse_train : f.observable_second_camera;
     const std::string& hidden = pulse ? f.unobservable_pulse_train : f.unobservable_second_camera;
     if (observable) {
-      if (f.max_ratio < 1) EXPECT_EQ(r.psf_used, "measured") << r.psf_used_reason;
+      if (f.max_ratio < 1) {
+        EXPECT_EQ(r.psf_used, "measured") << r.psf_used_reason;
+      }
       EXPECT_LE(r.mse_restored_refined, f.max_ratio * r.mse_restored_expected) << r.psf_used_reason;
     } else {
       EXPECT_LE(r.mse_restored_refined, 1.02 * r.mse_restored_expected) << r.psf_used_reason;
