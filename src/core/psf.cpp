@@ -89,6 +89,18 @@ Psf psf_from_samples(const std::vector<double>& t, const std::vector<double>& x,
   return normalised(times, px_per_mm, angle_deg, source);
 }
 
+Psf psf_from_samples(const std::vector<TrajectoryState>& samples, double t_begin, double t_end,
+                     double x_eps, double px_per_mm, double angle_deg, PsfSource source) {
+  std::vector<double> t, x;
+  t.reserve(samples.size());
+  x.reserve(samples.size());
+  for (const TrajectoryState& s : samples) {
+    t.push_back(s.t);
+    x.push_back(s.x);
+  }
+  return psf_from_samples(t, x, t_begin, t_end, x_eps, px_per_mm, angle_deg, source);
+}
+
 double psf_tap_sum(const cv::Mat& kernel) {
   if (kernel.empty()) throw InvalidArgument("psf kernel size", 0, "must be non-empty");
   if (kernel.channels() != 1)

@@ -45,14 +45,7 @@ std::string us_text(double v) { return number_text(v) + " us"; }
 
 // The PSF of the executed motion over its trigger edges, on the planned PSF's pixel grid.
 Psf executed_psf(const MonitorTrajectory& executed, const Psf& planned) {
-  std::vector<double> t, x;
-  t.reserve(executed.samples.size());
-  x.reserve(executed.samples.size());
-  for (const TrajectoryState& s : executed.samples) {
-    t.push_back(s.t);
-    x.push_back(s.x);
-  }
-  return psf_from_samples(t, x, executed.exposure_start, executed.exposure_end, executed.x_eps,
+  return psf_from_samples(executed.samples, executed.exposure_start, executed.exposure_end, executed.x_eps,
                           planned.px_per_mm, planned.angle_deg, PsfSource::Executed);
 }
 

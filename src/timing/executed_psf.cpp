@@ -16,15 +16,8 @@ ExecutedPsf executed_psf(const CapturePlan& plan, const ExecutedCapture& execute
   geometry.validate();
   if (!executed.exposed) throw InvalidArgument("executed trigger rise", -1, "the trigger never rose");
   if (!plan.profile) throw InvalidArgument("plan profile", 0, "the plan has no exposure profile");
-  std::vector<double> t, x;
-  t.reserve(executed.samples.size());
-  x.reserve(executed.samples.size());
-  for (const TrajectoryState& s : executed.samples) {
-    t.push_back(s.t);
-    x.push_back(s.x);
-  }
   ExecutedPsf out;
-  out.executed = psf_from_samples(t, x, executed.exposure_start, executed.exposure_end,
+  out.executed = psf_from_samples(executed.samples, executed.exposure_start, executed.exposure_end,
                                   plan.request.x_eps, geometry.px_per_mm, geometry.angle_deg,
                                   PsfSource::Executed);
   out.planned = psf_from_profile(*plan.profile, geometry.px_per_mm, geometry.angle_deg,

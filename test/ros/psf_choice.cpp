@@ -24,6 +24,7 @@
 
 #include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/core/psf_distance.hpp"
+#include "capture_goal.hpp"
 
 using namespace erfinv_stage;
 using Client = actionlib::SimpleActionClient<CaptureAction>;
@@ -38,19 +39,6 @@ constexpr double kPxPerMm = 8.0, kAngle = 180.0;  // mock_capture.launch's geome
 // on the first run of this test: lag 0.904, scale 0.973, missed steps 0.974 x planned).
 constexpr const char* kFaultProfile = "dwell";
 
-CaptureGoal goal_for(const std::string& profile) {
-  CaptureGoal g;
-  g.spec.profile = profile;
-  g.spec.x0 = 50;
-  g.spec.xf = 70;
-  g.spec.x_eps = 60;
-  g.spec.tau = 0.5;
-  g.spec.gamma = 3;
-  g.spec.entry_speed = 50;
-  g.refine_psf = true;
-  g.iterations = 30;
-  return g;
-}
 
 struct Fault {
   std::string name;
@@ -138,7 +126,7 @@ class PsfUsed : public ::testing::TestWithParam<std::string> {
   }
 
   CaptureReport capture(const std::string& profile) {
-    client_->sendGoal(goal_for(profile));
+    client_->sendGoal(capture_goal(profile));
     EXPECT_TRUE(client_->waitForResult(ros::Duration(kCaptureTimeout)))
         << profile << " did not finish within " << kCaptureTimeout << " s";
     const auto result = client_->getResult();

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "erfinv_stage/core/exposure_profile.hpp"
+#include "erfinv_stage/core/trajectory.hpp"
 
 namespace erfinv_stage {
 
@@ -45,6 +46,10 @@ Psf psf_from_residence_cdf(const std::function<double(double)>& cdf, double gamm
 // restricted to [t_begin, t_end], centred on x_eps. Linear interpolation between samples.
 Psf psf_from_samples(const std::vector<double>& t, const std::vector<double>& x, double t_begin,
                      double t_end, double x_eps, double px_per_mm, double angle_deg = 0.0,
+                     PsfSource source = PsfSource::Measured);
+// The same from trajectory states (their t and x).
+Psf psf_from_samples(const std::vector<TrajectoryState>& samples, double t_begin, double t_end,
+                     double x_eps, double px_per_mm, double angle_deg = 0.0,
                      PsfSource source = PsfSource::Measured);
 
 // Throws InvalidArgument unless the kernel is non-empty, single-channel float, finite,
