@@ -143,7 +143,7 @@ void on_restored(const sensor_msgs::ImageConstPtr& m) {
   seen.restored.push_back(*m);
 }
 
-class AravisCamera : public ::testing::Test {
+class AravisCameraNodeTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     nh_ = new ros::NodeHandle;
@@ -199,15 +199,15 @@ class AravisCamera : public ::testing::Test {
   static GvFake* fake_;
   static std::string setup_error_;
 };
-std::string AravisCamera::setup_error_;
-ros::NodeHandle* AravisCamera::nh_ = nullptr;
-std::vector<ros::Subscriber> AravisCamera::subs_;
-ros::Publisher AravisCamera::gige_events_;
-GvFake* AravisCamera::fake_ = nullptr;
+std::string AravisCameraNodeTest::setup_error_;
+ros::NodeHandle* AravisCameraNodeTest::nh_ = nullptr;
+std::vector<ros::Subscriber> AravisCameraNodeTest::subs_;
+ros::Publisher AravisCameraNodeTest::gige_events_;
+GvFake* AravisCameraNodeTest::fake_ = nullptr;
 
 }  // namespace
 
-TEST_F(AravisCamera, GigeSoftwareTriggersYieldExactlyNFrames) {
+TEST_F(AravisCameraNodeTest, GigeSoftwareTriggersYieldExactlyNFrames) {
   const std::string topic = "/gige/camera/image_raw", info = "/gige/camera/camera_info";
   {
     std::lock_guard<std::mutex> lock(seen.m);
@@ -252,7 +252,7 @@ TEST_F(AravisCamera, GigeSoftwareTriggersYieldExactlyNFrames) {
 
 // camera_info_manager: the Fake's camera_info is the calibration at ~camera_info_url, stamped
 // like its image; the GigE camera has none (uncalibrated: the size only, K all zero).
-TEST_F(AravisCamera, CameraInfoFromTheCalibrationUrl) {
+TEST_F(AravisCameraNodeTest, CameraInfoFromTheCalibrationUrl) {
   ASSERT_TRUE(wait_for([] {
     std::lock_guard<std::mutex> lock(seen.m);
     return !seen.infos["/camera/camera_info"].empty() && !seen.infos["/gige/camera/camera_info"].empty();
@@ -279,7 +279,7 @@ TEST_F(AravisCamera, CameraInfoFromTheCalibrationUrl) {
   EXPECT_EQ(gige.K[0], 0.0);
 }
 
-TEST_F(AravisCamera, OneTriggerAfterALongIdleYieldsItsFrame) {
+TEST_F(AravisCameraNodeTest, OneTriggerAfterALongIdleYieldsItsFrame) {
   const std::string topic = "/gige/camera/image_raw";
   const std::string missed_before = diag_value(kGigeDiag, "triggers_missed");
   const std::size_t before = count(topic);
@@ -307,7 +307,7 @@ TEST_F(AravisCamera, OneTriggerAfterALongIdleYieldsItsFrame) {
 
 // dynamic_reconfigure: a value the camera takes is set (and read back in the diagnostics); one
 // it refuses leaves the old one, and the reply says so.
-TEST_F(AravisCamera, ReconfigureExposure) {
+TEST_F(AravisCameraNodeTest, ReconfigureExposure) {
   auto set_exposure = [](double us) -> double {
     dynamic_reconfigure::Reconfigure srv;
     dynamic_reconfigure::DoubleParameter p;
@@ -328,7 +328,7 @@ TEST_F(AravisCamera, ReconfigureExposure) {
   EXPECT_EQ(diag_level(kGigeDiag), 0);
 }
 
-TEST_F(AravisCamera, RefusedFeatureValueIsAStartUpError) {
+TEST_F(AravisCameraNodeTest, RefusedFeatureValueIsAStartUpError) {
   ros::param::set("/refused_camera/enable_fake_interface", true);
   ros::param::set("/refused_camera/camera_id", std::string("Fake_1"));
   ros::param::set("/refused_camera/exposure_mode", std::string(""));
@@ -352,7 +352,7 @@ TEST_F(AravisCamera, RefusedFeatureValueIsAStartUpError) {
   EXPECT_NE(out.find("Mono16"), std::string::npos) << out;
 }
 
-TEST_F(AravisCamera, CaptureWithTheFakeCameraEndsWithAReport) {
+TEST_F(AravisCameraNodeTest, CaptureWithTheFakeCameraEndsWithAReport) {
   Client client("/coordinator/capture", true);
   ASSERT_TRUE(client.waitForServer(ros::Duration(30)));
   client.sendGoal(capture_goal("erfinv", false));
@@ -393,7 +393,7 @@ TEST_F(AravisCamera, CaptureWithTheFakeCameraEndsWithAReport) {
   EXPECT_EQ(frames_at_start, 1);
 }
 
-TEST_F(AravisCamera, CameraLostDuringACaptureFailsItAndRecovers) {
+TEST_F(AravisCameraNodeTest, CameraLostDuringACaptureFailsItAndRecovers) {
   Client client("/gige/coordinator/capture", true);
   ASSERT_TRUE(client.waitForServer(ros::Duration(30)));
   std::mutex m;
