@@ -96,8 +96,10 @@ position_known_at_start: true
 # when no heartbeat comes for this long, s (0: off; 0 .. 3600). A client that never beats
 # (rosservice call) is not watched.
 heartbeat_timeout: 2.0
-# E-stop input line (libgpiod): offset -1 = none. Active: stop ramp, latched until ~reset.
+# E-stop input: source none, gpiod (a libgpiod line: chip, offset), or mock (a simulated
+# button, std_msgs/Bool on ~mock/estop). Active: stop ramp, latched until ~reset.
 estop:
+  source: none
   offset: -1
 # joint_states and tf stage_base -> carriage rate, Hz (1..1000).
 joint_state_rate: 50.0

@@ -10,17 +10,12 @@
 //                            running one), so this is the plain actionlib::ActionServer.
 //                            Feedback: progress (edge fraction) and t (plan time). Cancel: stop
 //                            ramp, goal CANCELED.
-//   service ~move_to         erfinv_stage/MoveTo: a PositioningJob to `position` (at `speed`, 0:
-//                            ~positioning_speed; ~positioning_accel; no trigger). Refused (nothing
-//                            moves) while a move runs, when disabled, or off the travel, or
-//                            lasting beyond ~max_move_duration. Returns when the carriage is at
-//                            rest; ~stop ends it early (success false). Served on a thread of
-//                            its own, so the rest of the nodelet runs on meanwhile.
+//   service ~move_to         erfinv_stage/MoveTo, on a thread of its own: ros/move_to_server.hpp
 //   ~stop, ~disable, ~enable, ~reset, ~assert_position, ~heartbeat: ros/stage_safety.hpp, on a
 //                            thread of their own: ~stop and ~disable interrupt any move.
+//   ~mock/estop              std_msgs/Bool, estop/source mock: the simulated e-stop button
 //   Every move is refused while the e-stop is latched or the position is unknown.
-//   joint_states (public)    sensor_msgs/JointState, joint ~joint_name, at ~joint_state_rate
-//   tf                       stage_base -> carriage (dynamic, same rate), carriage -> camera (static)
+//   joint_states, tf         ros/stage_state_publisher.hpp
 //   ~commanded               StageTrajectory: the goal's plan, header.stamp = ROS time of t = 0
 //   ~exposure                ExposureEvent: actual trigger edges, same clock mapping
 //   ~executed, ~executed_path  StageTrajectory KIND_EXECUTED: the motor count at each actual STEP
@@ -37,31 +32,23 @@
 // direction) + config/mock_stage.yaml or config/str4_stage.yaml, all in ~ (stage_driver_params.hpp).
 #include <actionlib/server/action_server.h>
 #include <diagnostic_updater/diagnostic_updater.h>
-#include <erfinv_stage/MoveTo.h>
-#include <geometry_msgs/TransformStamped.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
-#include <sensor_msgs/JointState.h>
-#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
-#include <tf2_ros/static_transform_broadcaster.h>
-#include <tf2_ros/transform_broadcaster.h>
 
-#include <cmath>
-#include <future>
 #include <memory>
 #include <mutex>
 
-#include "erfinv_stage/ros/callback_thread.hpp"
 #include "erfinv_stage/ros/capture_outcome.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
+#include "erfinv_stage/ros/move_to_server.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
 #include "erfinv_stage/ros/stage_driver_params.hpp"
 #include "erfinv_stage/ros/stage_safety.hpp"
+#include "erfinv_stage/ros/stage_state_publisher.hpp"
 #include "erfinv_stage/timing/capture_job.hpp"
 #include "erfinv_stage/timing/driver_status.hpp"
 #include "erfinv_stage/timing/executed_motion.hpp"
-#include "erfinv_stage/timing/positioning_job.hpp"
 
 namespace erfinv_stage {
 
@@ -69,8 +56,9 @@ class StageDriverNodelet : public nodelet::Nodelet {
  public:
   ~StageDriverNodelet() override {
     if (driver_) driver_->stop("driver shutting down");  // a move_to waiting for rest returns
-    move_to_srv_.shutdown();
+    move_to_.reset();
     safety_.reset();
+    state_.reset();
     driver_.reset();  // stops a move and joins the worker, which may still report to the server
     hal_.reset();
     server_.reset();
@@ -104,14 +92,16 @@ class StageDriverNodelet : public nodelet::Nodelet {
         driver_ = std::make_unique<StageDriver>(*hal_, *clock_, home, p_.driver, warn);
       }
       if (p_.enable_on_start) driver_->set_enabled(true);
+      std::function<bool()> hal_estop;
+      if (hal_) hal_estop = [hal = hal_.get()] { return hal->estop_pin(); };
       safety_ = std::make_unique<StageSafety>(pnh, *driver_, p_.setup.limits.travel_min,
                                               p_.setup.limits.travel_max, p_.estop,
-                                              [this](const std::string& w) { NODELET_WARN_STREAM(w); });
+                                              [this](const std::string& w) { NODELET_WARN_STREAM(w); },
+                                              std::move(hal_estop));
     } catch (const std::exception& e) {
       NODELET_FATAL_STREAM("stage driver cannot start: " << e.what());
       throw;
     }
-    joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
     commanded_pub_ = pnh.advertise<StageTrajectory>("commanded", 2, true);
     exposure_pub_ = pnh.advertise<ExposureEvent>("exposure", 10);
     executed_pub_ = pnh.advertise<StageTrajectory>("executed", 2, true);
@@ -119,16 +109,15 @@ class StageDriverNodelet : public nodelet::Nodelet {
     lateness_pub_ = pnh.advertise<EdgeLateness>("lateness", 2, true);
     psf_pub_ = pnh.advertise<PSF>("psf", 2, true);
     if (mock_) ground_truth_pub_ = pnh.advertise<StageTrajectory>("ground_truth", 2, true);
-    publish_static_camera();
+    state_ = std::make_unique<StageStatePublisher>(nh, *driver_, p_);
 
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     updater_->setHardwareID("STR4 (" + driver_->executor().name() + ")");
     updater_->add("stage driver", this, &StageDriverNodelet::diagnose);
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
-    joint_timer_ = nh.createTimer(ros::Duration(1.0 / p_.joint_state_rate),
-                                  [this](const ros::TimerEvent&) { publish_joint_state(); });
 
-    move_to_srv_ = move_thread_.handle(pnh).advertiseService("move_to", &StageDriverNodelet::on_move_to, this);
+    move_to_ = std::make_unique<MoveToServer>(pnh, *driver_, p_, [this](const std::string& m) { NODELET_INFO_STREAM(m); },
+                                              [this](const std::string& w) { NODELET_WARN_STREAM(w); });
     server_ = std::make_unique<Server>(pnh, "execute", [this](GoalHandle gh) { on_goal(gh); },
                                        [this](GoalHandle gh) { on_cancel(gh); }, false);
     server_->start();
@@ -156,16 +145,6 @@ class StageDriverNodelet : public nodelet::Nodelet {
     }
   }
 
-  std::string refusal(StageDriver::Refusal why) const {
-    switch (why) {
-      case StageDriver::Refusal::kBusy: return "busy: executing '" + driver_->active_id() + "'; cancel it or wait";
-      case StageDriver::Refusal::kEStop: return "e-stop latched (" + driver_->estop_reason() + "); call ~reset";
-      case StageDriver::Refusal::kPositionUnknown:
-        return "the position is unknown (not homed since start-up); home the carriage and call ~assert_position";
-      default: return "the drive is disabled; call ~enable first";
-    }
-  }
-
   // ---------------------------------------------------------------- action
   // on_goal and on_cancel run under actionlib's lock; the driver's worker reports outside it.
   void on_goal(GoalHandle gh) {
@@ -188,7 +167,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     } catch (const std::exception& e) {
       return reject(gh, std::string("bad trajectory: ") + e.what());
     }
-    if (sub.refused != StageDriver::Refusal::kNone) return reject(gh, refusal(sub.refused));
+    if (sub.refused != StageDriver::Refusal::kNone) return reject(gh, driver_->describe(sub.refused));
     std::lock_guard<std::mutex> lock(goal_mutex_);
     active_goal_ = gh;
     active_ticket_ = sub.ticket;
@@ -250,82 +229,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     else c.gh.setAborted(res, res.message);
   }
 
-  // ---------------------------------------------------------------- services
-  bool on_move_to(MoveTo::Request& req, MoveTo::Response& res) {
-    res.final_position = driver_->position();
-    res.success = false;
-    auto done = std::make_shared<std::promise<JobReport>>();
-    std::future<JobReport> report = done->get_future();
-    double duration = 0;
-    StageDriver::Submission sub;
-    try {
-      sub = driver_->submit([&](const CarriagePosition& carriage) {
-        auto job = PositioningJob::make(req.position, req.speed, p_.setup, carriage);
-        duration = job ? job->duration() : 0.0;
-        return job;
-      }, {nullptr, nullptr, nullptr, [done](const JobReport& r) { done->set_value(r); }});
-    } catch (const std::exception& e) {
-      res.message = std::string("bad move: ") + e.what();
-      NODELET_WARN_STREAM("move_to refused: " << res.message);
-      return true;
-    }
-    if (sub.refused != StageDriver::Refusal::kNone) {
-      res.message = refusal(sub.refused);
-      NODELET_WARN_STREAM("move_to refused: " << res.message);
-      return true;
-    }
-    if (!sub.ticket) {
-      res.success = true;
-      res.message = "already at " + number(res.final_position) + " mm";
-      return true;
-    }
-    const double timeout = duration + p_.driver.lead_time + 30.0;
-    if (report.wait_for(std::chrono::duration<double>(timeout)) != std::future_status::ready) {
-      driver_->stop("move_to did not end in time");
-      res.message = "the positioning move did not end within " + number(timeout) + " s; stopping";
-      return true;
-    }
-    const JobReport r = report.get();
-    NODELET_INFO_STREAM(r.summary);
-    res.success = r.success;
-    res.final_position = r.final_position;
-    res.message = r.summary;
-    return true;
-  }
-
-  // ---------------------------------------------------------------- state out
-  void publish_joint_state() {
-    const bool moving = driver_->playing();
-    const ExecutorProgress pr = driver_->progress();
-    const double x = driver_->position_known() ? driver_->position() : NAN;  // unknown: NaN, no tf
-    const ros::Time now = ros::Time::now();
-    sensor_msgs::JointState js;
-    js.header.stamp = now;
-    js.name = {p_.joint_name};
-    js.position = {x * kMetresPerMm};
-    js.velocity = {moving ? pr.velocity * kMetresPerMm : 0.0};
-    joint_pub_.publish(js);
-    if (std::isnan(x)) return;
-    geometry_msgs::TransformStamped tf;
-    tf.header.stamp = now;
-    tf.header.frame_id = p_.stage.frames.stage_base;
-    tf.child_frame_id = p_.stage.frames.carriage;
-    tf.transform.translation.x = x * kMetresPerMm;
-    tf.transform.rotation.w = 1.0;
-    tf_.sendTransform(tf);
-  }
-
-  void publish_static_camera() {
-    geometry_msgs::TransformStamped tf;
-    tf.header.stamp = ros::Time::now();
-    tf.header.frame_id = p_.stage.frames.carriage;
-    tf.child_frame_id = p_.stage.frames.camera;
-    tf2::Quaternion q;
-    q.setRPY(p_.camera_rpy[0], p_.camera_rpy[1], p_.camera_rpy[2]);
-    tf.transform = tf2::toMsg(tf2::Transform(q, tf2::Vector3(p_.camera_xyz[0], p_.camera_xyz[1], p_.camera_xyz[2])));
-    static_tf_.sendTransform(tf);
-  }
-
+  // ---------------------------------------------------------------- diagnostics
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& st) {
     const DriverStatus s = driver_status(*driver_, p_.setup.drive, mock_);
     for (const auto& [key, value] : s.values) st.add(key, value);
@@ -351,15 +255,13 @@ class StageDriverNodelet : public nodelet::Nodelet {
   double last_psf_l1_ = 0;
   bool last_psf_l1_exceeded_ = false;
 
-  ros::Publisher joint_pub_, commanded_pub_, exposure_pub_, executed_pub_, executed_path_pub_, lateness_pub_;
+  ros::Publisher commanded_pub_, exposure_pub_, executed_pub_, executed_path_pub_, lateness_pub_;
   ros::Publisher psf_pub_, ground_truth_pub_;
-  tf2_ros::TransformBroadcaster tf_;
-  tf2_ros::StaticTransformBroadcaster static_tf_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
-  ros::Timer diag_timer_, joint_timer_;
+  ros::Timer diag_timer_;
   std::unique_ptr<StageSafety> safety_;
-  CallbackThread move_thread_;  // move_to blocks until rest: off the nodelet's queue
-  ros::ServiceServer move_to_srv_;
+  std::unique_ptr<StageStatePublisher> state_;
+  std::unique_ptr<MoveToServer> move_to_;
   std::unique_ptr<Server> server_;
 };
 

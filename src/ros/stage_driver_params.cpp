@@ -67,6 +67,15 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
   p.estop.chip = get_string(pnh, "estop/chip", "gpiochip0");
   p.estop.active_low = get_bool(pnh, "estop/active_low", true);
   p.estop.poll_period = get_in_range(pnh, "estop/poll_period", 0.001, 1e-4, 0.1);
+  // "": a gpiod line when estop/offset is set, else none. hal: the component's estop pin;
+  // mock: the ~mock/estop topic (a simulated button, backend mock only).
+  p.estop.source = get_one_of(pnh, "estop/source", p.estop.offset >= 0 ? "gpiod" : "none",
+                              {"none", "gpiod", "hal", "mock"});
+  if (p.estop.source == "gpiod" && p.estop.offset < 0)
+    throw InvalidArgument(pnh.resolveName("estop/offset"), "-1", "must be a line offset (>= 0) for estop/source gpiod");
+  if ((p.estop.source == "hal" || p.estop.source == "mock") && p.estop.source != p.backend)
+    throw InvalidArgument(pnh.resolveName("estop/source"), p.estop.source,
+                          "needs backend " + p.estop.source + " (backend is " + p.backend + ")");
 
   StageSetup& s = p.setup;
   s.limits = L;
@@ -129,6 +138,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
     h.sampler = get_int_in_range(pnh, "hal/sampler", 0, 0, 7);
     h.stepgen = get_string(pnh, "hal/stepgen", "stepgen.0");
     h.servo_thread = get_string(pnh, "hal/servo_thread", "servo");
+    h.estop_signal = get_string(pnh, "hal/estop_signal", "");
     h.sampling.period = get_in_range(pnh, "hal/servo_period", 0.001, 1e-5, 0.1);
     h.sampling.position_lead =
         get_in_range(pnh, "hal/position_lead_periods", kStepgenLagPeriods, 0.0, 100.0) * h.sampling.period;

@@ -15,14 +15,24 @@ double since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 StageSafety::StageSafety(const ros::NodeHandle& pnh, StageDriver& driver, double travel_min,
-                         double travel_max, const EStopConfig& estop, Log warn)
+                         double travel_max, const EStopConfig& estop, Log warn,
+                         std::function<bool()> hal_estop)
     : driver_(driver), travel_min_(travel_min), travel_max_(travel_max), warn_(std::move(warn)) {
-  if (estop.offset >= 0) {
+  ros::NodeHandle nh = thread_.handle(pnh);
+  if (estop.source == "gpiod") {
     estop_input_ = open_gpiod_estop(estop.chip, static_cast<unsigned>(estop.offset),
                                     estop.active_low, estop.consumer);
-    monitor_ = std::make_unique<EStopMonitor>(*estop_input_, driver_, estop.poll_period, warn_);
+  } else if (estop.source == "hal") {
+    if (!hal_estop) throw BackendError("estop/source hal: the HAL backend gave no e-stop pin");
+    estop_input_ = std::make_unique<ReadEStop>("HAL pin estop", std::move(hal_estop));
+  } else if (estop.source == "mock") {
+    auto button = std::make_unique<SettableEStop>("simulated e-stop (~mock/estop)");
+    simulated_ = button.get();
+    estop_input_ = std::move(button);
+    mock_estop_sub_ = nh.subscribe<std_msgs::Bool>(
+        "mock/estop", 10, [this](const std_msgs::Bool::ConstPtr& m) { simulated_->set(m->data); });
   }
-  ros::NodeHandle nh = thread_.handle(pnh);
+  if (estop_input_) monitor_ = std::make_unique<EStopMonitor>(*estop_input_, driver_, estop.poll_period, warn_);
   stop_srv_ = nh.advertiseService("stop", &StageSafety::on_stop, this);
   disable_srv_ = nh.advertiseService("disable", &StageSafety::on_disable, this);
   enable_srv_ = nh.advertiseService("enable", &StageSafety::on_enable, this);
@@ -35,6 +45,7 @@ StageSafety::StageSafety(const ros::NodeHandle& pnh, StageDriver& driver, double
 
 StageSafety::~StageSafety() {
   heartbeat_sub_.shutdown();
+  mock_estop_sub_.shutdown();
   for (ros::ServiceServer* s : {&stop_srv_, &disable_srv_, &enable_srv_, &reset_srv_, &assert_srv_})
     s->shutdown();
 }

@@ -47,6 +47,7 @@ struct HalLink::Impl {
   int comp = -1;
   hal_stream_t stream{}, sampler{};
   bool stream_ok = false, sampler_ok = false;
+  hal_bit_t** estop = nullptr;  // in HAL's shared memory (hal_malloc)
 };
 
 HalLink::HalLink(const std::string& component, int streamer, int sampler) : impl_(new Impl) {
@@ -66,6 +67,9 @@ HalLink::HalLink(const std::string& component, int streamer, int sampler) : impl
                          ") missing or not of type " + kHalSamplerTypes + " (loadrt sampler cfg=" +
                          kHalSamplerTypes + ")");
     impl_->sampler_ok = true;
+    impl_->estop = static_cast<hal_bit_t**>(hal_malloc(sizeof(hal_bit_t*)));
+    if (!impl_->estop || hal_pin_bit_newf(HAL_IN, impl_->estop, impl_->comp, "%s.estop", component.c_str()) < 0)
+      throw BackendError("cannot export HAL pin " + component + ".estop (is a component of that name loaded twice?)");
     hal_ready(impl_->comp);
   } catch (...) {
     close();
@@ -94,6 +98,8 @@ bool HalLink::write(const HalCommand& c) {
   d[3].u = c.tick;
   return hal_stream_write(&impl_->stream, d) == 0;
 }
+
+bool HalLink::estop() const { return impl_->estop && **impl_->estop; }
 
 int HalLink::depth() { return hal_stream_depth(&impl_->stream); }
 int HalLink::capacity() { return hal_stream_maxdepth(&impl_->stream); }
@@ -128,6 +134,14 @@ void HalLink::set(const std::string& name, const std::string& value) {
   std::string out;
   if (halcmd("setp " + name + " " + value, &out) != 0)
     throw BackendError("cannot set HAL " + name + " to " + value + " (halcmd: " + out + ")");
+}
+
+void HalLink::net(const std::string& signal, const std::string& pin) {
+  require_hal_name(signal);
+  require_hal_name(pin);
+  std::string out;
+  if (halcmd("net " + signal + " " + pin, &out) != 0)
+    throw BackendError("cannot net HAL pin " + pin + " to signal " + signal + " (halcmd: " + out + ")");
 }
 
 std::int64_t HalLink::thread_period_ns(const std::string& name) {

@@ -38,8 +38,9 @@ struct HalFeedback {  // one sampler sample
 
 class HalLink {
  public:
-  // hal_init(component), attaches both FIFOs (checking their types), hal_ready. Throws
-  // BackendError with one line naming what is missing.
+  // hal_init(component), attaches both FIFOs (checking their types), exports the input pin
+  // <component>.estop (bit: TRUE = e-stop pressed; net it to the machine's e-stop chain), hal_ready.
+  // Throws BackendError with one line naming what is missing.
   HalLink(const std::string& component, int streamer, int sampler);
   ~HalLink();
   HalLink(const HalLink&) = delete;
@@ -49,9 +50,12 @@ class HalLink {
   int depth();                      // samples queued in the streamer FIFO
   int capacity();
   bool read(HalFeedback* f);        // false when no sample is waiting
+  bool estop() const;               // the <component>.estop pin; any thread
 
   // halcmd getp NAME (pins and parameters); throws BackendError naming the pin when absent.
   static std::string get(const std::string& name);
+  // halcmd net SIGNAL PIN (adds the pin to the signal); throws BackendError with halcmd's message.
+  static void net(const std::string& signal, const std::string& pin);
   // halcmd setp NAME VALUE; throws BackendError with halcmd's message.
   static void set(const std::string& name, const std::string& value);
   // The period of HAL thread `name` in ns; throws BackendError when there is no such thread.

@@ -71,6 +71,7 @@ HalServoExecutor::HalServoExecutor(Clock& clock, HalServoConfig config)
   if (have != want)
     throw BackendError("HAL thread " + config_.servo_thread + " has period " + std::to_string(have) +
                        " ns, expected " + std::to_string(want) + " ns (hal/servo_period)");
+  if (!config_.estop_signal.empty()) HalLink::net(config_.estop_signal, config_.component + ".estop");
   const std::string& g = config_.stepgen;
   for (const char* pin : {"position-cmd", "position-fb", "counts", "enable"}) HalLink::get(g + "." + pin);
   const DriveConfig& d = config_.drive;
@@ -97,6 +98,8 @@ HalServoExecutor::HalServoExecutor(Clock& clock, HalServoConfig config)
   if (!link_->write({last_cmd_x_, false, false, next_tick_++}))
     throw BackendError("HAL stream streamer." + std::to_string(config_.streamer) + " is full");
 }
+
+bool HalServoExecutor::estop_pin() const { return link_->estop(); }
 
 HalServoExecutor::~HalServoExecutor() {
   if (thread_.joinable()) {

@@ -108,6 +108,18 @@ bool StageDriver::estop_latched() const {
   return estop_;
 }
 
+std::string StageDriver::describe(Refusal why) const {
+  switch (why) {
+    case Refusal::kNone: return "";
+    case Refusal::kBusy: return "busy: executing '" + active_id() + "'; cancel it or wait";
+    case Refusal::kEStop: return "e-stop latched (" + estop_reason() + "); call ~reset";
+    case Refusal::kPositionUnknown:
+      return "the position is unknown (not homed since start-up); home the carriage and call ~assert_position";
+    case Refusal::kDisabled: break;
+  }
+  return "the drive is disabled; call ~enable first";
+}
+
 std::string StageDriver::estop_reason() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return estop_reason_;

@@ -8,7 +8,9 @@
 //      asserted (a loaded VM); a move_to at 1e-9 mm/s is refused naming max_move_duration;
 //   3. a capture goal out of bounds is rejected; a cancel during deblurring ends RL early;
 //   4. a client that stops its heartbeat mid-move has the move stopped; a driver started with
-//      its position unknown refuses moves until ~assert_position.
+//      its position unknown refuses moves until ~assert_position;
+//   5. the e-stop input (the mock's simulated button, ~mock/estop) stops a move_to and latches
+//      the driver: moves and ~reset are refused while it is pressed, ~reset clears it after.
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/client/simple_action_client.h>
@@ -16,6 +18,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
+#include <std_msgs/Bool.h>
 #include <std_msgs/Empty.h>
 #include <std_srvs/Trigger.h>
 
@@ -566,6 +569,45 @@ TEST_F(Robustness, AnUnhomedDriverRefusesMovesUntilThePositionIsAsserted) {
   const MoveTo::Response moved = move_to(5.0, 0, "unhomed/stage_driver");
   EXPECT_TRUE(moved.success) << moved.message;
   EXPECT_NEAR(moved.final_position, 5.0, 0.01);
+}
+
+TEST_F(Robustness, TheEStopStopsAMoveAndLatchesUntilReset) {
+  const std::string ns = "unhomed/stage_driver";
+  AssertPosition a;
+  a.request.position = 0.0;
+  ASSERT_TRUE(ros::service::call(ns + "/assert_position", a));
+  ASSERT_TRUE(a.response.success) << a.response.message;
+  ros::Publisher button = nh_->advertise<std_msgs::Bool>(ns + "/mock/estop", 1, true);
+  const auto t0 = SteadyClock::now();
+  while (button.getNumSubscribers() == 0 && seconds_since(t0) < 10) ros::WallDuration(0.05).sleep();
+  ASSERT_GT(button.getNumSubscribers(), 0u) << ns << "/mock/estop has no subscriber (estop/source mock)";
+  const auto press = [&](bool on) {
+    std_msgs::Bool m;
+    m.data = on;
+    button.publish(m);
+  };
+  auto move = std::async(std::launch::async, [&] { return move_to(100.0, 20.0, ns); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const auto t_press = SteadyClock::now();
+  press(true);
+  ASSERT_EQ(move.wait_for(std::chrono::seconds(30)), std::future_status::ready);
+  const MoveTo::Response r = move.get();
+  std::printf("e-stop pressed 1 s into move_to 100 mm at 20 mm/s: move_to returned %.3f s later at "
+              "%.3f mm: %s\n", seconds_since(t_press), r.final_position, r.message.c_str());
+  EXPECT_FALSE(r.success) << "the move ran to its end: " << r.message;
+  EXPECT_LT(r.final_position, 60.0);
+  EXPECT_GT(r.final_position, 5.0);
+  const MoveTo::Response refused = move_to(0.0, 0, ns);
+  EXPECT_FALSE(refused.success);
+  EXPECT_NE(refused.message.find("e-stop latched"), std::string::npos) << refused.message;
+  const std_srvs::Trigger::Response held = trigger(ns + "/reset");
+  EXPECT_FALSE(held.success) << "reset while the button is still pressed: " << held.message;
+  press(false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // > a few poll periods
+  const std_srvs::Trigger::Response reset = trigger(ns + "/reset");
+  EXPECT_TRUE(reset.success) << reset.message;
+  const MoveTo::Response back = move_to(0.0, 0, ns);
+  EXPECT_TRUE(back.success) << back.message;
 }
 
 }  // namespace

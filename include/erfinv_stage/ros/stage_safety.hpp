@@ -12,10 +12,13 @@
 //                             refused and joint_states carries NaN
 //   topic   ~heartbeat        std_msgs/Empty: a client's heartbeat (StageDriverClient sends it
 //                             while it waits for a move); ~heartbeat_timeout (StageDriver)
-// With ~estop/offset >= 0 an EStopMonitor polls that gpiod input line (estop_monitor.hpp).
+// An EStopMonitor (estop_monitor.hpp) polls the e-stop input of ~estop/source: a gpiod input line
+// (~estop/offset), the HAL component's estop pin (backend hal), or, on the mock, a simulated
+// button pressed and released by std_msgs/Bool on ~mock/estop.
 #pragma once
 
 #include <ros/ros.h>
+#include <std_msgs/Bool.h>
 #include <std_msgs/Empty.h>
 #include <std_srvs/Trigger.h>
 
@@ -31,6 +34,7 @@
 namespace erfinv_stage {
 
 struct EStopConfig {
+  std::string source = "none";  // none, gpiod (chip, offset), hal (a pin), mock (~mock/estop)
   std::string chip = "gpiochip0";
   int offset = -1;           // -1: no e-stop input
   bool active_low = true;    // pressed = low (normally closed to ground)
@@ -41,10 +45,11 @@ struct EStopConfig {
 class StageSafety {
  public:
   using Log = std::function<void(const std::string&)>;
-  // travel_min/max (mm) bound ~assert_position. Throws BackendError when the e-stop line cannot
-  // be opened. `driver` must outlive this.
+  // travel_min/max (mm) bound ~assert_position. `hal_estop` reads the HAL pin (source hal).
+  // Throws BackendError when the e-stop line cannot be opened. `driver` must outlive this.
   StageSafety(const ros::NodeHandle& pnh, StageDriver& driver, double travel_min,
-              double travel_max, const EStopConfig& estop, Log warn);
+              double travel_max, const EStopConfig& estop, Log warn,
+              std::function<bool()> hal_estop = nullptr);
   ~StageSafety();
 
   bool has_estop_input() const { return static_cast<bool>(monitor_); }
@@ -63,10 +68,11 @@ class StageSafety {
   double travel_min_, travel_max_;
   Log warn_;
   std::unique_ptr<EStopInput> estop_input_;
+  SettableEStop* simulated_ = nullptr;  // source mock: the input ~mock/estop sets
   std::unique_ptr<EStopMonitor> monitor_;
   CallbackThread thread_;  // before the servers: they are shut down first
   ros::ServiceServer stop_srv_, disable_srv_, enable_srv_, reset_srv_, assert_srv_;
-  ros::Subscriber heartbeat_sub_;
+  ros::Subscriber heartbeat_sub_, mock_estop_sub_;
 };
 
 }  // namespace erfinv_stage

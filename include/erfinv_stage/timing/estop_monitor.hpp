@@ -23,6 +23,32 @@ class EStopInput {
   virtual bool active() = 0;
 };
 
+// An input read by a function: a HAL pin of the driver's component (backend hal).
+class ReadEStop : public EStopInput {
+ public:
+  ReadEStop(std::string name, std::function<bool()> read) : name_(std::move(name)), read_(std::move(read)) {}
+  std::string name() const override { return name_; }
+  bool active() override { return read_(); }
+
+ private:
+  std::string name_;
+  std::function<bool()> read_;
+};
+
+// An input whose state is set from outside: the mock backend's simulated e-stop button (the
+// stage driver's ~mock/estop topic), or a test's. Any thread.
+class SettableEStop : public EStopInput {
+ public:
+  explicit SettableEStop(std::string name) : name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  bool active() override { return pressed_.load(); }
+  void set(bool pressed) { pressed_.store(pressed); }
+
+ private:
+  std::string name_;
+  std::atomic<bool> pressed_{false};
+};
+
 // An input line of a GPIO chip (libgpiod v1, gpiod_line_request_input); `active_low`: a low
 // level is the pressed state (the usual normally-closed wiring to ground). Throws BackendError
 // naming the chip, the offset and the OS error.

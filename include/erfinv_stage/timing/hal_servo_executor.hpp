@@ -45,6 +45,7 @@ struct HalServoConfig {
   int streamer = 0, sampler = 0;            // FIFO numbers (streamer.N, sampler.N)
   std::string stepgen = "stepgen.0";        // the stepgen the stream drives
   std::string servo_thread = "servo";       // its period must be sampling.period
+  std::string estop_signal;                 // HAL signal netted to <component>.estop ("": none)
   ServoSampling sampling;                   // T, position lead, interpolation bound
   double lead_time = 0.05;                  // s of samples queued ahead
   double stop_deceleration = 1000;          // mm/s^2, stop ramps
@@ -83,6 +84,8 @@ class HalServoExecutor : public MotionExecutor {
   std::vector<std::pair<std::string, std::string>> status() const override;
 
   const HalServoConfig& config() const { return config_; }
+  // The component's e-stop input pin (<component>.estop, TRUE = pressed). Any thread.
+  bool estop_pin() const;
   // Per servo tick of the last job (from its first sample on), from the sampler: plan time of
   // the tick, executed position (counts), the planned position x(t) of the stream sample
   // played, the trigger pin, the time since the previous tick. For tests and benchmarks.

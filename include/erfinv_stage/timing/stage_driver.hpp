@@ -89,6 +89,8 @@ class StageDriver {
     Ticket ticket = 0;  // 0: not queued (refused, or nothing to do)
     Refusal refused = Refusal::kNone;
   };
+  // Why a submission was refused and what the user does about it (names the ~ services).
+  std::string describe(Refusal why) const;
   using Log = std::function<void(const std::string&)>;
 
   // `home`: the carriage's grid, count 0 at the home position (homed). The backend (or

@@ -5,13 +5,17 @@
 
 #include <optional>
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <future>
 #include <memory>
+#include <thread>
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/timing/capture_job.hpp"
 #include "erfinv_stage/timing/drive_backend.hpp"
+#include "erfinv_stage/timing/estop_monitor.hpp"
 #include "erfinv_stage/timing/hal_servo_executor.hpp"
 #include "erfinv_stage/timing/stage_driver.hpp"
 #include "hal_session.hpp"
@@ -254,6 +258,31 @@ TEST_F(HalBackend, StartUpFailsNamingWhatIsMissing) {
   } catch (const BackendError& e) {
     EXPECT_NE(std::string(e.what()).find("stepgen.3.position-cmd"), std::string::npos) << e.what();
   }
+}
+
+// The component's e-stop pin, netted at start-up to a signal the .hal file drives (here set by
+// hand, as the e-stop chain would), stops a running move through the EStopMonitor and latches.
+TEST_F(HalBackend, TheEStopPinIsNettedToItsSignalAndLatchesTheDriver) {
+  const auto halcmd = [](const std::string& args) { return std::system(("halcmd -s " + args + " >/dev/null 2>&1").c_str()); };
+  halcmd("newsig erfinv-test-estop bit");  // may exist from an earlier run of this suite
+  ASSERT_EQ(halcmd("sets erfinv-test-estop 0"), 0);
+  HalServoConfig c = hal_config(hal_setup());
+  c.estop_signal = "erfinv-test-estop";
+  MonotonicClock clock;
+  HalServoExecutor hal(clock, c);
+  EXPECT_FALSE(hal.estop_pin());
+  StageDriver driver(hal, clock, hal_setup().drive.grid(0.0), StageDriverConfig{0.01, 0.005, true});
+  driver.set_enabled(true);
+  ReadEStop input("HAL pin estop", [&hal] { return hal.estop_pin(); });
+  EStopMonitor monitor(input, driver, 0.001);
+  ASSERT_EQ(halcmd("sets erfinv-test-estop 1"), 0);
+  for (int i = 0; i < 200 && !driver.estop_latched(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_TRUE(hal.estop_pin());
+  EXPECT_TRUE(driver.estop_latched()) << "the monitor did not see the pin within 1 s";
+  EXPECT_FALSE(monitor.reset().empty()) << "reset while the pin is still TRUE";
+  ASSERT_EQ(halcmd("sets erfinv-test-estop 0"), 0);
+  EXPECT_TRUE(monitor.reset().empty());
+  EXPECT_FALSE(driver.estop_latched());
 }
 
 // No session (the lock keeps erfinv_hal sessions out): a clear start-up error. In a fresh
