@@ -22,7 +22,8 @@ tau: 0.5
 # Window half-length gamma, mm, in [0.01, 60] (dynamic_reconfigure: gamma).
 gamma: 3.0
 # Entry speed v_e, mm/s, in [0, 2000] (dynamic_reconfigure: entry_speed). erfinv needs
-# v_e > 2 gamma / tau (12 mm/s here). 0: use delta instead.
+# v_e > 2 gamma / tau (12 mm/s here); profile optimal may enter slower (the fastest it may
+# use). 0: use delta instead.
 entry_speed: 50.0
 # Gaussian RTD sigma delta, mm (>= 0; 0: solved from entry_speed).
 delta: 0.0

@@ -83,7 +83,7 @@ void add_capture_options(po::options_description& d, Options& o) {
       ("tau", po::value(&p.tau)->default_value(p.tau), "exposure duration, s")
       ("gamma", po::value(&p.gamma)->default_value(p.gamma), "window half-length, mm")
       ("entry-speed", po::value(&p.entry_speed)->default_value(p.entry_speed),
-       "speed at the window edges v_e, mm/s")
+       "speed at the window edges v_e, mm/s (optimal: the fastest it may enter at)")
       ("delta", po::value<double>(), "Gaussian RTD width, mm (instead of --entry-speed)")
       ("paper-timing", po::bool_switch(&o.request.paper_timing),
        "the paper's constant v_e outside the window (reproduces Table I's t_f; not executable)");
@@ -331,6 +331,7 @@ void print_recommendation_json(std::ostream& os, const Recommendation& r) {
     const Candidate& c = r.candidates[i];
     os << (i ? ", " : "") << "{\"profile\": " << json_string(c.profile)
        << ", \"entry_speed_mm_s\": " << json_number(c.entry_speed)
+       << ", \"window_entry_speed_mm_s\": " << json_number(c.feasible ? c.window_entry_speed : NAN)
        << ", \"feasible\": " << (c.feasible ? "true" : "false")
        << ", \"binding\": " << json_string(c.binding) << ", \"nearest\": " << json_string(c.nearest)
        << ", \"reason\": " << json_string(c.reason)

@@ -123,12 +123,20 @@ def main():
                                   f"infeasible too (no test)")
                             continue
                         diff = t["mean_difference"] if t["a"] == "optimal" else -t["mean_difference"]
-                        beats = diff < 0 and t["p_two_sided"] is not None and t["p_two_sided"] < 0.05
+                        p = t["p_two_sided"]
+                        # The same window (optimal's optimum is the fixed profile itself): every
+                        # image restores identically, t is undefined.
+                        same = diff == 0 and not t["std_difference"]
+                        beats = diff < 0 and p is not None and p < 0.05
+                        tt = t["t"] if t["t"] is None or t["a"] == "optimal" else -t["t"]
+                        verdict = ("TIES (the same window)" if same else
+                                   "beats" if beats else "DOES NOT BEAT")
                         print(f"   {boundary:9s} {config_label(r)}: dwell infeasible; optimal - {other} "
-                              f"= {diff:.3e} (n {t['n']}, t {t['t'] if t['a'] == 'optimal' else -t['t']:.3g}, "
-                              f"p {t['p_two_sided']:.3g}) {'beats' if beats else 'DOES NOT BEAT'}")
+                              f"= {diff:.3e} (n {t['n']}, t {'-' if tt is None else f'{tt:.3g}'}, "
+                              f"p {'-' if p is None else f'{p:.3g}'}) {verdict}")
                         if not beats and name not in a.picks_only:
-                            failures.append(f"{name} {boundary} {config_label(r)}: optimal does not beat {other}")
+                            failures.append(f"{name} {boundary} {config_label(r)}: optimal does not beat "
+                                            f"{other}" + (" (the same window)" if same else ""))
             print(f"   {boundary:9s}: recommend within {100 * a.tolerance:g} % of the best feasible "
                   f"candidate in {within} of {total} configurations")
             if a.markdown:

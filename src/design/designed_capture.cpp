@@ -32,13 +32,14 @@ DesignedCapture design_capture(const CaptureRequest& request, const DesignSettin
     o.px_per_mm = s.px_per_mm;
     o.t_final_max = s.t_final_max;
     o.model = s.model;
+    o.free_entry = true;  // entry_speed is the fastest it may enter at
     const OptimalRtd designed = design_optimal_rtd(o);
     out.request.profile = designed.spec;
-    char buf[256];
+    char buf[320];
     std::snprintf(buf, sizeof buf,
-                  "optimal at %.4g mm/s: predicted MSE %.4g, window acceleration bound %.4g "
-                  "mm/s^2, active: %s",
-                  request.profile.entry_speed, designed.predicted.mse,
+                  "optimal at %.4g mm/s (entered at %.4g): predicted MSE %.4g, window "
+                  "acceleration bound %.4g mm/s^2, active: %s",
+                  request.profile.entry_speed, designed.entry_speed, designed.predicted.mse,
                   designed.acceleration_bound, designed.active.c_str());
     out.summary = buf;
     return out;

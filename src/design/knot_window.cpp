@@ -7,19 +7,18 @@
 
 namespace erfinv_stage {
 
-KnotWindow::KnotWindow(double gamma, double entry_speed, int segments)
-    : gamma_(gamma), n_(segments), v_(segments + 1, entry_speed), time_(segments + 1, 0.0) {
+KnotWindow::KnotWindow(double gamma, int segments)
+    : gamma_(gamma), n_(segments), v_(segments + 1, 1.0), time_(segments + 1, 0.0) {
   require_positive("gamma", gamma);
-  require_positive("entry_speed", entry_speed);
   require_at_least("segments", segments, 1);
 }
 
 void KnotWindow::set(const std::vector<double>& x) {
-  if (x.size() != static_cast<std::size_t>(n_ + 1))
+  if (x.size() != static_cast<std::size_t>(n_ + 2))
     throw InvalidArgument("knot window variables", double(x.size()),
-                          "must be " + std::to_string(n_ + 1));
+                          "must be " + std::to_string(n_ + 2));
   crawl_time_ = std::max(0.0, x[0]);
-  for (int i = 0; i < n_; ++i) v_[i] = x[1 + i];
+  for (int i = 0; i <= n_; ++i) v_[i] = x[1 + i];
   c_ = std::min(v_[0] * crawl_time_, gamma_);
   time_[0] = crawl_time_;
   const double h = (gamma_ - c_) / n_;

@@ -1,7 +1,7 @@
 // The RTD optimiser's parameterisation of a symmetric exposure window (internal to design),
 // optimal_rtd.hpp describes it: a crawl over [0, c] at v_0 for a time T (c = v_0 T), then knots
-// y_i = c + (gamma - c) i / n with speeds v_i, v_n the entry speed, constant acceleration
-// between knots. Closed forms for its time, CDF and accelerations; spec() writes it as the
+// y_i = c + (gamma - c) i / n with speeds v_i, v_n the entry (and, mirrored, exit) speed,
+// constant acceleration between knots. Closed forms for its time, CDF and accelerations; spec() writes it as the
 // profile "optimal".
 #pragma once
 
@@ -13,10 +13,10 @@ namespace erfinv_stage {
 
 class KnotWindow {
  public:
-  KnotWindow(double gamma, double entry_speed, int segments);
+  KnotWindow(double gamma, int segments);
 
   int segments() const { return n_; }
-  // x = {T (s), v_0, ..., v_{n-1} (mm/s)}: n + 1 values, all finite, speeds > 0.
+  // x = {T (s), v_0, ..., v_n (mm/s)}: n + 2 values, all finite, speeds > 0.
   void set(const std::vector<double>& x);
 
   double gamma() const { return gamma_; }

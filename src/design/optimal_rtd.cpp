@@ -21,18 +21,23 @@ constexpr double kMargin = 1e-7;
 // Feasibility of an optimiser's answer: scaled constraint violation.
 constexpr double kTolerance = 1e-8;
 
-// Everything the callbacks need. Variables are scaled: z_0 = T / (tau / 2), z_{1+i} = v_i / v_e.
+// Everything the callbacks need. Variables are scaled: z_0 = T / (tau / 2), z_{1+i} = v_i / v_e
+// (i = 0 .. n-1) and, with a free entry, z_{n+1} = v_n / v_e (else v_n = v_e).
 struct Problem {
   double tau, gamma, v_e, a, px_per_mm;
+  bool free_entry;
   const RestorationErrorPredictor* predictor;
   mutable KnotWindow window;
   double objective_step = 1e-6;  // forward-difference step of the objective
   mutable int evaluations = 0;
 
+  unsigned dimension() const { return window.segments() + (free_entry ? 2 : 1); }
   std::vector<double> unscaled(const double* z) const {
-    std::vector<double> x(window.segments() + 1);
+    const int n = window.segments();
+    std::vector<double> x(n + 2);
     x[0] = z[0] * tau / 2;
-    for (int i = 1; i <= window.segments(); ++i) x[i] = z[i] * v_e;
+    for (int i = 1; i <= n; ++i) x[i] = z[i] * v_e;
+    x[n + 1] = free_entry ? z[n + 1] * v_e : v_e;
     return x;
   }
   void set(const double* z) const { window.set(unscaled(z)); }
@@ -115,24 +120,72 @@ double violation(const Problem& p, const std::vector<double>& z) {
   return worst;
 }
 
+// Starts are built with n + 2 scaled values (the entry speed last); with a fixed entry the
+// last is dropped (it is v_e).
+std::vector<double> variables(const Problem& p, std::vector<double> z) {
+  z.resize(p.dimension());
+  return z;
+}
+
 // Speeds v_i = sqrt(v0^2 + (v_e^2 - v0^2) i / n): one constant acceleration from v_0 to v_e.
 std::vector<double> ramp(const Problem& p, double v0, double crawl_time) {
   const int n = p.window.segments();
-  std::vector<double> z(n + 1);
+  std::vector<double> z(n + 2, 1.0);
   z[0] = crawl_time / (p.tau / 2);
   for (int i = 0; i < n; ++i)
     z[1 + i] = std::sqrt(v0 * v0 + (p.v_e * p.v_e - v0 * v0) * double(i) / n) / p.v_e;
   return z;
 }
 
-// Starting shapes: a constant deceleration to the slowest allowed speed with a crawl filling
-// tau (or to the speed that fills tau without one); a late stop at the acceleration bound
-// (cruise at v_e, brake at a, crawl) when that fits; a box core (ramp at the bound to one
-// constant speed); and erfinv's and parabolic_rtd's own speeds where they exist at v_e (so the
-// optimum is never worse than theirs).
+// A fixed profile's speeds at the knots, entered at its own entry speed (linear and parabolic
+// have their own; the others follow v_e). A rest at x_eps (dwell, parabolic) becomes the
+// crawl, lasting what the moving part leaves of tau. Empty when the profile does not exist
+// here, or (free entry) its entry speed is outside [v_lo, v_e].
+std::vector<double> sampled(const Problem& p, const std::string& name, double v_lo) {
+  ProfileSpec spec;
+  spec.name = name;
+  spec.tau = p.tau;
+  spec.gamma = p.gamma;
+  spec.entry_speed = p.v_e;
+  std::shared_ptr<const ExposureProfile> profile;
+  try {
+    profile = make_profile(spec);
+  } catch (const InvalidArgument&) {  // not at this entry speed
+    return {};
+  }
+  const double entry = profile->entry_speed();
+  if (p.free_entry ? !(entry >= v_lo && entry <= p.v_e * (1 + 1e-12))
+                   : std::fabs(entry - p.v_e) > 1e-9 * p.v_e)
+    return {};
+  const int n = p.window.segments();
+  std::vector<double> z(n + 2, 0.0);
+  for (int i = 0; i <= n; ++i) {
+    const double v = 1.0 / profile->residence_density(p.gamma * double(i) / n);  // tau_r = 1 / v
+    if (!std::isfinite(v)) return {};
+    z[1 + i] = std::max(v, v_lo) / p.v_e;
+  }
+  z[n + 1] = std::min(entry, p.v_e) / p.v_e;
+  if (z[1] * p.v_e <= v_lo) {  // it rests: the crawl fills the window (duration rises with T)
+    std::vector<double> x = variables(p, z);
+    const auto d = [&](double t) { x[0] = t; return p.duration(x.data()); };
+    double lo = 0, hi = 1;
+    if (d(lo) < 0 && d(hi) > 0)
+      for (int it = 0; it < 80; ++it) ((d(0.5 * (lo + hi)) < 0) ? lo : hi) = 0.5 * (lo + hi);
+    z[0] = 0.5 * (lo + hi);
+  }
+  return z;
+}
+
+// Starting shapes, entered at v_e: a constant deceleration to the slowest allowed speed with a
+// crawl filling tau (or to the speed that fills tau without one); a late stop at the
+// acceleration bound (cruise at v_e, brake at a, crawl) when that fits; a box core (ramp at the
+// bound to one constant speed). Then every fixed candidate that exists here (linear,
+// parabolic, erfinv, parabolic_rtd, dwell) at its own speeds: those within the family (linear,
+// parabolic, dwell: constant accelerations) are feasible points, so the optimum is never worse.
 std::vector<std::vector<double>> starts(const Problem& p, double v_lo) {
   std::vector<std::vector<double>> out;
   const double half = p.tau / 2, g = p.gamma, v_e = p.v_e;
+  const int n = p.window.segments();
   if (2 * g / (v_e + v_lo) <= half && v_e > v_lo) {
     // T + 2 (g - v_lo T) / (v_e + v_lo) = half.
     const double t = (half - 2 * g / (v_e + v_lo)) * (v_e + v_lo) / (v_e - v_lo);
@@ -143,8 +196,7 @@ std::vector<std::vector<double>> starts(const Problem& p, double v_lo) {
   const double brake = (v_e * v_e - v_lo * v_lo) / (2 * p.a);
   const double moving = (g - brake) / v_e + (v_e - v_lo) / p.a;
   if (brake < g && moving < half) {
-    const int n = p.window.segments();
-    std::vector<double> z(n + 1);
+    std::vector<double> z(n + 2, 1.0);
     z[0] = (half - moving) / half;
     const double c = v_lo * (half - moving);
     for (int i = 0; i < n; ++i) {
@@ -164,31 +216,18 @@ std::vector<std::vector<double>> starts(const Problem& p, double v_lo) {
   if (half_time(lo) > half && half_time(hi) < half) {
     for (int k = 0; k < 100; ++k) ((half_time(0.5 * (lo + hi)) > half) ? lo : hi) = 0.5 * (lo + hi);
     const double vc = hi, d = std::fabs(v_e * v_e - vc * vc) / (2 * p.a);
-    const int n = p.window.segments();
-    std::vector<double> z(n + 1, vc / v_e);
+    std::vector<double> z(n + 2, vc / v_e);
     z[0] = 0;
+    z[n + 1] = 1;
     for (int i = 0; i < n; ++i) {
       const double y = g * double(i) / n, into = y - (g - d);  // distance into the ramp
       if (into > 0) z[1 + i] = std::sqrt(vc * vc + (v_e * v_e - vc * vc) * into / d) / v_e;
     }
     out.push_back(z);
   }
-  // The fixed profiles that follow the entry speed, where they exist: their speeds at the knots.
-  for (const char* name : {"erfinv", "parabolic_rtd"}) {
-    ProfileSpec spec;
-    spec.name = name;
-    spec.tau = p.tau;
-    spec.gamma = g;
-    spec.entry_speed = v_e;
-    try {
-      const auto profile = make_profile(spec);
-      const int n = p.window.segments();
-      std::vector<double> z(n + 1, 0.0);
-      for (int i = 0; i < n; ++i)
-        z[1 + i] = 1.0 / (profile->residence_density(g * double(i) / n) * v_e);
-      out.push_back(z);
-    } catch (const InvalidArgument&) {  // not at this entry speed
-    }
+  for (const char* name : {"linear", "parabolic", "erfinv", "parabolic_rtd", "dwell"}) {
+    std::vector<double> z = sampled(p, name, v_lo);
+    if (!z.empty()) out.push_back(z);
   }
   return out;
 }
@@ -253,13 +292,15 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
   const double a = window_acceleration_bound(lim, tau, gamma, v_e) * (1 - kMargin);
   const double v_lo = std::max(lim.v_min * (1 + kMargin), crawl);
   const double v_hi = lim.v_max > 0 ? lim.v_max * (1 - kMargin) : HUGE_VAL;
-  Problem p{tau, gamma, v_e, a, req.px_per_mm, &predictor, KnotWindow(gamma, v_e, n)};
+  Problem p{tau, gamma, v_e, a, req.px_per_mm, req.free_entry, &predictor, KnotWindow(gamma, n)};
   if (req.model.boundary != RlBoundary::Symmetric) p.objective_step = 1e-4;
 
-  std::vector<double> lower(n + 1), upper(n + 1);
+  // The speeds within [v_lo, v_hi]; a free entry speed within [v_lo, v_e].
+  const unsigned dim = p.dimension();
+  std::vector<double> lower(dim, v_lo / v_e), upper(dim, v_hi / v_e);
   lower[0] = 0;
   upper[0] = 1;
-  for (int i = 1; i <= n; ++i) lower[i] = v_lo / v_e, upper[i] = v_hi / v_e;
+  if (req.free_entry) upper[n + 1] = 1;
 
   std::vector<double> best;
   double best_f = std::numeric_limits<double>::infinity();
@@ -268,10 +309,10 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
   // objective: the PSF is pixel-sampled).
   for (std::size_t k = 0; k <= points.size(); ++k) {
     if (k == points.size() && best.empty()) break;
-    std::vector<double> z = k < points.size() ? points[k] : best;
-    for (int i = 0; i <= n; ++i) z[i] = std::clamp(z[i], lower[i], upper[i]);
+    std::vector<double> z = k < points.size() ? variables(p, points[k]) : best;
+    for (unsigned i = 0; i < dim; ++i) z[i] = std::clamp(z[i], lower[i], upper[i]);
     fit_duration(p, z, lower, upper);
-    nlopt::opt opt(nlopt::LD_SLSQP, n + 1);
+    nlopt::opt opt(nlopt::LD_SLSQP, dim);
     opt.set_lower_bounds(lower);
     opt.set_upper_bounds(upper);
     opt.set_min_objective(objective_cb, &p);
@@ -307,6 +348,7 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
   out.spec = p.window.spec(tau);
   out.acceleration_bound = window_acceleration_bound(lim, tau, gamma, v_e);
   out.active = active_limits(p, lim, v_lo);
+  out.entry_speed = p.window.speed(n);
   out.evaluations = p.evaluations;
   CaptureRequest planned = req.capture;
   planned.profile = out.spec;
@@ -314,7 +356,8 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
   if (req.t_final_max > 0 && out.plan.t_final > req.t_final_max)
     throw InvalidArgument("t_final", out.plan.t_final,
                           "exceeds t_final_max = " + number(req.t_final_max) + " s (the move at "
-                          "entry speed " + number(v_e) + " mm/s; a faster entry shortens it)",
+                          "entry speed " + number(out.entry_speed) +
+                              " mm/s; a faster entry shortens it)",
                           req.t_final_max);
   out.predicted = predictor.predict(psf_from_profile(*out.plan.profile, req.px_per_mm).kernel);
   return out;

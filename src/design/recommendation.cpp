@@ -38,6 +38,7 @@ Candidate evaluate(const RecommendationRequest& r, const RestorationErrorPredict
       o.px_per_mm = r.px_per_mm;
       o.t_final_max = r.t_final_max;
       o.model = predictor.model();
+      o.free_entry = true;  // it may enter slower than v_e: never worse than linear, say
       OptimalRtd designed = design_optimal_rtd(o);
       c.spec = designed.spec;
       plan = designed.plan;
@@ -51,7 +52,8 @@ Candidate evaluate(const RecommendationRequest& r, const RestorationErrorPredict
     }
     c.feasible = true;
     c.window = plan.profile;
-    if (!follows_entry_speed(name)) c.entry_speed = plan.profile->entry_speed();
+    c.window_entry_speed = plan.profile->entry_speed();
+    if (!follows_entry_speed(name)) c.entry_speed = c.window_entry_speed;
     c.t_final = plan.t_final;
     c.peak_accel = plan.peak_accel;
     c.peak_accel_window = plan.peak_accel_window;
@@ -87,8 +89,11 @@ std::string binding_limit(const InvalidArgument& e) {
 }
 
 std::string candidate_label(const Candidate& c) {
-  return follows_entry_speed(c.profile) ? c.profile + " at " + g4(c.entry_speed) + " mm/s"
-                                        : c.profile;
+  if (!follows_entry_speed(c.profile)) return c.profile;
+  std::string s = c.profile + " at " + g4(c.entry_speed) + " mm/s";
+  if (c.feasible && std::fabs(c.window_entry_speed - c.entry_speed) > 1e-3 * c.entry_speed)
+    s += " (entered at " + g4(c.window_entry_speed) + ")";
+  return s;
 }
 
 Recommendation recommend(const RecommendationRequest& r) {

@@ -4,10 +4,13 @@
 // Parameterisation (half window, mirrored): a crawl over [0, c] at speed v_0 (c = v_0 T, a
 // near-rest at x_eps when v_0 is tiny: a stop), then n + 1 knots y_i = c + (gamma - c) i / n
 // with speeds v_i (v_n = the entry speed), joined at constant acceleration (v^2 linear in y):
-// positive linear-B-spline coefficients of v^2 over the window. Variables T and v_0 .. v_{n-1};
-// NLopt's SLSQP with forward-difference gradients, from several starting shapes (a constant
-// deceleration; a late stop at the acceleration bound; a box core; erfinv's and parabolic_rtd's
-// own speeds, so the optimum is never worse than theirs), then once more from the best.
+// positive linear-B-spline coefficients of v^2 over the window. Variables T and v_0 .. v_{n-1},
+// and with free_entry v_n in [v_min, v_e] too (the window may be entered slower than
+// requested: linear's constant speed, say, where v_min leaves little else). NLopt's SLSQP with
+// forward-difference gradients, from several starting shapes (a constant deceleration; a late
+// stop at the acceleration bound; a box core; every fixed candidate at its own speeds: linear,
+// parabolic and dwell lie in the family, so the optimum is never worse than those, and erfinv's
+// and parabolic_rtd's speeds at the knots), then once more from the best.
 // Constraints: the window lasts tau (equality); |acceleration| <= a on every segment (a_max, or
 // without one the stop-and-go profiles' own v_e^2 / (2 gamma), at least parabolic's
 // 8 gamma / tau^2 - so that with nothing binding the optimum is dwell wherever dwell exists);
@@ -33,6 +36,10 @@ struct OptimalRtdRequest {
   double t_final_max = 0;   // s, the whole move's end; 0 = no limit
   RestorationModel model;   // noise, scene, RL settings: what is minimised
   int segments = 0;         // n; 0 = one per pixel of gamma, within [12, 40]
+  // false: the window is entered at profile.entry_speed exactly. true: at any speed in
+  // [v_min, profile.entry_speed] (the window at profile.entry_speed must still exist, so the
+  // errors are those of that speed; the acceleration bound is that speed's).
+  bool free_entry = false;
 };
 
 struct OptimalRtd {
@@ -40,6 +47,7 @@ struct OptimalRtd {
   CapturePlan plan;  // spec planned with the request's geometry and limits
   ErrorPrediction predicted;  // of plan.profile's PSF
   double acceleration_bound = 0;  // the window's a, mm/s^2 (a_max or the default above)
+  double entry_speed = 0;  // mm/s, the window's (profile.entry_speed, or below it: free_entry)
   std::string active;  // limits active at the optimum, e.g. "acceleration bound, rest"
   int evaluations = 0;  // predictor calls
 };

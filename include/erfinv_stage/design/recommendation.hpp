@@ -36,6 +36,9 @@ struct RecommendationRequest {
 struct Candidate {
   std::string profile;
   double entry_speed = 0;  // the requested one; for linear/parabolic their own
+  // The planned window's (feasible only): optimal may enter below entry_speed (free_entry in
+  // optimal_rtd.hpp), the others enter at entry_speed.
+  double window_entry_speed = 0;
   bool feasible = false;
   std::string reason;      // infeasible: the planner's or the optimiser's error (binding limit)
   std::string binding;     // infeasible: the limit that rules it out (binding_limit())
@@ -65,7 +68,7 @@ Recommendation recommend(const RecommendationRequest& request);
 // profile's own range, e.g. erfinv's v_e > 2 gamma / tau).
 std::string binding_limit(const InvalidArgument& error);
 
-// "dwell at 50 mm/s" / "linear".
+// "dwell at 50 mm/s" / "linear" / "optimal at 25 mm/s (entered at 24.01)".
 std::string candidate_label(const Candidate& c);
 
 }  // namespace erfinv_stage

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/psf.hpp"
@@ -31,10 +33,14 @@ double predicted(const OptimalRtdRequest& r, const std::string& name) {
   return RestorationErrorPredictor(r.model).predict(psf_from_profile(*plan.profile, 8).kernel).mse;
 }
 
-// Every limit on the planned move: its peaks, and dense samples inside the window.
-::testing::AssertionResult within_limits(const OptimalRtd& o, const StageLimits& l) {
+// Every limit on the planned move: its peaks, and dense samples inside the window; the travel
+// and t_final_max (0 = none).
+::testing::AssertionResult within_limits(const OptimalRtd& o, const StageLimits& l,
+                                         double t_final_max = 0) {
   const CapturePlan& p = o.plan;
   const double tol = 1e-9;
+  if (t_final_max > 0 && p.t_final > t_final_max)
+    return ::testing::AssertionFailure() << "t_f " << p.t_final << " > " << t_final_max;
   if (l.a_max > 0 && p.peak_accel > l.a_max * (1 + tol))
     return ::testing::AssertionFailure() << "peak accel " << p.peak_accel << " > " << l.a_max;
   if (l.v_max > 0 && p.peak_speed > l.v_max * (1 + tol))
@@ -50,6 +56,9 @@ double predicted(const OptimalRtdRequest& r, const std::string& name) {
     if (in_window && s.v < l.v_min * (1 - 1e-6))
       return ::testing::AssertionFailure() << "v " << s.v << " < v_min at t " << s.t;
     if (s.v < -1e-9) return ::testing::AssertionFailure() << "reverses at t " << s.t;
+    if (s.x < l.travel_min - 1e-9 || s.x > l.travel_max + 1e-9 ||
+        s.x < p.request.x0 - 1e-9 || s.x > p.request.xf + 1e-9)
+      return ::testing::AssertionFailure() << "x " << s.x << " off the travel at t " << s.t;
   }
   if (std::fabs(p.exposure_end - p.exposure_start - 0.5) > 1e-12)
     return ::testing::AssertionFailure() << "window lasts " << p.exposure_end - p.exposure_start;
@@ -159,6 +168,111 @@ TEST(OptimalRtd, BeatsTheFixedProfilesItCompetesWith) {
       EXPECT_LE(o.predicted.mse, fixed * (1 + 1e-3)) << name;
     }
     EXPECT_GE(compared, 1);
+  }
+}
+
+namespace {
+
+// The limit sets of the recommendation study (docs/recommendation.md section 4): unconstrained,
+// a_max 300 and v_min 20 (gamma 6 and 8), at the study's entry speeds where a window entered
+// there exists, both RL boundaries, the held-out photographs' spectrum.
+struct StudyCase {
+  const char* set;
+  double v_e, a_max, v_min, gamma;
+  RlBoundary boundary;
+};
+
+std::vector<StudyCase> study_cases() {
+  std::vector<StudyCase> out;
+  for (RlBoundary b : {RlBoundary::Zero, RlBoundary::Symmetric}) {
+    for (double v : {15.0, 25.0, 50.0}) out.push_back({"unconstrained", v, 0, 0, 3, b});
+    for (double v : {15.0, 20.0, 25.0}) out.push_back({"a_max 300", v, 300, 0, 3, b});
+    out.push_back({"a_max 300", 50, 300, 0, 5, b});
+    out.push_back({"v_min 20", 25, 0, 20, 6, b});
+    out.push_back({"v_min 20", 50, 0, 20, 8, b});
+  }
+  return out;
+}
+
+OptimalRtdRequest study_request(const StudyCase& c) {
+  OptimalRtdRequest r = request(c.v_e, c.gamma);
+  r.capture.limits.a_max = c.a_max;
+  r.capture.limits.v_min = c.v_min;
+  r.model.boundary = c.boundary;
+  r.model.scene.exponent = 2.71, r.model.scene.amplitude = 1.34e-4;
+  r.free_entry = true;
+  return r;
+}
+
+}  // namespace
+
+// With a free entry speed the optimiser's predicted error is at most that of every fixed
+// candidate the same limits allow: linear and parabolic at their own speeds, parabolic_rtd,
+// erfinv and dwell at v_e (the rows of erfinv_experiment and erfinv_plan --recommend). At v_min
+// 20, gamma 6, zero padding, a window entered at exactly 25 mm/s is 0.07 % worse than linear's
+// 24 mm/s: entering slower is what lets it match linear.
+TEST(OptimalRtd, FreeEntryIsNeverWorseThanAFeasibleFixedCandidate) {
+  for (const StudyCase& c : study_cases()) {
+    SCOPED_TRACE(testing::Message() << c.set << ", v_e " << c.v_e << ", gamma " << c.gamma
+                                    << ", RL " << (c.boundary == RlBoundary::Zero ? "zero" : "symmetric"));
+    const OptimalRtdRequest r = study_request(c);
+    const OptimalRtd o = design_optimal_rtd(r);
+    int compared = 0;
+    for (const char* name : {"linear", "parabolic", "parabolic_rtd", "erfinv", "dwell"}) {
+      double fixed;
+      try {
+        fixed = predicted(r, name);
+      } catch (const InvalidArgument&) {
+        continue;  // ruled out by the limits
+      }
+      ++compared;
+      // 1e-5: the optimiser's PSF is rasterised from its CDF in double, the fixed ones' from
+      // their own closed forms; far below the recommendation's 0.1 % tie.
+      EXPECT_LE(o.predicted.mse, fixed * (1 + 1e-5)) << name << ": optimal entered at "
+                                                     << o.entry_speed << " mm/s";
+    }
+    EXPECT_GE(compared, 1);
+  }
+}
+
+// The free-entry designs of the study and a few tighter sets keep every limit on the planned
+// move (peaks and dense samples: a_max, v_max, v_min in the window, travel, t_final_max), enter
+// within [v_min, v_e], and the spec alone rebuilds the plan.
+TEST(OptimalRtd, FreeEntryRespectsEveryLimit) {
+  struct Extra { double v_max, j_max, x0, t_final_max; };
+  std::vector<std::pair<StudyCase, Extra>> cases;
+  for (const StudyCase& c : study_cases())
+    if (c.boundary == RlBoundary::Symmetric) cases.push_back({c, {0, 0, 0, 0}});
+  const auto S = RlBoundary::Symmetric;
+  cases.push_back({{"v_max 30", 20, 300, 0, 3, S}, {30, 0, 0, 0}});
+  cases.push_back({{"v_max 60, j_max", 50, 2000, 0, 3, S}, {60, 1e5, 0, 0}});
+  cases.push_back({{"v_min 20, a_max 1000, short travel", 50, 1000, 20, 6, S}, {0, 0, 50, 0}});
+  cases.push_back({{"a_max 300, t_final_max", 25, 300, 0, 3, S}, {0, 0, 0, 8}});
+  for (const auto& [c, x] : cases) {
+    SCOPED_TRACE(testing::Message() << c.set << ", v_e " << c.v_e << ", gamma " << c.gamma);
+    OptimalRtdRequest r = study_request(c);
+    r.capture.limits.v_max = x.v_max;
+    r.capture.limits.j_max = x.j_max;
+    r.capture.x0 = x.x0;
+    r.capture.limits.travel_min = x.x0;
+    r.capture.limits.travel_max = 120;
+    r.t_final_max = x.t_final_max;
+    OptimalRtd o;
+    try {
+      o = design_optimal_rtd(r);
+    } catch (const InvalidArgument& e) {
+      ADD_FAILURE() << e.what();
+      continue;
+    }
+    EXPECT_TRUE(within_limits(o, r.capture.limits, x.t_final_max));
+    EXPECT_DOUBLE_EQ(o.plan.profile->entry_speed(), o.entry_speed);
+    EXPECT_LE(o.entry_speed, c.v_e * (1 + 1e-12));
+    EXPECT_GE(o.entry_speed, c.v_min);
+    const double a = c.a_max > 0 ? c.a_max : o.acceleration_bound;
+    EXPECT_LE(o.plan.peak_accel_window, a * (1 + 1e-9));
+    CaptureRequest again = r.capture;
+    again.profile = o.spec;
+    EXPECT_DOUBLE_EQ(plan_capture(again).t_final, o.plan.t_final);
   }
 }
 

@@ -84,6 +84,33 @@ TEST(Recommendation, KeepsMovingUnderVMin) {
   EXPECT_EQ(find(r, "parabolic", 0)->binding, "v_min");
 }
 
+// Under v_min 20 at gamma 6 the windows stay near linear's 24 mm/s; the optimal candidate at
+// 25 mm/s may enter slower, so it is never worse than linear (zero padding: a window entered at
+// exactly 25 mm/s was 0.07 % worse) and with symmetric RL it is better.
+TEST(Recommendation, OptimalIsNeverWorseThanLinearUnderVMin) {
+  for (RlBoundary b : {RlBoundary::Zero, RlBoundary::Symmetric}) {
+    SCOPED_TRACE(b == RlBoundary::Zero ? "zero" : "symmetric");
+    RecommendationRequest q = request({25}, 0, 20);
+    q.capture.profile.gamma = 6;
+    q.model.boundary = b;
+    q.model.scene.exponent = 2.71, q.model.scene.amplitude = 1.34e-4;
+    const Recommendation r = recommend(q);
+    const Candidate* opt = find(r, "optimal", 25);
+    const Candidate* lin = find(r, "linear", 0);
+    ASSERT_TRUE(opt && opt->feasible) << (opt ? opt->reason : "");
+    ASSERT_TRUE(lin && lin->feasible);
+    EXPECT_LE(opt->predicted.mse, lin->predicted.mse * (1 + 1e-5));
+    EXPECT_GE(opt->window_entry_speed, 20);
+    EXPECT_LE(opt->window_entry_speed, 25 * (1 + 1e-12));
+    EXPECT_GE(opt->min_speed, 20 * (1 - 1e-9));
+    if (b == RlBoundary::Symmetric) {
+      EXPECT_LT(opt->predicted.mse, 0.95 * lin->predicted.mse);
+    }
+    ASSERT_GE(r.pick, 0);
+    EXPECT_LE(r.candidates[r.pick].predicted.mse, lin->predicted.mse);
+  }
+}
+
 TEST(Recommendation, NothingFeasibleAndBadRequests) {
   RecommendationRequest q = request({50}, 0, 30);  // v_min 30 > 2 gamma / tau: nothing fits
   const Recommendation r = recommend(q);
