@@ -28,6 +28,7 @@ struct Problem {
   bool free_entry;
   const RestorationErrorPredictor* predictor;
   mutable KnotWindow window;
+  double entry_max = 0;  // mm/s, the fastest entry (v_e when it is fixed)
   double objective_step = 1e-6;  // forward-difference step of the objective
   mutable int evaluations = 0;
 
@@ -140,7 +141,7 @@ std::vector<double> ramp(const Problem& p, double v0, double crawl_time) {
 // A fixed profile's speeds at the knots, entered at its own entry speed (linear and parabolic
 // have their own; the others follow v_e). A rest at x_eps (dwell, parabolic) becomes the
 // crawl, lasting what the moving part leaves of tau. Empty when the profile does not exist
-// here, or (free entry) its entry speed is outside [v_lo, v_e].
+// here, or (free entry) its entry speed is outside [v_lo, entry_max].
 std::vector<double> sampled(const Problem& p, const std::string& name, double v_lo) {
   ProfileSpec spec;
   spec.name = name;
@@ -154,7 +155,7 @@ std::vector<double> sampled(const Problem& p, const std::string& name, double v_
     return {};
   }
   const double entry = profile->entry_speed();
-  if (p.free_entry ? !(entry >= v_lo && entry <= p.v_e * (1 + 1e-12))
+  if (p.free_entry ? !(entry >= v_lo && entry <= p.entry_max * (1 + 1e-12))
                    : std::fabs(entry - p.v_e) > 1e-9 * p.v_e)
     return {};
   const int n = p.window.segments();
@@ -164,7 +165,7 @@ std::vector<double> sampled(const Problem& p, const std::string& name, double v_
     if (!std::isfinite(v)) return {};
     z[1 + i] = std::max(v, v_lo) / p.v_e;
   }
-  z[n + 1] = std::min(entry, p.v_e) / p.v_e;
+  z[n + 1] = std::min(entry, p.entry_max) / p.v_e;
   if (z[1] * p.v_e <= v_lo) {  // it rests: the crawl fills the window (duration rises with T)
     std::vector<double> x = variables(p, z);
     const auto d = [&](double t) { x[0] = t; return p.duration(x.data()); };
@@ -295,12 +296,15 @@ OptimalRtd design_optimal_rtd(const OptimalRtdRequest& req) {
   Problem p{tau, gamma, v_e, a, req.px_per_mm, req.free_entry, &predictor, KnotWindow(gamma, n)};
   if (req.model.boundary != RlBoundary::Symmetric) p.objective_step = 1e-4;
 
-  // The speeds within [v_lo, v_hi]; a free entry speed within [v_lo, v_e].
+  // The speeds within [v_lo, v_hi]; a free entry speed within [v_lo, v_up]: up to v_e, or up to
+  // parabolic's 4 gamma / tau, the stop-and-go speed it flies whatever v_e (linear's 2 gamma /
+  // tau is below it), so that the optimum is never worse than either.
   const unsigned dim = p.dimension();
   std::vector<double> lower(dim, v_lo / v_e), upper(dim, v_hi / v_e);
   lower[0] = 0;
   upper[0] = 1;
-  if (req.free_entry) upper[n + 1] = 1;
+  if (req.free_entry) upper[n + 1] = std::min(std::max(v_e, 4 * gamma / tau), v_hi) / v_e;
+  p.entry_max = req.free_entry ? upper[n + 1] * v_e : v_e;
 
   std::vector<double> best;
   double best_f = std::numeric_limits<double>::infinity();

@@ -5,8 +5,9 @@
 // near-rest at x_eps when v_0 is tiny: a stop), then n + 1 knots y_i = c + (gamma - c) i / n
 // with speeds v_i (v_n = the entry speed), joined at constant acceleration (v^2 linear in y):
 // positive linear-B-spline coefficients of v^2 over the window. Variables T and v_0 .. v_{n-1},
-// and with free_entry v_n in [v_min, v_e] too (the window may be entered slower than
-// requested: linear's constant speed, say, where v_min leaves little else). NLopt's SLSQP with
+// and with free_entry v_n in [v_min, max(v_e, 4 gamma / tau)] too (the window may be entered
+// slower than requested, at linear's constant speed, say, where v_min leaves little else; or at
+// parabolic's stop-and-go speed, which it flies whatever v_e). NLopt's SLSQP with
 // forward-difference gradients, from several starting shapes (a constant deceleration; a late
 // stop at the acceleration bound; a box core; every fixed candidate at its own speeds: linear,
 // parabolic and dwell lie in the family, so the optimum is never worse than those, and erfinv's
@@ -37,8 +38,9 @@ struct OptimalRtdRequest {
   RestorationModel model;   // noise, scene, RL settings: what is minimised
   int segments = 0;         // n; 0 = one per pixel of gamma, within [12, 40]
   // false: the window is entered at profile.entry_speed exactly. true: at any speed in
-  // [v_min, profile.entry_speed] (the window at profile.entry_speed must still exist, so the
-  // errors are those of that speed; the acceleration bound is that speed's).
+  // [v_min, max(profile.entry_speed, 4 gamma / tau)] within v_max (the window at
+  // profile.entry_speed must still exist, so the errors are those of that speed; the
+  // acceleration bound is that speed's).
   bool free_entry = false;
 };
 

@@ -265,8 +265,8 @@ TEST(OptimalRtd, FreeEntryRespectsEveryLimit) {
       continue;
     }
     EXPECT_TRUE(within_limits(o, r.capture.limits, x.t_final_max));
-    EXPECT_DOUBLE_EQ(o.plan.profile->entry_speed(), o.entry_speed);
-    EXPECT_LE(o.entry_speed, c.v_e * (1 + 1e-12));
+    EXPECT_NEAR(o.plan.profile->entry_speed(), o.entry_speed, 1e-9 * o.entry_speed);
+    EXPECT_LE(o.entry_speed, std::max(c.v_e, 4 * c.gamma / 0.5) * (1 + 1e-12));
     EXPECT_GE(o.entry_speed, c.v_min);
     const double a = c.a_max > 0 ? c.a_max : o.acceleration_bound;
     EXPECT_LE(o.plan.peak_accel_window, a * (1 + 1e-9));

@@ -101,7 +101,7 @@ TEST(Recommendation, OptimalIsNeverWorseThanLinearUnderVMin) {
     ASSERT_TRUE(lin && lin->feasible);
     EXPECT_LE(opt->predicted.mse, lin->predicted.mse * (1 + 1e-5));
     EXPECT_GE(opt->window_entry_speed, 20);
-    EXPECT_LE(opt->window_entry_speed, 25 * (1 + 1e-12));
+    EXPECT_LE(opt->window_entry_speed, 48 * (1 + 1e-12));  // max(v_e, 4 gamma / tau)
     EXPECT_GE(opt->min_speed, 20 * (1 - 1e-9));
     if (b == RlBoundary::Symmetric) {
       EXPECT_LT(opt->predicted.mse, 0.95 * lin->predicted.mse);
