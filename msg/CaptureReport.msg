@@ -25,3 +25,4 @@ string[] unobservable     # fit parameters the frames could not determine (held 
 float64 psf_l1_executed_vs_planned
 bool psf_l1_exceeded      # the stage driver's ~psf/max_l1 bound
 string[] saved_files
+CapturePhaseTimes phase_ms  # how long each phase took, ms (ROS time; exposure end from the stage driver's stamps)

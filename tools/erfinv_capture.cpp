@@ -3,6 +3,8 @@
 // --plots DIR also listens to the capture's topics, as the rviz Capture Monitor panel does, and
 // writes its four plots of each capture as PNG (<profile>_position.png, _speed, _lateness,
 // _psf), drawn by the panel's own code off screen: a capture can be looked at without rviz.
+// A second table gives each capture's phase times (the report's phase_ms), and the last line
+// the capture latency: exposure end -> restored image published, per capture and p50.
 //
 //   rosrun erfinv_stage erfinv_capture --profiles linear,parabolic,erfinv,dwell --out out
 //   rosrun erfinv_stage erfinv_capture --profiles erfinv --plots plots
@@ -17,6 +19,7 @@
 #include <boost/algorithm/string.hpp>
 #include <boost/program_options.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -31,6 +34,7 @@
 
 #include "erfinv_stage/monitor/capture_monitor.hpp"
 #include "erfinv_stage/monitor_view/plot_export.hpp"
+#include "erfinv_stage/ros/capture_action.hpp"
 #include "erfinv_stage/ros/capture_monitor_feed.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
 #include "tool_main.hpp"
@@ -56,7 +60,7 @@ int main(int argc, char** argv) {
   std::string profiles, out, action, boundary, plots;
   double entry_speed, gamma, tau, x0, xf, x_eps, timeout;
   int iterations;
-  bool no_refine = false;
+  bool no_refine = false, no_images = false;
   po::options_description opts("erfinv_capture options");
   opts.add_options()("help,h", "show this help")(
       "profiles", po::value(&profiles)->default_value("linear,parabolic,erfinv,dwell"),
@@ -71,6 +75,7 @@ int main(int argc, char** argv) {
       "boundary", po::value(&boundary)->default_value(""), "RL boundary (default: coordinator's)")(
       "no-refine", po::bool_switch(&no_refine), "restore with the expected PSF only")(
       "out", po::value(&out)->default_value(""), "folder for report.json and images")(
+      "no-images", po::bool_switch(&no_images), "with --out: report.json only, no images saved")(
       "plots", po::value(&plots)->default_value(""),
       "folder for the Capture Monitor's plots of each capture (PNG)")(
       "action", po::value(&action)->default_value("coordinator/capture"), "capture action")(
@@ -124,7 +129,7 @@ int main(int argc, char** argv) {
       goal.refine_psf = !no_refine;
       goal.iterations = static_cast<uint32_t>(iterations);
       goal.boundary = boundary;
-      if (!out.empty()) goal.save_dir = (std::filesystem::path(out) / name).string();
+      if (!out.empty() && !no_images) goal.save_dir = (std::filesystem::path(out) / name).string();
       client.sendGoal(goal);
       if (!wait_for_result(client, timeout)) {
         client.cancelGoal();
@@ -168,6 +173,31 @@ int main(int argc, char** argv) {
                             : ("FAILED: " + r.message).c_str());
     }
 
+    // Phase times, ms (ROS time; the exposure end is the stage driver's stamp).
+    std::printf("\n%-10s", "phase_ms");
+    for (const auto& [name, ms] : erfinv_stage::named_phase_times(erfinv_stage::CapturePhaseTimes()))
+      std::printf(" %*s", std::max<int>(8, static_cast<int>(name.size())), name.c_str());
+    std::printf("\n");
+    std::vector<double> latency;
+    for (const auto& r : reports) {
+      std::printf("%-10s", r.profile.c_str());
+      for (const auto& [name, ms] : erfinv_stage::named_phase_times(r.phase_ms))
+        std::printf(" %*s", std::max<int>(8, static_cast<int>(name.size())), cell(ms, 4).c_str());
+      std::printf("\n");
+      if (r.success && std::isfinite(r.phase_ms.exposure_end_to_restored))
+        latency.push_back(r.phase_ms.exposure_end_to_restored);
+    }
+    std::sort(latency.begin(), latency.end());
+    std::printf("capture latency (exposure end -> restored published, %s): ",
+                no_refine ? "no refinement" : "with refinement");
+    if (latency.empty()) {
+      std::printf("none (no capture succeeded)\n");
+    } else {
+      std::printf("p50 %s ms, max %s ms over %zu captures\n",
+                  cell(0.5 * (latency[(latency.size() - 1) / 2] + latency[latency.size() / 2]), 4).c_str(), cell(latency.back(), 4).c_str(),
+                  latency.size());
+    }
+
     if (!out.empty()) {
       std::filesystem::create_directories(out);
       const std::string path = (std::filesystem::path(out) / "report.json").string();
@@ -208,7 +238,13 @@ int main(int argc, char** argv) {
         f << "], \"saved_files\": [";
         for (std::size_t k = 0; k < r.saved_files.size(); ++k)
           f << (k ? ", " : "") << json_string(r.saved_files[k]);
-        f << "]}";
+        f << "], \"phase_ms\": {";
+        bool first = true;
+        for (const auto& [name, ms] : erfinv_stage::named_phase_times(r.phase_ms)) {
+          f << (first ? "" : ", ") << json_string(name) << ": " << json_number(ms);
+          first = false;
+        }
+        f << "}}";
       }
       f << "\n]}\n";
       std::printf("\nreport: %s\n", path.c_str());

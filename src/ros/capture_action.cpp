@@ -44,6 +44,9 @@ CaptureReport empty_report() {
   r.mse_blurred = r.mse_restored_expected = r.mse_restored_executed = r.mse_restored_refined = NAN;
   r.psnr_blurred = r.psnr_restored_expected = r.psnr_restored_executed = r.psnr_restored_refined = NAN;
   r.psf_l1_executed_vs_planned = NAN;
+  CapturePhaseTimes& ms = r.phase_ms;
+  ms.plan = ms.positioning = ms.move = ms.move_after_exposure = ms.image = ms.estimate = ms.deblur =
+      ms.publish = ms.save = ms.exposure_end_to_restored = NAN;
   return r;
 }
 
@@ -71,6 +74,19 @@ void record_evaluation(const CaptureEvaluation& e, CaptureReport& report) {
     report.mse_restored_refined = e.restorations.back().mse;
     report.psnr_restored_refined = e.restorations.back().psnr;
   }
+}
+
+std::vector<std::pair<std::string, double>> named_phase_times(const CapturePhaseTimes& ms) {
+  return {{"plan", ms.plan},
+          {"positioning", ms.positioning},
+          {"move", ms.move},
+          {"move_after_exposure", ms.move_after_exposure},
+          {"image", ms.image},
+          {"estimate", ms.estimate},
+          {"deblur", ms.deblur},
+          {"publish", ms.publish},
+          {"save", ms.save},
+          {"exposure_end_to_restored", ms.exposure_end_to_restored}};
 }
 
 }  // namespace erfinv_stage

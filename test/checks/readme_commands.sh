@@ -42,6 +42,7 @@ rosrun erfinv_stage erfinv_bench_track --help	run
 rosrun erfinv_stage erfinv_bench_hal --help	run
 rosrun erfinv_stage erfinv_bench_design --help	run
 rosrun erfinv_stage erfinv_bench_render --help	run
+bench/erfinv_bench_capture --help	run
 bench/compare_skimage --help	run
 bench/rl_scaling --help	run
 LIST

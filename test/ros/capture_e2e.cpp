@@ -1,7 +1,8 @@
 // rostest: whole captures on the mock stage and the mock camera (test/capture_e2e.test): the
 // coordinator plans, positions, executes, images, refines the PSF and restores.
 //   1. every profile captures and restores: MSE(restored) < MSE(blurred), with the expected PSF
-//      and (but linear, see below) with the refined one;
+//      and (but linear, see below) with the refined one; the report's phase times are all there
+//      and the ones after the exposure end fit within its exposure end -> restored latency;
 //   2. (faults and the PSF choice: test/ros/psf_choice.cpp);
 //   3. cancel mid-capture: a failed (preempted) result that says so, the stage at rest within
 //      its travel (joint_states velocity 0);
@@ -12,6 +13,7 @@
 //      float images per capture ~20 MB.
 // Images are small (320 x 240 sensor, scene at 1/4) and moves short (x0 50 .. xf 70 mm).
 #include "erfinv_stage/ros/conversions.hpp"
+#include "erfinv_stage/ros/capture_action.hpp"
 
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>
@@ -102,6 +104,20 @@ TEST_F(CaptureE2E, EveryProfileCapturesAndRestores) {
     ASSERT_TRUE(std::isfinite(r.mse_restored_refined)) << "no restoration with the PSF used";
     EXPECT_LT(r.mse_restored_refined, r.mse_blurred);
     EXPECT_TRUE(r.psf_used == "executed" || r.psf_used == "measured") << r.psf_used;
+    // Phase times (ROS time): every phase ran, and the phases after the exposure end
+    // (image arrival, PSF wait, deblur, publish) follow one another within the latency.
+    const CapturePhaseTimes& ms = r.phase_ms;
+    for (const auto& [name, v] : named_phase_times(ms)) {
+      EXPECT_TRUE(std::isfinite(v) && v >= 0) << name << " " << v;
+    }
+    EXPECT_GT(ms.plan, 0.0);
+    EXPECT_GT(ms.move, 1e3 * r.exposure.end.toSec() - 1e3 * r.exposure.start.toSec())
+        << "the move holds the exposure";
+    EXPECT_GT(ms.deblur, 0.0);
+    EXPECT_GE(ms.exposure_end_to_restored + 1.0, ms.image + ms.estimate + ms.deblur + ms.publish)
+        << "image " << ms.image << ", estimate " << ms.estimate << ", deblur " << ms.deblur
+        << ", publish " << ms.publish;
+    EXPECT_LT(ms.exposure_end_to_restored, 1e3 * kCaptureTimeout);
     std::ostringstream sources;
     for (const auto& s : r.psf_sources) sources << s << "; ";
     ROS_INFO("%s: t_f %.3f s, MSE blurred %.3g, expected %.3g, refined %.3g (%s)", profile.c_str(),

@@ -7,6 +7,10 @@
 #include "erfinv_stage/experiment/capture_evaluation.hpp"
 #include "erfinv_stage/ros/messages.hpp"
 
+#include <string>
+#include <utility>
+#include <vector>
+
 namespace erfinv_stage {
 
 // `defaults` (the coordinator's configuration) with the goal's settings: iterations 0,
@@ -20,12 +24,15 @@ std::string capture_goal_problem(const CaptureGoal& goal, const RestoreOptions& 
 // $ROS_HOME/erfinv_captures, ROS_HOME defaulting to ~/.ros as roscpp's own does.
 std::string default_save_root();
 
-// A report with every quality figure NaN (unknown until measured) and success false.
+// A report with every quality figure and phase time NaN (unknown until measured) and success false.
 CaptureReport empty_report();
 // The plan's id, profile, delta, t_final and control effort.
 void record_plan(const StageTrajectory& plan, CaptureReport& report);
 // The blurred and restored figures: expected (the restoration named "expected"), executed (the
 // one named "executed") and refined (the last one: the PSF used).
 void record_evaluation(const CaptureEvaluation& evaluation, CaptureReport& report);
+// The report's phase times (ms) by name, in the order a capture runs them, ending with
+// "exposure_end_to_restored": the one list behind erfinv_capture's table and report.json.
+std::vector<std::pair<std::string, double>> named_phase_times(const CapturePhaseTimes& ms);
 
 }  // namespace erfinv_stage

@@ -1,0 +1,101 @@
+// One capture as the capture coordinator runs it: plan -> position to x0 -> execute (a move the
+// driver aborted for lateness is planned afresh and tried again, up to lateness_retries times)
+// -> the exposure's image (and the mock's latent view) -> the refined PSF -> deblur -> publish
+// -> save. Each phase is timed into the report's phase_ms (CapturePhaseTimes.msg), all from
+// ros::Time::now(): the clock onto which the stage driver maps its CLOCK_MONOTONIC edges, so the
+// exposure end (the driver's stamp) and the coordinator's stamps can be subtracted.
+// The nodelet owns the ROS wiring (action server, subscriptions, publishers) and hands the
+// inputs over (on_*); this class owns the planner and stage driver clients and the waits.
+#pragma once
+
+#include <diagnostic_msgs/DiagnosticStatus.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+
+#include <opencv2/core.hpp>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "erfinv_stage/deconvolution/restore.hpp"
+#include "erfinv_stage/experiment/capture_progress.hpp"
+#include "erfinv_stage/ros/inbox.hpp"
+#include "erfinv_stage/ros/messages.hpp"
+#include "erfinv_stage/ros/stage_driver_client.hpp"
+
+namespace erfinv_stage {
+
+// A capture that cannot go on; the message is the report's reason.
+struct CaptureFailed : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The coordinator's timeouts and tolerances (config/coordinator.yaml says what each means).
+struct CaptureSequenceConfig {
+  double plan_timeout = 5, move_timeout_margin = 10, image_timeout = 10, psf_timeout = 10;
+  double stamp_tolerance = 0.005;
+  double positioning_speed = 0, positioning_timeout = 30, position_tolerance = 0.001;
+  int lateness_retries = 1;
+  std::string save_root;
+};
+
+class CaptureSequence {
+ public:
+  struct Hooks {
+    std::function<void(const CaptureProgress&)> feedback;
+    std::function<bool()> cancel_requested;  // the action client cancelled
+    std::function<bool()> stopping;          // the node shuts down
+    // ~restored_expected (the planned PSF's restoration) and ~restored (the PSF used)
+    std::function<void(const std_msgs::Header&, const cv::Mat&)> publish_expected, publish_restored;
+  };
+
+  // `nh`: the namespace of planner/plan, stage_driver/..., joint_states; `joint`: the carriage.
+  CaptureSequence(ros::NodeHandle& nh, const std::string& joint, CaptureSequenceConfig config,
+                  Hooks hooks);
+
+  // The inputs, from any thread: camera/image_raw, camera/latent, motion_estimator/psf,
+  // camera/status. Each image is stamped with its arrival (ROS time) for phase_ms.image.
+  void on_image(const sensor_msgs::ImageConstPtr& msg);
+  void on_latent(const sensor_msgs::ImageConstPtr& msg);
+  void on_psf(const PSF::ConstPtr& msg);
+  void on_camera_status(const diagnostic_msgs::DiagnosticStatus& msg);
+
+  // Runs one capture into `report` (from empty_report()): success and message on success;
+  // throws CaptureFailed (or InvalidArgument for a bad goal) saying why, with the report
+  // holding what was done. The caller stops the stage on failure (stop_stage).
+  void run(const CaptureGoal& goal, const RestoreOptions& defaults, CaptureReport& report);
+  void stop_stage();
+
+ private:
+  struct Arrived {
+    sensor_msgs::ImageConstPtr image;
+    ros::Time at;  // when the callback took it
+  };
+  void feedback(CapturePhase phase) const { hooks_.feedback(capture_progress(phase)); }
+  void check_cancel(const std::string& phase) const;
+  // Plans, positions and moves, retrying lateness aborts; the plan in `plan`.
+  ExecuteTrajectoryResultConstPtr plan_and_move(const CaptureGoal& goal, PlanCapture& plan,
+                                                CaptureReport& report);
+  std::string camera_lost() const;  // a camera/status ERROR since the move began, else ""
+
+  CaptureSequenceConfig config_;
+  Hooks hooks_;
+  ros::ServiceClient plan_client_;
+  std::unique_ptr<StageDriverClient> stage_;
+
+  mutable std::mutex camera_mutex_;
+  bool camera_error_ = false;
+  std::chrono::steady_clock::time_point camera_error_since_{};  // the newest ERROR status
+  std::chrono::steady_clock::time_point move_begin_{};
+  std::string camera_error_message_;
+
+  Inbox<Arrived> images_;
+  Inbox<sensor_msgs::Image> latents_;
+  Inbox<PSF> psfs_;
+};
+
+}  // namespace erfinv_stage
