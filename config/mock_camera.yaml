@@ -82,6 +82,11 @@ stream_rate: 200.0
 stream_exposure: 0.001
 stream_span: window
 stream_margin: 0.05
+# second_camera: the tracking camera's frame, px (0 .. 100000), centred on the capture camera's
+# ROI with the same optics; 0, or larger than the ROI: the ROI's size. pulse_train always uses
+# the capture camera's ROI (its own frames).
+stream_width: 640
+stream_height: 480
 stream_queue_size: 2000
 # Noise of the stream frames (the same meaning as above; a short exposure with gain has fewer
 # photo-electrons).

@@ -43,6 +43,17 @@ void CaptureRenderSettings::validate() const {
     throw InvalidArgument("stream_exposure", stream_exposure,
                           "must be <= 1 / stream_rate = " + number(1.0 / stream_rate) + " s");
   require_in_range("stream_margin", stream_margin, 0.0, 100.0);
+  require_in_range("stream_width", stream_width, 0, 100000);
+  require_in_range("stream_height", stream_height, 0, 100000);
+}
+
+CameraModel CaptureRenderSettings::stream_camera() const {
+  CameraModel c = camera;
+  const cv::Rect roi = camera.effective_roi();
+  const int w = stream_width > 0 ? std::min(stream_width, roi.width) : roi.width;
+  const int h = stream_height > 0 ? std::min(stream_height, roi.height) : roi.height;
+  c.roi = cv::Rect(roi.x + (roi.width - w) / 2, roi.y + (roi.height - h) / 2, w, h);
+  return c;
 }
 
 CaptureRenderer::Span CaptureRenderer::exposure_span(const SampledMotion& motion, double t_begin,
@@ -70,6 +81,7 @@ CaptureRenderer::CaptureRenderer(const cv::Mat& scene, const CaptureRenderSettin
       t_end_(t_end),
       span_(exposure_span(motion_, t_begin, t_end, x_eps)),
       renderer_(scene, s_.camera, s_.center_scene_on_exposure ? span_.x_ref : s_.scene_center_x),
+      stream_renderer_(scene, s_.stream_camera(), renderer_.scene_center_x_mm()),
       seed_(derive_seed(s_.seed, std::hash<std::string>()(capture_id))) {
   renderer_.check_in_scene(span_.x_lo, span_.x_hi);  // nothing of an exposure off the scene
 }
@@ -83,7 +95,7 @@ std::vector<double> CaptureRenderer::stream_times() const {
   }
   const double half = s_.stream_exposure / 2;
   const auto [lo, hi] = motion_.range(a - half, b + half);
-  renderer_.check_in_scene(lo, hi);
+  stream_renderer_.check_in_scene(lo, hi);
   const double period = 1.0 / s_.stream_rate;
   const auto n = static_cast<std::size_t>(std::floor((b - a) / period + 1e-9)) + 1;
   std::vector<double> times(n);
@@ -93,11 +105,11 @@ std::vector<double> CaptureRenderer::stream_times() const {
 
 void CaptureRenderer::check_views(double t0, double t1) const {
   const auto [lo, hi] = motion_.range(t0, t1);
-  renderer_.check_in_scene(lo, hi);
+  stream_renderer_.check_in_scene(lo, hi);
 }
 
 cv::Mat CaptureRenderer::stream_frame(std::size_t k, double t, double exposure) const {
-  const cv::Mat frame = renderer_.render_short(motion_, t, exposure < 0 ? s_.stream_exposure : exposure);
+  const cv::Mat frame = stream_renderer_.render_short(motion_, t, exposure < 0 ? s_.stream_exposure : exposure);
   return quantize(apply_noise(frame, s_.stream_noise, derive_seed(seed_, k + 1)),
                   s_.camera.bit_depth);
 }

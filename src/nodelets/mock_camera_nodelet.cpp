@@ -11,7 +11,8 @@
 //   stream/image_raw + stream/camera_info  short frames (~stream_mode, imaging/stream_mode.hpp):
 //                        second_camera: at ~stream_rate during the move (the exposure window +-
 //                        ~stream_margin, or the whole move), ~stream_exposure long, stamped at
-//                        their centre; pulse_train: one per frame pulse of the event, stamped at
+//                        their centre, ~stream_width x ~stream_height centred on the ROI;
+//                        pulse_train: one per frame pulse of the event, stamped at
 //                        the pulse centre; none: no stream;
 //   camera/image_raw + camera/camera_info  the long exposure over [start, end] with the noise model,
 //                        quantized to ~bit_depth, stamped at the exposure start, frame ~frame_id;
@@ -171,6 +172,10 @@ class MockCameraNodelet : public nodelet::Nodelet {
     s.stream_span = stream_span_from_string(
         params::get_one_of(pnh, "stream_span", to_string(s.stream_span), {"window", "move"}));
     s.stream_margin = params::get_in_range(pnh, "stream_margin", s.stream_margin, 0.0, 100.0);
+    // second_camera: a tracking camera's frame; pulse_train: the capture camera's own frames
+    s.stream_width = params::get_int_in_range(pnh, "stream_width", 640, 0, 100000);
+    s.stream_height = params::get_int_in_range(pnh, "stream_height", 480, 0, 100000);
+    if (stream_mode_ == StreamMode::PulseTrain) s.stream_width = s.stream_height = 0;
     try {  // what the ranges above cannot say (camera geometry, stream_exposure <= 1 / rate)
       s.validate();
     } catch (const InvalidArgument& e) {
@@ -178,6 +183,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     }
     settings_ = s;
     info_ = to_camera_info(cam);  // fixed: full-sensor intrinsics, the ROI in roi (REP 104)
+    stream_info_ = to_camera_info(s.stream_camera());
   }
 
   // ---- pairing of exposure events and executed motions by trajectory id ----
@@ -194,8 +200,8 @@ class MockCameraNodelet : public nodelet::Nodelet {
   }
 
   void publish_camera(image_transport::CameraPublisher& pub, const cv::Mat& image,
-                      const std_msgs::Header& header) {
-    sensor_msgs::CameraInfoPtr info = boost::make_shared<sensor_msgs::CameraInfo>(info_);
+                      const std_msgs::Header& header, const sensor_msgs::CameraInfo& camera_info) {
+    sensor_msgs::CameraInfoPtr info = boost::make_shared<sensor_msgs::CameraInfo>(camera_info);
     info->header = header;
     pub.publish(float_to_image(image, header, encoding_), info);
   }
@@ -224,7 +230,8 @@ class MockCameraNodelet : public nodelet::Nodelet {
             stream_mode_, capture, in.pulses, in.trigger_latency, settings_.stream_exposure);
         for (std::size_t k = 0; k < times.size() && ros::ok(); ++k, ++frames) {
           header.stamp = ros_time_at(tr.header.stamp, times[k].stamp, "stream frame time");
-          publish_camera(stream_pub_, capture.stream_frame(k, times[k].centre, times[k].exposure), header);
+          publish_camera(stream_pub_, capture.stream_frame(k, times[k].centre, times[k].exposure), header,
+                       stream_info_);
         }
       } catch (const InvalidArgument& e) {
         NODELET_ERROR_STREAM("mock camera: no frame stream for '" << ev.trajectory_id
@@ -234,7 +241,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
       }
       // The long exposure, the latent view, and the exposure echo last.
       header.stamp = ev.start;
-      publish_camera(camera_pub_, capture.exposure(), header);
+      publish_camera(camera_pub_, capture.exposure(), header, info_);
       latent_pub_.publish(
           float_to_image(capture.latent(), header, sensor_msgs::image_encodings::TYPE_32FC1));
       ExposureEvent echo = ev;
@@ -287,7 +294,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
   std::string encoding_ = sensor_msgs::image_encodings::MONO16;
   std::string frame_id_ = "camera";
   cv::Mat scene_;
-  sensor_msgs::CameraInfo info_;
+  sensor_msgs::CameraInfo info_, stream_info_;
 
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::CameraPublisher camera_pub_, stream_pub_;

@@ -49,8 +49,14 @@ struct CaptureRenderSettings {
   double stream_exposure = 0.001;  // s, <= 1 / stream_rate
   StreamSpan stream_span = StreamSpan::Window;
   double stream_margin = 0.05;     // s
+  // The stream's frame, px, centred on the ROI (a tracking camera of its own on the carriage,
+  // with the same optics); 0, or larger than the ROI: the ROI's size. Fewer pixels per frame
+  // make the stream cheaper to render and to track.
+  int stream_width = 0, stream_height = 0;
   // Throws InvalidArgument naming the setting and the bound.
   void validate() const;
+  // The camera whose frames the stream is: this camera with the stream's frame as its ROI.
+  CameraModel stream_camera() const;
 };
 
 class CaptureRenderer {
@@ -73,7 +79,7 @@ class CaptureRenderer {
   // itself may still be rendered).
   std::vector<double> stream_times() const;
   // Frame k of the stream, centred at time t (from stream_times()), `exposure` s long (< 0:
-  // stream_exposure): CV_32FC1 on [0, 1].
+  // stream_exposure): CV_32FC1 on [0, 1], stream_camera()'s ROI size.
   cv::Mat stream_frame(std::size_t k, double t, double exposure = -1) const;
   // Throws InvalidArgument when the views over [t0, t1] leave the scene.
   void check_views(double t0, double t1) const;
@@ -93,6 +99,7 @@ class CaptureRenderer {
   double t_begin_, t_end_;
   Span span_;
   ExposureRenderer renderer_;
+  ExposureRenderer stream_renderer_;  // s_.stream_camera()
   std::uint64_t seed_;
 };
 

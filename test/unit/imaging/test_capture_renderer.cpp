@@ -41,6 +41,28 @@ const cv::Mat& scene() {
   return s;
 }
 
+// A stream frame of its own size is the centre of the full-size frame: the same pixels, noise
+// aside (a sharp, noiseless stream here).
+TEST(CaptureRenderer, StreamFrameIsTheCentredCropOfItsOwnSize) {
+  CaptureRenderSettings s = settings();
+  s.stream_noise = NoiseModel{0.0, 0.0};
+  s.stream_exposure = 0;
+  s.camera.bit_depth = 16;
+  const cv::Mat full = CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_frame(0, 0.25);
+  ASSERT_EQ(full.size(), cv::Size(96, 64));
+  s.stream_width = 40;
+  s.stream_height = 20;
+  EXPECT_EQ(s.stream_camera().roi, cv::Rect(28, 22, 40, 20));
+  const cv::Mat crop = CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_frame(0, 0.25);
+  ASSERT_EQ(crop.size(), cv::Size(40, 20));
+  EXPECT_LT(cv::norm(crop, full(cv::Rect(28, 22, 40, 20)), cv::NORM_INF), 1e-6);
+  s.stream_width = 1000;  // larger than the ROI: the ROI
+  s.stream_height = 0;
+  EXPECT_EQ(s.stream_camera().roi, cv::Rect(0, 0, 96, 64));
+  s.stream_width = -1;
+  EXPECT_THROW(s.validate(), InvalidArgument);
+}
+
 TEST(CaptureRenderer, StreamTimesFollowRateSpanAndMargin) {
   CaptureRenderSettings s = settings();
   const CaptureRenderer window(scene(), s, pass(), 0.2, 0.3, 60.0, "id");
