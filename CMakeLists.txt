@@ -192,13 +192,25 @@ endforeach()
 
 # ---- fuzz targets (ERFINV_FUZZ): fuzz/<name>.cpp, one libFuzzer binary each, in build-fuzz/fuzz/ ----
 if(ERFINV_FUZZ)
+  # fuzz_ros_*: only the ROS layer's message code (conversions, checked times, bounded
+  # deserialisation) over core, timing and monitor, not the whole ROS library with motion,
+  # imaging, deconvolution, design and experiment: half the sources to build for CI's smoke run.
+  add_library(erfinv_fuzz_ros STATIC src/ros/conversions.cpp src/ros/ros_time.cpp
+    src/ros/message_layout.cpp)
+  target_link_libraries(erfinv_fuzz_ros PUBLIC erfinv_stage_timing erfinv_stage_monitor
+    ${catkin_LIBRARIES})
+  target_include_directories(erfinv_fuzz_ros PUBLIC ${ERFINV_INCLUDE_ROOTS}/ros
+    ${ERFINV_INCLUDE_ROOTS}/motion)
+  target_include_directories(erfinv_fuzz_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  add_dependencies(erfinv_fuzz_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
   file(GLOB FUZZ_SRCS CONFIGURE_DEPENDS fuzz/*.cpp)
   foreach(src ${FUZZ_SRCS})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    # fuzz_ros_*: the ROS layer; the others need only core and timing (a quicker build).
+    # The others need only core and timing.
     if(name MATCHES "^fuzz_ros_")
-      target_link_libraries(${name} erfinv_stage_ros)
+      target_link_libraries(${name} erfinv_fuzz_ros)
     else()
       target_link_libraries(${name} erfinv_stage_timing)
     endif()

@@ -1,8 +1,11 @@
 // ROS message deserialisation plus conversion, for every message type the nodelets take: the
-// first byte picks the type, the rest is deserialised with ros::serialization (what roscpp does
-// with the bytes off the wire; a deserialisation failure is caught there too), then the message
-// goes through the ros-layer conversion (conversions.hpp, cv_bridge) and the component check the
-// nodelet calls. Refusals must be InvalidArgument or std::runtime_error; anything else aborts.
+// first byte picks the type, the rest is deserialised the way our own code turns bytes into a
+// message (deserialize_bounded: the length prefixes checked against the bytes left, then
+// ros::serialization), then the message goes through the ros-layer conversion (conversions.hpp,
+// cv_bridge) and the component check the nodelet calls. Refusals must be InvalidArgument or
+// std::runtime_error; anything else aborts. roscpp's own deserialiser for live topics resizes
+// to a length prefix unchecked (27 GB for one bogus JointState, the first finding here): that
+// hole is roscpp's, documented in the README's Security section, and not fuzzed here.
 //   StageTrajectory  stage_driver/commanded, executed (motion estimator, mock camera),
 //                    ExecuteTrajectory goal (stage driver: CaptureJob::make)
 //   PlanCapture req  planner ~plan: from_msg(limits), to_request, plan_capture
@@ -18,6 +21,7 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include "erfinv_stage/ros/conversions.hpp"
+#include "erfinv_stage/ros/message_layout.hpp"
 #include "erfinv_stage/timing/capture_job.hpp"
 #include "erfinv_stage/timing/positioning_job.hpp"
 #include "fuzz_input.hpp"
@@ -26,15 +30,13 @@ using namespace erfinv_stage;
 
 namespace {
 
-// ros::serialization throws StreamOverrunException on short data; roscpp catches any exception
-// of the deserialiser (message_deserializer.cpp) and drops the message. ASan refuses one
-// allocation above 2 GB (scripts/fuzz: allocator_may_return_null, max_allocation_size_mb),
-// as the kernel would: a length prefix of 4e9 elements is the library's bad_alloc, not ours.
+// deserialize_bounded throws InvalidArgument for a length prefix the bytes cannot hold, and
+// ros::serialization throws StreamOverrunException on short data: a dropped message, as roscpp
+// drops one whose deserialiser throws (message_deserializer.cpp).
 template <class M>
 bool decode(const std::uint8_t* data, std::size_t size, M& msg) {
   try {
-    ros::serialization::IStream s(const_cast<std::uint8_t*>(data), static_cast<std::uint32_t>(size));
-    ros::serialization::deserialize(s, msg);
+    deserialize_bounded(data, size, msg);
     return true;
   } catch (const std::exception&) {
     return false;
@@ -66,6 +68,7 @@ void seed(const std::string& name, std::uint8_t kind, const M& msg) {
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   if (!fuzz::seed_dir()) return 0;
   CaptureRequest r;
+  r.profile.entry_speed = 50;  // Table I (erfinv needs one above 2 gamma / tau = 12 mm/s)
   r.limits = mock_setup().limits;
   const CapturePlan plan = plan_capture(r);
   seed("trajectory", 0, to_msg(plan, 0.01, "seed"));

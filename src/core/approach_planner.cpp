@@ -117,8 +117,16 @@ double largest_speed_for_distance(double available, const ApproachLimits& lim) {
   if (lim.a_max <= 0) return std::cbrt(lim.j_max * available * available);  // v^1.5/sqrt(j) = D
   // S-curve: the distance rises strictly with v; bracket and solve d(v) = available.
   auto f = [&](double v) { return speed_change_distance(v, available, lim) - available; };
-  double lo = 0, hi = std::cbrt(lim.j_max * available * available);  // triangular bound
-  while (f(hi) < 0) hi *= 2;
+  // Both limits alone bound the speed from above (a jerk limit only lengthens the change). The
+  // smaller one, so that a huge j_max (j D^2 = inf) gives toms748 no infinite end.
+  double lo = 0, hi = std::min(std::cbrt(lim.j_max * available * available),
+                               std::sqrt(2 * lim.a_max * available));
+  if (!std::isfinite(hi))
+    throw InvalidArgument("a_max", lim.a_max,
+                          "with j_max = " + number(lim.j_max) + " mm/s^3 over " + number(available) +
+                              " mm the speed bound sqrt(2 a_max distance) overflows: 2 a_max distance must "
+                              "be <= 1.8e308 mm^2/s^2");
+  for (int k = 0; k < 64 && f(hi) < 0; ++k) hi *= 2;  // rounding only
   std::uintmax_t iters = 200;
   auto r = boost::math::tools::toms748_solve(f, lo, hi, boost::math::tools::eps_tolerance<double>(48),
                                              iters);

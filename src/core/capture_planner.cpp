@@ -30,7 +30,7 @@ using Metric = std::function<std::optional<double>(double)>;
 double boundary(const Metric& metric, double start, double step, double bound) {
   auto g = [&](double p) -> std::optional<double> {
     auto m = metric(p);
-    if (!m) return std::nullopt;
+    if (!m || std::isnan(*m)) return std::nullopt;  // a NaN end would reach toms748
     return *m - bound;
   };
   double outside = start, inside = NAN;

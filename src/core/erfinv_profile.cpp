@@ -14,8 +14,6 @@ namespace erfinv_stage {
 namespace {
 const double kSqrt2 = std::sqrt(2.0);
 const double kPi = boost::math::constants::pi<double>();
-// u = gamma / (sqrt2 delta) above this would underflow erfc(u) and overflow the entry speed.
-constexpr double kMaxU = 25.0;
 // u below this is a flat RTD to double precision (the linear profile: use it); the figures
 // (delta^2, the control effort) lose every digit and end in NaN far beyond it (delta = 1e300).
 constexpr double kMinU = 1e-6;
@@ -26,7 +24,7 @@ ErfinvProfile::ErfinvProfile(double tau, double gamma, double delta)
   require_positive("tau", tau);
   require_positive("gamma", gamma);
   require_positive("delta", delta);
-  const double delta_min = gamma / (kSqrt2 * kMaxU);
+  const double delta_min = gamma / (kSqrt2 * kMaxGaussianU);
   if (delta < delta_min)
     throw InvalidArgument("delta", delta,
                           "must be >= gamma / (25 sqrt 2) = " + number(delta_min) +

@@ -60,14 +60,27 @@ double solve_delta(double gamma, double tau, double entry_speed) {
   const double v_min = 2 * gamma / tau;
   // (g(u) - 2) / 2 = (v_e tau - 2 gamma) / (2 gamma), formed with one rounding so that entry
   // speeds just above the bound keep their digits.
-  const double target = std::fma(entry_speed, tau, -2 * gamma) / (2 * gamma);
+  double target = std::fma(entry_speed, tau, -2 * gamma) / (2 * gamma);
+  // v_e tau overflows (gamma 1e300, say) where the ratio v_e / v_min still holds.
+  if (!std::isfinite(target)) target = entry_speed / v_min - 1;
   if (!(entry_speed > v_min) || !(target > 0))
     throw InvalidArgument("entry_speed", entry_speed,
                           "must be > 2 gamma / tau = " + number(v_min) + " mm/s (gamma = " +
                               number(gamma) + " mm, tau = " + number(tau) +
                               " s): a Gaussian RTD is fastest at its edges, so they must beat the mean speed",
                           v_min);
-  const double log_target = std::log(2 * target);  // log(g - 2) at the root
+  const double log_target = std::log(2.0) + std::log(target);  // log(g - 2) at the root
+  // Beyond u = kMaxGaussianU the bracket below overflows (v_e tau = inf once gave toms748 an
+  // infinite end): refuse with the bound rather than solve.
+  const double log_target_max = log_gaussian_speed_excess(kMaxGaussianU);
+  if (!(log_target <= log_target_max)) {
+    const double v_max = v_min * (1 + 0.5 * std::exp(log_target_max));
+    throw InvalidArgument("entry_speed", entry_speed,
+                          "must be <= " + number(v_max) + " mm/s, the Gaussian with delta = gamma / (" +
+                              number(kMaxGaussianU) + " sqrt 2) (gamma = " + number(gamma) +
+                              " mm, tau = " + number(tau) + " s); a narrower one underflows erfc",
+                          v_max);
+  }
   // Bracket from (2n+1)!! >= 3 n!:  2u^2/3 <= (g-2)/2 <= (exp(2u^2) - 1)/3.
   const double u_hi = std::sqrt(1.5 * target) * (1 + 1e-3);
   const double u_lo = std::sqrt(0.5 * std::log1p(3 * target)) * (1 - 1e-3);

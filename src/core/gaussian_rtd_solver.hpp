@@ -7,6 +7,10 @@
 
 namespace erfinv_stage {
 
+// The steepest Gaussian the profiles take: u = gamma / (sqrt2 delta) <= 25. Beyond it erfc(u)
+// underflows and the entry speed passes 1e270 x 2 gamma / tau.
+constexpr double kMaxGaussianU = 25.0;
+
 // g(u) - 2, by its series for small u (where erf(u)/u loses digits), in closed form above.
 double gaussian_speed_excess(double u);
 // log(g(u) - 2), finite where g(u) itself overflows (large u).
@@ -17,7 +21,8 @@ double gaussian_min_entry_speed(double gamma, double tau);
 
 // delta (mm) with xdot(-gamma) = entry_speed. Bracketing toms748 on log u. Throws
 // InvalidArgument naming entry_speed and the bound 2 gamma / tau (nearest feasible) when
-// entry_speed <= 2 gamma / tau, and for NaN / non-positive gamma or tau.
+// entry_speed <= 2 gamma / tau, naming the upper bound (u = kMaxGaussianU) when entry_speed is
+// beyond it, and for NaN / non-positive gamma or tau.
 double solve_delta(double gamma, double tau, double entry_speed);
 
 // A = tau / (sqrt(2 pi) delta erf(gamma / (sqrt2 delta))), s/mm: the RTD integrates to tau.

@@ -17,11 +17,15 @@ namespace {
 constexpr int kCells = 256;   // uniform cells over [-gamma, gamma] (plus the shape's breakpoints)
 constexpr int kProbes = 8;    // extra samples per cell when looking for extrema
 // Maximises g on [a, b] from the sampled best point: Brent's method, kept only if better.
+// Bounded iterations: Brent's method never converges on a NaN value (an infinite cell end
+// once hung it, fuzz_plan_request).
 template <class G>
 double refine_max(G g, double a, double b, double best) {
-  if (!(b > a)) return best;
-  const auto r = boost::math::tools::brent_find_minima([&](double y) { return -g(y); }, a, b, 40);
-  return std::max(best, -r.second);
+  if (!(b > a) || !std::isfinite(a) || !std::isfinite(b)) return best;
+  std::uintmax_t iters = 200;
+  const auto r =
+      boost::math::tools::brent_find_minima([&](double y) { return -g(y); }, a, b, 40, iters);
+  return std::isnan(r.second) ? best : std::max(best, -r.second);
 }
 
 }  // namespace
@@ -34,7 +38,8 @@ RtdShapeProfile::RtdShapeProfile(std::shared_ptr<const RtdShape> shape, double t
   require_positive("gamma", gamma);
 
   // Cell edges: a uniform grid that holds 0 exactly, merged with the shape's kinks.
-  for (int i = 0; i <= kCells; ++i) grid_.push_back(gamma * (2.0 * i - kCells) / kCells);
+  // (Fraction first: gamma * 256 overflowed at gamma 4e307.)
+  for (int i = 0; i <= kCells; ++i) grid_.push_back(gamma * ((2.0 * i - kCells) / kCells));
   for (double b : shape_->breakpoints())
     if (b > -gamma && b < gamma) grid_.push_back(b);
   std::sort(grid_.begin(), grid_.end());
@@ -56,6 +61,10 @@ RtdShapeProfile::RtdShapeProfile(std::shared_ptr<const RtdShape> shape, double t
   for (std::size_t i = 0; i + 1 < grid_.size(); ++i)
     cumulative_[i + 1] = cumulative_[i] + shape_->integral(grid_[i], grid_[i + 1]);
   scale_ = tau / cumulative_.back();
+  if (!std::isnormal(scale_))
+    throw InvalidArgument("gamma", gamma,
+                          "with tau = " + number(tau) + " s the RTD's scale tau / integral = " +
+                              number(scale_) + " s/mm is out of a double's range: gamma or tau is too large or small");
 
   // Extremes of speed (1 / (scale f)) and |acceleration|, sampled inside every cell, refined.
   double f_min = std::numeric_limits<double>::infinity(), f_max = 0, a_max = 0;

@@ -20,9 +20,16 @@ WindowBounds bounds_at(const StageLimits& l, double tau, double gamma, double v_
 }
 
 // The p in [lo, hi] where g changes sign (g(lo) and g(hi) of opposite signs), on the side
-// where `feasible(p)` holds.
+// where `feasible(p)` holds; NaN (no nearest value to name) when [lo, hi] is not a finite
+// bracket, which toms748 would throw on as a std::domain_error.
 double root(const std::function<double(double)>& g, double lo, double hi,
             const std::function<bool(double)>& feasible) {
+  if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) return NAN;
+  const double g_lo = g(lo), g_hi = g(hi);
+  if (!(std::isfinite(g_lo) && std::isfinite(g_hi))) return NAN;
+  if (g_lo == 0) return lo;
+  if (g_hi == 0) return hi;
+  if ((g_lo > 0) == (g_hi > 0)) return NAN;
   std::uintmax_t iters = 200;
   const auto r = boost::math::tools::toms748_solve(
       g, lo, hi, boost::math::tools::eps_tolerance<double>(40), iters);
@@ -43,6 +50,7 @@ std::string a_hint(double tau, double gamma, double v_e, const WindowBounds& b) 
   for (int k = 0; k < 200 && g(hi) < 0; ++k) hi *= 2;
   if (g(hi) < 0) return "";
   const double a = root(g, b.a, hi, [&](double x) { return g(x) >= 0; }) * (1 + kInside);
+  if (std::isnan(a)) return "";
   return "; or a_max >= " + number(a) + " mm/s^2";
 }
 

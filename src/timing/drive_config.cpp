@@ -1,6 +1,8 @@
 #include "erfinv_stage/timing/drive_config.hpp"
 
 #include <algorithm>
+#include <string>
+#include <utility>
 
 #include "erfinv_stage/core/errors.hpp"
 
@@ -28,6 +30,15 @@ void DriveConfig::validate() const {
   require_non_negative("dir_setup", dir_setup);
   require_non_negative("dir_hold", dir_hold);
   require_positive("max_step_rate", max_step_rate);
+  // The engine turns these into whole nanoseconds (a 1e300 s pulse was UB there).
+  const std::string engine = " s (2^53 ns, the step engine's clock range)";
+  for (const auto& [name, value] : {std::pair{"min_pulse_width", min_pulse_width},
+                                    std::pair{"step_pulse_width", step_pulse_width},
+                                    std::pair{"dir_setup", dir_setup}, std::pair{"dir_hold", dir_hold},
+                                    std::pair{"1 / max_step_rate", 1.0 / max_step_rate}})
+    if (!(value <= kMaxScheduleSpan))
+      throw InvalidArgument(name, value, "must be <= " + number(kMaxScheduleSpan) + engine,
+                            kMaxScheduleSpan);
 }
 
 }  // namespace erfinv_stage

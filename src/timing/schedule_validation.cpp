@@ -33,11 +33,23 @@ void validate_step_schedule(const StepSchedule& s) {
     throw InvalidArgument("schedule arrays", static_cast<double>(s.dir.size()),
                           "must have one direction and count per step (" +
                               std::to_string(s.t.size()) + " steps)");
+  // Every edge within the engine's clock range of t_begin (a step at 1e299 s once reached the
+  // tick conversions).
+  require_finite("schedule t_begin", s.t_begin);
+  const auto in_range = [&](const std::string& what, double t) {
+    if (!(std::fabs(t - s.t_begin) <= kMaxScheduleSpan))
+      throw InvalidArgument(what, t,
+                            "must be within " + number(kMaxScheduleSpan) + " s of t_begin = " +
+                                number(s.t_begin) + " s (2^53 ns, the step engine's clock range)",
+                            s.t_begin + std::copysign(kMaxScheduleSpan, t - s.t_begin));
+  };
+  in_range("schedule t_end", s.t_end);
   const double min_interval = d.min_step_interval();
   const double h = d.step_mm();
   std::size_t change = 0;
   for (std::size_t k = 0; k < s.t.size(); ++k) {
     require_finite(at_step(k, s.t[k]) + ": time", s.t[k]);
+    in_range(at_step(k, s.t[k]) + ": time", s.t[k]);
     if (k == 0) continue;
     const double dt = s.t[k] - s.t[k - 1];
     if (!(dt > 0))
@@ -60,6 +72,7 @@ void validate_step_schedule(const StepSchedule& s) {
         throw InvalidArgument(at_step(k, s.t[k]) + ": DIR change", NAN,
                               "the direction reverses but no DIR edge precedes the step");
       const double t_dir = s.dir_changes[change].t;
+      in_range(at_step(k, s.t[k]) + ": DIR change time", t_dir);
       const double hold = t_dir - s.t[k - 1], setup = s.t[k] - t_dir;
       const std::string reversal = "; a reversal needs its neighbouring steps >= " +
                                    number(d.dir_hold + d.dir_setup) + " s apart; " + allowed(d);
@@ -76,10 +89,13 @@ void validate_step_schedule(const StepSchedule& s) {
   if (s.has_trigger) {
     require_finite("trigger rise", s.trigger_rise);
     require_finite("trigger fall", s.trigger_fall);
+    in_range("trigger rise", s.trigger_rise);
+    in_range("trigger fall", s.trigger_fall);
     if (s.trigger_fall - s.trigger_rise < d.min_pulse_width)
       throw InvalidArgument("trigger pulse width", s.trigger_fall - s.trigger_rise,
                             "must be >= min_pulse_width " + number(d.min_pulse_width) + " s");
   }
+  for (const double rise : s.frame_rise) in_range("frame pulse rise", rise);
 }
 
 }  // namespace erfinv_stage

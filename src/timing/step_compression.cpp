@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "erfinv_stage/core/errors.hpp"
 
@@ -77,12 +78,30 @@ CompressedSchedule compress_steps(const StepSchedule& s, const CompressionConfig
   out.t_begin = s.t_begin;
   out.steps = s.size();
   const std::size_t N = s.size();
+  // The fit holds whole ticks in doubles and int64s: exact up to 2^53 ticks. Beyond it the
+  // interval cast was UB (a step at 4e299 ticks).
+  const double span = kMaxExactTicks * config.tick;  // s
+  const std::string range = " (2^53 ticks of " + number(config.tick) + " s, the compressed stream's range)";
+  require_finite("schedule t_begin", s.t_begin);
+  if (!(config.max_error <= span))
+    throw InvalidArgument("compression max_error", config.max_error,
+                          "must be <= " + number(span) + " s" + range, span);
   std::vector<double> T(N);
-  for (std::size_t k = 0; k < N; ++k) T[k] = (s.t[k] - s.t_begin) / config.tick;
+  for (std::size_t k = 0; k < N; ++k) {
+    T[k] = (s.t[k] - s.t_begin) / config.tick;
+    if (!(std::fabs(T[k]) <= kMaxExactTicks))
+      throw InvalidArgument("step " + std::to_string(k) + " time", s.t[k],
+                            "must be within " + number(span) + " s of t_begin = " +
+                                number(s.t_begin) + " s" + range,
+                            s.t_begin + std::copysign(span, s.t[k] - s.t_begin));
+  }
   // A picosecond inside the bound, so that rounding in the tick arithmetic never reports more.
   const double err = config.max_error / config.tick - 1e-3;
   // Whole ticks, rounded down: the stream's intervals are never shorter than this.
   const double m = std::floor(s.drive.min_step_interval() / config.tick + 1e-9);
+  if (!(m <= kMaxExactTicks))
+    throw InvalidArgument("drive min_step_interval", s.drive.min_step_interval(),
+                          "must be <= " + number(span) + " s" + range, span);
   Fitter fitter(T, err, m);
 
   std::int64_t pos = 0;

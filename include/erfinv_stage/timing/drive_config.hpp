@@ -6,6 +6,12 @@
 
 namespace erfinv_stage {
 
+// The step engine's clock: whole nanoseconds from the move's start, held in an int64 and in a
+// double, so exact up to 2^53 ns (104 days). Every step time, and every drive timing, must lie
+// within that span; compress_steps' ticks within 2^53 ticks.
+constexpr double kMaxExactTicks = 9007199254740992.0;      // 2^53
+constexpr double kMaxScheduleSpan = kMaxExactTicks * 1e-9;  // s
+
 struct DriveConfig {
   // Steps per mm of carriage travel = motor steps/rev x microsteps / lead (mm/rev).
   double steps_per_mm = 160.0;  // 200 x 4 / 5 mm
@@ -33,7 +39,7 @@ struct DriveConfig {
   // The largest carriage speed the drive allows, mm/s.
   double max_speed() const { return 1.0 / (min_step_interval() * steps_per_mm); }
 
-  // Throws InvalidArgument naming the first bad field.
+  // Throws InvalidArgument naming the first bad field (timings within kMaxScheduleSpan).
   void validate() const;
 };
 

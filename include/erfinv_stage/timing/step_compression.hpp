@@ -41,7 +41,8 @@ struct CompressedSchedule {
   double ratio() const { return segments.empty() ? 0.0 : double(steps) / segments.size(); }
 };
 
-// Throws InvalidArgument for a bad config (max_error < tick, tick <= 0).
+// Throws InvalidArgument for a bad config (max_error < tick, tick <= 0) and for ticks beyond
+// 2^53 (kMaxExactTicks: a step time, max_error or the drive's step interval), naming it.
 CompressedSchedule compress_steps(const StepSchedule& schedule,
                                   const CompressionConfig& config = CompressionConfig{});
 

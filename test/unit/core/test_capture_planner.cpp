@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "approach_planner.hpp"
 #include "erfinv_stage/core/capture_planner.hpp"
 #include "erfinv_stage/core/profile_factory.hpp"
 #include "erfinv_stage/core/errors.hpp"
@@ -470,4 +471,35 @@ TEST(CapturePlanner, PropertyRandomRequests) {
   EXPECT_GT(planned, 1000);
   EXPECT_GT(refused, 100);
   EXPECT_GT(recovered, 50);
+}
+
+// Fuzz finding (fuzz_plan_request): huge values reached Boost's toms748 with an infinite
+// bracket and escaped as std::domain_error. Every refusal must be the project's InvalidArgument.
+TEST(CapturePlanner, HugeValuesAreRefusedAsInvalidArgument) {
+  for (const char* profile : {"erfinv", "gaussian"}) {
+    CaptureRequest r = table_one(profile, 1e300, 1e300);
+    r.profile.tau = 1e10;  // v_e tau = 1e310 overflows
+    EXPECT_THROW(plan_capture(r), InvalidArgument) << profile;
+    r.profile.tau = 1;
+    r.profile.gamma = 1;  // v_e = 5e299 x 2 gamma / tau: beyond the steepest Gaussian
+    try {
+      plan_capture(r);
+      ADD_FAILURE() << profile << " accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_EQ(e.parameter(), "entry_speed") << e.what();
+    }
+  }
+}
+
+// The S-curve's largest speed with j_max so large that j D^2 overflows: the a_max bound
+// sqrt(2 a D) brackets it (before, the bracket's upper end was inf).
+TEST(CapturePlanner, LargestSpeedWithHugeJerkIsTheAccelerationBound) {
+  ApproachLimits lim;
+  lim.a_max = 1e4;
+  lim.j_max = 1e306;
+  const double v = largest_speed_for_distance(100, lim);
+  EXPECT_NEAR(v, std::sqrt(2 * 1e4 * 100), 1e-6 * v);
+  lim.a_max = 1e306;
+  lim.j_max = 1e306;
+  EXPECT_THROW(largest_speed_for_distance(1e10, lim), InvalidArgument);
 }

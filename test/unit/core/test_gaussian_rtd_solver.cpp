@@ -148,3 +148,25 @@ TEST(GaussianRtdSolver, AgreesWithFiftyDigitSolve) {
     EXPECT_LT(rel, 1e-10);
   }
 }
+
+// Fuzz finding (fuzz_plan_request): at gamma 1e300 the product v_e tau overflowed, the bracket
+// got an infinite end, and toms748 threw std::domain_error ("a and b out of order: a=inf").
+// The ratio v_e / (2 gamma / tau) is still finite there; an entry speed beyond the steepest
+// Gaussian (u = 25) is refused naming entry_speed and the bound.
+TEST(GaussianRtdSolver, HugeValuesGiveTheBoundNotABoostError) {
+  double delta = NAN;
+  EXPECT_NO_THROW(delta = solve_delta(1e300, 1e10, 1e300));  // ratio 5e9: u about 4.8
+  EXPECT_TRUE(std::isfinite(delta) && delta > 0) << delta;
+  EXPECT_NEAR(gaussian_entry_speed(1e300, 1e10, delta) / 1e300, 1.0, 1e-9);
+  for (const double v_e : {1e300, 1.7e308}) {
+    try {
+      solve_delta(1, 1, v_e);
+      ADD_FAILURE() << "accepted v_e = " << v_e;
+    } catch (const InvalidArgument& e) {
+      EXPECT_EQ(e.parameter(), "entry_speed");
+      EXPECT_GT(e.nearest_feasible(), 1e270);
+      EXPECT_LT(e.nearest_feasible(), 1e272);
+      EXPECT_NE(std::string(e.what()).find("must be <="), std::string::npos) << e.what();
+    }
+  }
+}

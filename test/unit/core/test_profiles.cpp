@@ -520,3 +520,17 @@ TEST(Profiles, BadInput) {
   EXPECT_THROW(p->time_at(NAN), InvalidArgument);
   EXPECT_THROW(make("gaussian")->residence_cdf(NAN), InvalidArgument);
 }
+
+// Fuzz finding (fuzz_plan_request, a timeout): gamma 4.3e307 made the first cell edge
+// gamma * -256 = -inf, and Brent's method on that cell never returned. Now the profile is
+// refused (its scale underflows), quickly.
+TEST(RtdShapeProfile, HugeGammaIsRefusedNotAHang) {
+  for (const char* name : {"uniform", "parabolic_rtd"}) {
+    ProfileSpec spec;
+    spec.name = name;
+    spec.tau = 0.5;
+    spec.gamma = 4.3411196525498587e+307;
+    spec.entry_speed = 50;
+    EXPECT_THROW(make_profile(spec), InvalidArgument) << name;
+  }
+}

@@ -87,3 +87,26 @@ TEST(DriveConfig, StepsPerMmFromTheMotor) {
   d.direction_polarity = 0;
   EXPECT_THROW(d.validate(), InvalidArgument);
 }
+
+// Fuzz finding (fuzz_step_schedule): step times of 1e299 s passed validation (finite) and went
+// on to the tick conversions. The engine counts whole ns from t_begin, exact to 2^53 ns: an
+// edge beyond that, or a drive timing longer, is refused naming it and the range.
+TEST(ScheduleValidation, EdgesBeyondTheEngineClockRangeAreRefused) {
+  const DriveConfig d = test::fast_drive();
+  EXPECT_NO_THROW(validate_step_schedule(step_schedule_from_times(d, 0, 0, 0, 9e6, {1e-3, 8e6}, {1, 1})));
+  try {
+    validate_step_schedule(step_schedule_from_times(d, 0, 0, 0, 10, {1e-3, 1e299}, {1, 1}));
+    ADD_FAILURE() << "accepted a step at 1e299 s";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("step 1 at t = 1e+299 s: time"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("step engine's clock range"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(validate_step_schedule(step_schedule_from_times(d, 0, 0, 0, 1e300, {1e-3}, {1})),
+               InvalidArgument);  // t_end
+  DriveConfig slow = d;
+  slow.dir_hold = 1e300;
+  EXPECT_THROW(slow.validate(), InvalidArgument);
+  slow = d;
+  slow.max_step_rate = 1e-300;
+  EXPECT_THROW(slow.validate(), InvalidArgument);
+}

@@ -105,3 +105,28 @@ TEST(StepCompression, BadConfigIsRejected) {
   c.tick = 0;
   EXPECT_THROW(compress_steps(s, c), InvalidArgument);
 }
+
+// Fuzz finding (fuzz_step_schedule): a step at ~4e299 ticks (or a max_error of as many) reached
+// Fitter::longest's double -> int64 cast, UB. Times and bounds beyond 2^53 ticks are refused,
+// naming the time and the range; just inside it the schedule still compresses.
+TEST(StepCompression, TicksBeyondTheStreamRangeAreRefused) {
+  const DriveConfig d = test::fast_drive();
+  for (const double t : {1e290, 1e7, -1e7}) {
+    const StepSchedule s = step_schedule_from_times(d, 0, 0, 0, 1, {1e-3, t}, {1, 1});
+    try {
+      compress_steps(s);
+      ADD_FAILURE() << "compressed a step at t = " << t;
+    } catch (const InvalidArgument& e) {
+      EXPECT_EQ(e.parameter(), "step 1 time") << e.what();
+      EXPECT_NE(std::string(e.what()).find("2^53 ticks"), std::string::npos) << e.what();
+    }
+  }
+  const StepSchedule s = step_schedule_from_times(d, 0, 0, 0, 1, {1e-3, 2e-3}, {1, 1});
+  CompressionConfig c;
+  c.max_error = 1e290;
+  EXPECT_THROW(compress_steps(s, c), InvalidArgument);
+  c.max_error = 1e6;  // huge but inside 2^53 ns: one segment, no UB
+  EXPECT_EQ(compress_steps(s, c).steps, 2u);
+  const StepSchedule far = step_schedule_from_times(d, 0, 0, 0, 1e7, {1e-3, 9e6}, {1, 1});
+  EXPECT_NEAR(static_cast<double>(decompress_steps(compress_steps(far)).ticks.back()), 9e15, 1e3);
+}
