@@ -53,7 +53,7 @@ CaptureActionGoal capture_goal() {
   CaptureActionGoal m;
   m.goal_id.id = "g";
   m.goal.spec.profile = "erfinv";
-  m.goal.spec.table_y = {-1, 0, 1};
+  m.goal.spec.rtd_table_y = {-1, 0, 1};
   m.goal.save_dir = "run1";
   return m;
 }
@@ -98,7 +98,7 @@ TEST(MessageLayout, MatchesRoscppOnEveryMessageTheNodeletsTake) {
   expect_layout_matches(capture_goal());
   PlanCapture::Request plan;
   plan.spec.profile = "dwell";
-  plan.spec.table_value = {1, 2};
+  plan.spec.rtd_table_value = {1, 2};
   expect_layout_matches(plan);
   MoveTo::Request move;
   move.position = 3;
@@ -106,7 +106,8 @@ TEST(MessageLayout, MatchesRoscppOnEveryMessageTheNodeletsTake) {
   PSF psf;
   psf.kernel = {0.25, 0.5, 0.25};
   psf.width = 3, psf.height = 1;
-  psf.source = "planned";
+  psf.source = PSF::SOURCE_EXECUTED;
+  psf.trajectory_id = "t1";
   expect_layout_matches(psf);
   ExposureEvent ev;
   ev.trajectory_id = "t1";
@@ -170,7 +171,7 @@ TEST(MessageLayout, RandomCorruptionIsRefusedOrDecoded) {
     try {
       deserialize_bounded(b.data(), b.size(), m);
       ++decoded;
-      EXPECT_LE(m.goal.spec.table_y.size() * 8, b.size());
+      EXPECT_LE(m.goal.spec.rtd_table_y.size() * 8, b.size());
     } catch (const InvalidArgument&) {
       ++refused;
     }
