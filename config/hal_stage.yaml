@@ -19,3 +19,4 @@ hal:
   connect_timeout: 15.0       # s to wait for HAL at start-up (it may still be loading)
   stall_at_tick: -1           # fault injection for tests: the writer stalls at this tick (-1: never)
   stall_time: 0.3             # s of that stall
+  tick_log: ""                # a CSV path: each job's record from HAL, one row per servo tick ("": none)

@@ -138,6 +138,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
     h.settle_time = get_in_range(pnh, "hal/settle_time", 0.1, 0.0, 10.0);
     h.stall_at_tick = get_int_in_range(pnh, "hal/stall_at_tick", -1, -1, 1 << 30);
     h.stall_time = get_in_range(pnh, "hal/stall_time", 0.3, 0.0, 60.0);
+    h.tick_log = get_string(pnh, "hal/tick_log", "");
     h.stop_deceleration = x.stop_deceleration;
     h.max_speed = L.v_max > 0 ? std::min(L.v_max, d.max_speed()) : d.max_speed();
     h.max_accel = L.a_max > 0 ? L.a_max : x.stop_deceleration;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -371,7 +372,26 @@ ExecutionResult HalServoExecutor::play(const StageJob& job) {
     << max_following_error_ << " mm (" << max_following_error_ * config_.drive.steps_per_mm << " steps)";
   r.detail = d.str();
   progress_.running = false;
+  if (!config_.tick_log.empty()) {
+    try {
+      write_ticks_csv(config_.tick_log, ticks_);
+    } catch (const std::exception& e) {
+      faults_.push_back(std::string("tick log: ") + e.what());
+    }
+  }
   return r;
+}
+
+void HalServoExecutor::write_ticks_csv(const std::string& path, const std::vector<Tick>& ticks) {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (!out) throw InvalidArgument("hal/tick_log", path, "must be a file path that can be written");
+  std::fprintf(out, "tick,t_s,period_s,stream_tick,fresh,ramp,trigger,x_cmd_mm,x_mm,x_plan_mm\n");
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    const Tick& t = ticks[k];
+    std::fprintf(out, "%zu,%.9f,%.9f,%lld,%d,%d,%d,%.9f,%.9f,%.9f\n", k, t.t, t.period, t.stream_tick, t.fresh,
+                 t.ramp, t.trigger, t.x_cmd, t.x, t.x_plan);
+  }
+  if (std::fclose(out) != 0) throw InvalidArgument("hal/tick_log", path, "must be a file path that can be written");
 }
 
 std::vector<MotionSample> HalServoExecutor::executed_motion(const StageJob& job, const ExecutionResult& r) const {

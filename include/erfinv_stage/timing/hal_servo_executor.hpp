@@ -57,6 +57,10 @@ struct HalServoConfig {
   // stall_time s (-1: never).
   long long stall_at_tick = -1;
   double stall_time = 0.3;
+  // When set: after each job, before its report, its tick record (ticks()) is written to this
+  // file (write_ticks_csv). HAL's own account of the move, tick by tick: for a look at the
+  // motion, and for tests that check the stream on HAL's tick grid.
+  std::string tick_log;
   void validate() const;  // InvalidArgument naming the field
 };
 
@@ -96,6 +100,10 @@ class HalServoExecutor : public MotionExecutor {
     double period = 0;          // s since the servo thread's previous run (late: > T)
   };
   std::vector<Tick> ticks() const;
+  // The record as CSV, header `tick,t_s,period_s,stream_tick,fresh,ramp,trigger,x_cmd_mm,x_mm,
+  // x_plan_mm` (one row per servo tick; t_s: plan time on the tick grid, so a late tick is late
+  // only in its period_s). Throws InvalidArgument when the file cannot be written.
+  static void write_ticks_csv(const std::string& path, const std::vector<Tick>& ticks);
 
  private:
   ExecutionResult play(const StageJob& job);

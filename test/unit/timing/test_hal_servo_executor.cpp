@@ -15,22 +15,11 @@
 #include "erfinv_stage/timing/hal_servo_executor.hpp"
 #include "erfinv_stage/timing/stage_driver.hpp"
 #include "hal_session.hpp"
+#include "hal_ticks.hpp"
 #include "timing_test_util.hpp"
 
 namespace erfinv_stage {
 namespace {
-
-// On a non-RT kernel the servo thread runs late now and then, and then runs the missed ticks
-// back to back: the stepgen keeps stepping at its last frequency through the gap, so it runs
-// ahead by about speed x lateness, and its position loop needs a few ticks of real time to
-// correct. The allowance on top of 2 steps (1 for the counts, 1 for the base thread's jitter;
-// docs/MATH.md §6.1): the peak planned speed times the largest lateness L_j of the ticks
-// k-10 .. k, L_j = how much later tick j ran than the earliest-aligned tick before it (from
-// HAL's timedelta). On a well-timed stretch it is 2 steps.
-constexpr int kLateWindowTicks = 10;
-// The stepgen's correction after a burst overshoots too (its loop aims by maxaccel): measured
-// up to 1.4 x v L on a load-19 2-core VM; allowed 2 x.
-constexpr double kLatenessFactor = 2.0;
 
 // 160 steps/mm (200 x 4 / 5 mm): the capture's peak step rate stays well below the software
 // stepgen's 25 kHz on a 20 us base thread.
@@ -78,6 +67,7 @@ class HalBackend : public ::testing::Test {
   Run capture(HalServoConfig c, const std::function<void(StageDriver&)>& during = nullptr) {
     const StageSetup setup = hal_setup();
     MonotonicClock clock;
+    if (const char* dump = std::getenv("ERFINV_HAL_TICKS_CSV")) c.tick_log = dump;  // for a look
     HalServoExecutor hal(clock, c);
     StageDriver driver(hal, clock, setup.drive.grid(0.0), StageDriverConfig{0.01, 0.005, true});
     driver.set_enabled(true);
@@ -104,14 +94,6 @@ class HalBackend : public ::testing::Test {
     }
     r.report = f.get();
     r.ticks = hal.ticks();
-    if (const char* dump = std::getenv("ERFINV_HAL_TICKS_CSV")) {  // for a look at the motion
-      FILE* out = std::fopen(dump, "w");
-      for (std::size_t k = 0; out && k < r.ticks.size(); ++k)
-        std::fprintf(out, "%zu,%.6f,%.6f,%.6f,%d,%d,%lld,%d,%.6f\n", k, r.ticks[k].t, r.ticks[k].x,
-                     r.ticks[k].x_plan, r.ticks[k].trigger, r.ticks[k].ramp, r.ticks[k].stream_tick,
-                     r.ticks[k].fresh, r.ticks[k].period);
-      if (out) std::fclose(out);
-    }
     TriggerConfig wide;
     r.timeline = servo_timeline(job->move(), c.sampling,
                                 ExposureWindow{job->schedule()->trigger_rise, job->schedule()->trigger_fall, 0.0}, wide);
@@ -132,25 +114,15 @@ TEST_F(HalBackend, CaptureFollowsThePlanAndTriggersOnItsTick) {
   double worst = 0, worst_on_time = 0;
   std::size_t rise = r.ticks.size(), high = 0, plan_ticks = 0, on_time = 0, late_over = 0;
   const CapturePlan plan = plan_capture(test::short_capture());
-  std::vector<double> late(r.ticks.size(), 0.0);
-  double cum = 0, cum_min = 0;
-  for (std::size_t k = 0; k < r.ticks.size(); ++k) {
-    if (k) cum += r.ticks[k].period - T;
-    cum_min = std::min(cum_min, cum);
-    late[k] = cum - cum_min;
-  }
+  const std::vector<double> late = test::relative_lateness(r.ticks, T);
   for (std::size_t k = 0; k < r.ticks.size(); ++k) {
     const auto& t = r.ticks[k];
     if (t.ramp) continue;
     ++plan_ticks;
     EXPECT_NEAR(t.t, r.timeline.plan_time(static_cast<std::size_t>(t.stream_tick)), 1e-9);
-    double L = 0, v = 0;
-    for (std::size_t j = k >= kLateWindowTicks ? k - kLateWindowTicks : 0; j <= k; ++j) {
-      L = std::max(L, late[j]);
-      v = std::max(v, std::fabs(plan.move.state(r.ticks[j].t).v));
-    }
+    double L = 0;
+    const double allowance = test::following_allowance(r.ticks, late, plan.move, k, step, &L);
     const double err = std::fabs(t.x - t.x_plan);
-    const double allowance = 2 * step + kLatenessFactor * v * L;
     worst = std::max(worst, err);
     // Asserted on the ticks the servo thread ran on time (non-realtime POSIX HAL on a shared
     // machine: a tick milliseconds late lets the stepgen run its missed ticks back to back, an
