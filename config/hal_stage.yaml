@@ -6,6 +6,7 @@
 backend: hal
 hal:
   component: erfinv_stage     # our HAL userspace component's name (halcmd show comp)
+  session: ""                 # attach only to `erfinv_hal --session=TAG` (hal_stage.launch hal_session:=TAG); "": any
   streamer: 0                 # streamer.N whose FIFO we write (loadrt streamer cfg=fbbu)
   sampler: 0                  # sampler.N we read back (loadrt sampler cfg=fbssusf)
   stepgen: stepgen.0          # the stepgen the stream drives (hm2_7i96s.0.stepgen.00 on a Mesa card)

@@ -29,6 +29,7 @@
   <arg name="hal_config" default="mesa_7i96s" doc="backend hal: sim | mesa_7i96s | parport | a path to a .hal file"/>
   <arg name="hal_file" value="$(eval hal_config if '/' in hal_config else find('erfinv_stage') + '/config/hal/' + hal_config + '.hal')"/>
   <arg name="hal_sim" value="$(eval backend == 'hal' and hal_config == 'sim')"/>
+  <arg name="hal_session" default="$(anon capture_hal)" doc="backend hal: tags this launch's HAL session: the driver attaches to it only"/>
   <arg name="motion_angle_deg" default="0.0"
        doc="direction the scene moves in the image when the carriage moves +x (PSF angle)"/>
   <arg name="px_per_mm" default="8.0" doc="camera magnification (planner and executed PSF)"/>
@@ -65,7 +66,7 @@
   <!-- backend hal: HAL first (scripts/erfinv_hal: RTAPI_UID as root, halrun -U on exit); the
        driver waits for it (hal/connect_timeout). -->
   <node if="$(eval backend == 'hal')" pkg="erfinv_stage" type="erfinv_hal" name="hal"
-        args="$(arg hal_file)" output="screen" required="true"/>
+        args="--session=$(arg hal_session) $(arg hal_file)" output="screen" required="true"/>
 
   <node pkg="nodelet" type="nodelet" name="stage_driver" output="screen" required="true"
         args="load erfinv_stage/StageDriverNodelet $(arg stage_manager)">
@@ -75,6 +76,7 @@
     <rosparam if="$(arg hal_sim)" file="$(find erfinv_stage)/config/hal/sim_drive.yaml" command="load"/>
     <param if="$(arg hal_sim)" name="hal/lead_time" value="0.2"/>
     <param if="$(eval hal_config == 'mesa_7i96s')" name="hal/stepgen" value="hm2_7i96s.0.stepgen.00"/>
+    <param if="$(eval backend == 'hal')" name="hal/session" value="$(arg hal_session)"/>
     <param name="backend" value="$(arg backend)"/>
     <param name="trigger_mode" value="$(arg trigger_mode)"/>
     <param name="psf/px_per_mm" value="$(arg px_per_mm)"/>

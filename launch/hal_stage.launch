@@ -14,8 +14,9 @@
   <arg name="manager" default="" doc="nodelet manager to load the driver into; empty: its own node"/>
   <arg name="stage_config" default="$(find erfinv_stage)/config/stage.yaml"/>
   <arg name="drive_config" default="$(find erfinv_stage)/config/str4_stage.yaml"/>
+  <arg name="hal_session" default="$(anon hal_stage)" doc="tags this launch's HAL session: the driver attaches to it only"/>
 
-  <node pkg="erfinv_stage" type="erfinv_hal" name="hal" args="$(arg hal_file)" output="screen"
+  <node pkg="erfinv_stage" type="erfinv_hal" name="hal" args="--session=$(arg hal_session) $(arg hal_file)" output="screen"
         required="true"/>
 
   <node if="$(eval manager == '')" pkg="erfinv_stage" type="stage_driver_node" name="stage_driver"
@@ -27,6 +28,7 @@
     <param if="$(arg sim)" name="hal/lead_time" value="0.2"/>
     <param if="$(eval hal_config == 'mesa_7i96s')" name="hal/stepgen" value="hm2_7i96s.0.stepgen.00"/>
     <param name="backend" value="hal"/>
+    <param name="hal/session" value="$(arg hal_session)"/>
   </node>
 
   <node unless="$(eval manager == '')" pkg="nodelet" type="nodelet" name="stage_driver"
@@ -38,5 +40,6 @@
     <param if="$(arg sim)" name="hal/lead_time" value="0.2"/>
     <param if="$(eval hal_config == 'mesa_7i96s')" name="hal/stepgen" value="hm2_7i96s.0.stepgen.00"/>
     <param name="backend" value="hal"/>
+    <param name="hal/session" value="$(arg hal_session)"/>
   </node>
 </launch>

@@ -125,6 +125,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
   } else if (p.backend == "hal") {
     HalServoConfig& h = p.hal;
     h.component = get_string(pnh, "hal/component", "erfinv_stage");
+    h.session = get_string(pnh, "hal/session", "");
     h.streamer = get_int_in_range(pnh, "hal/streamer", 0, 0, 7);
     h.sampler = get_int_in_range(pnh, "hal/sampler", 0, 0, 7);
     h.stepgen = get_string(pnh, "hal/stepgen", "stepgen.0");

@@ -130,6 +130,12 @@ void HalLink::set(const std::string& name, const std::string& value) {
     throw BackendError("cannot set HAL " + name + " to " + value + " (halcmd: " + out + ")");
 }
 
+bool HalLink::has_signal(const std::string& name) {
+  require_hal_name(name);
+  std::string out;
+  return halcmd("gets " + name, &out) == 0 && !out.empty();
+}
+
 std::int64_t HalLink::thread_period_ns(const std::string& name) {
   require_hal_name(name);
   std::string out;

@@ -54,6 +54,8 @@ class HalLink {
   static std::string get(const std::string& name);
   // halcmd setp NAME VALUE; throws BackendError with halcmd's message.
   static void set(const std::string& name, const std::string& value);
+  // True when HAL has the signal `name` (halcmd gets).
+  static bool has_signal(const std::string& name);
   // The period of HAL thread `name` in ns; throws BackendError when there is no such thread.
   static std::int64_t thread_period_ns(const std::string& name);
 

@@ -66,6 +66,13 @@ HalServoExecutor::HalServoExecutor(Clock& clock, HalServoConfig config)
   config_.validate();
   if (clock_.simulated())
     throw InvalidArgument("clock", NAN, "the HAL backend runs on CLOCK_MONOTONIC only");
+  if (!config_.session.empty()) {  // erfinv_hal's mark: the tag's last 38 characters (HAL names <= 47)
+    const std::string& tag = config_.session;
+    const std::string mark = "erfinv-s-" + tag.substr(tag.size() > 38 ? tag.size() - 38 : 0);
+    if (!HalLink::has_signal(mark))
+      throw BackendError("HAL session '" + tag + "' is not running (no signal " + mark +
+                         "; scripts/erfinv_hal --session=" + tag + " starts it): HAL is not running, or another session is");
+  }
   link_ = std::make_unique<HalLink>(config_.component, config_.streamer, config_.sampler);
   const std::int64_t want = std::llround(config_.sampling.period * 1e9);
   const std::int64_t have = HalLink::thread_period_ns(config_.servo_thread);

@@ -89,10 +89,14 @@ class HalStageTest : public ::testing::Test {
     subs_.push_back(nh_->subscribe("stage_driver/exposure", 10, &on_exposure));
     subs_.push_back(nh_->subscribe("stage_driver/commanded", 10, &on_commanded));
     client_ = new Client("stage_driver/execute", true);
-    // HAL loads first (several seconds on a loaded machine), then the driver connects.
-    ASSERT_TRUE(client_->waitForServer(ros::Duration(90))) << "the HAL stage driver did not come up";
+    // HAL loads first (several seconds on a loaded machine, or after another HAL session that
+    // holds the lock), then the driver connects (hal/connect_timeout).
+    up_ = client_->waitForServer(ros::Duration(330));
     ros::Duration(0.5).sleep();
   }
+  // A failure in SetUpTestSuite only skips the tests (and rostest counted that a pass).
+  void SetUp() override { ASSERT_TRUE(up_) << "the HAL stage driver did not come up"; }
+  static bool up_;
   static ros::NodeHandle* nh_;
   static std::vector<ros::Subscriber> subs_;
   static Client* client_;
@@ -100,6 +104,7 @@ class HalStageTest : public ::testing::Test {
 ros::NodeHandle* HalStageTest::nh_ = nullptr;
 std::vector<ros::Subscriber> HalStageTest::subs_;
 Client* HalStageTest::client_ = nullptr;
+bool HalStageTest::up_ = false;
 
 }  // namespace
 

@@ -42,6 +42,9 @@ struct HalFeedback;
 
 struct HalServoConfig {
   std::string component = "erfinv_stage";  // our HAL component's name
+  // When set: attach only to the HAL session that scripts/erfinv_hal --session=TAG started
+  // (it has the signal erfinv-s-TAG); another session is "not running" to this driver.
+  std::string session;
   int streamer = 0, sampler = 0;            // FIFO numbers (streamer.N, sampler.N)
   std::string stepgen = "stepgen.0";        // the stepgen the stream drives
   std::string servo_thread = "servo";       // its period must be sampling.period
