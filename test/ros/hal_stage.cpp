@@ -246,8 +246,12 @@ TEST_F(HalStageTest, CancelMidMoveRampsToRest) {
   std::remove(log.c_str());
   const CapturePlan plan = plan_capture(request(x0, 20.0));
   client_->sendGoal(goal_for(plan, "hal-cancel"));
-  ros::Duration(0.5).sleep();
-  ASSERT_EQ(client_->getState(), State::ACTIVE);
+  // Accepted (on a loaded machine that takes a while), then mid-move: cancel.
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(20);
+  while (client_->getState() == State::PENDING && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
+  ASSERT_EQ(client_->getState(), State::ACTIVE) << client_->getState().toString();
+  ros::Duration(0.4).sleep();
+  ASSERT_EQ(client_->getState(), State::ACTIVE) << "the move ended before the cancel";
   client_->cancelGoal();
   ASSERT_TRUE(client_->waitForResult(ros::Duration(20)));
   EXPECT_EQ(client_->getState(), State::PREEMPTED) << client_->getState().toString();
