@@ -249,9 +249,9 @@ if(CATKIN_ENABLE_TESTING)
 
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/*.test)
   # The HAL rostest runs a real halrun session (scripts/erfinv_hal; one per machine, which
-  # the RESOURCE_LOCK below keeps to one test at a time). Opt in with -DERFINV_HAL_TESTS=ON:
-  # POSIX (non-real-time) HAL misses its following-error and trigger bounds now and then on a
-  # shared 2-core VM, twice in a row in one CI run.
+  # the RESOURCE_LOCK below keeps to one test at a time). Opt in with -DERFINV_HAL_TESTS=ON.
+  # Its capture is checked on HAL's own tick record (it passed 17 of 17 runs at load 15-24);
+  # its cancel case was made robust last (feedback-driven) and has not had its 10 runs yet.
   option(ERFINV_HAL_TESTS "run the tests that start LinuxCNC HAL" OFF)
   foreach(t ${ROSTESTS})
     get_filename_component(name ${t} NAME_WE)

@@ -17,6 +17,7 @@
 #include <sensor_msgs/JointState.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -52,10 +53,10 @@ void on_commanded(const StageTrajectory::ConstPtr& c) {
   commanded.push_back(*c);
 }
 
-CaptureRequest request(double x0, double length) {
+CaptureRequest request(double x0, double length, double tau = 0.5) {
   CaptureRequest r;
   r.profile.name = "erfinv";
-  r.profile.tau = 0.5;
+  r.profile.tau = tau;
   r.profile.gamma = 3;
   r.profile.entry_speed = 37;  // mm/s: puts the exposure start between ticks, so the shift is not 0
   r.x0 = x0;
@@ -244,14 +245,16 @@ TEST_F(HalStageTest, CancelMidMoveRampsToRest) {
     ASSERT_TRUE(ros::param::get("stage_driver/a_max", a_stop));
   }
   std::remove(log.c_str());
-  const CapturePlan plan = plan_capture(request(x0, 20.0));
-  client_->sendGoal(goal_for(plan, "hal-cancel"));
-  // Accepted (on a loaded machine that takes a while), then mid-move: cancel.
-  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(20);
-  while (client_->getState() == State::PENDING && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
+  // A long exposure (2 s): the cancel lands mid-move even when ROS messages lag on a loaded machine.
+  const CapturePlan plan = plan_capture(request(x0, 20.0, 2.0));
+  std::atomic<double> progress{0.0};
+  client_->sendGoal(goal_for(plan, "hal-cancel"), Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
+                    [&progress](const ExecuteTrajectoryFeedbackConstPtr& f) { progress.store(f->progress); });
+  // Playing (feedback from the driver), then cancel.
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(30);
+  while (progress.load() < 0.05 && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
+  ASSERT_GE(progress.load(), 0.05) << "no progress within 30 s: " << client_->getState().toString();
   ASSERT_EQ(client_->getState(), State::ACTIVE) << client_->getState().toString();
-  ros::Duration(0.4).sleep();
-  ASSERT_EQ(client_->getState(), State::ACTIVE) << "the move ended before the cancel";
   client_->cancelGoal();
   ASSERT_TRUE(client_->waitForResult(ros::Duration(20)));
   EXPECT_EQ(client_->getState(), State::PREEMPTED) << client_->getState().toString();
