@@ -144,6 +144,12 @@ void HalLink::net(const std::string& signal, const std::string& pin) {
     throw BackendError("cannot net HAL pin " + pin + " to signal " + signal + " (halcmd: " + out + ")");
 }
 
+bool HalLink::has_signal(const std::string& name) {
+  require_hal_name(name);
+  std::string out;
+  return halcmd("gets " + name, &out) == 0 && !out.empty();
+}
+
 std::int64_t HalLink::thread_period_ns(const std::string& name) {
   require_hal_name(name);
   std::string out;

@@ -42,6 +42,9 @@ struct HalFeedback;
 
 struct HalServoConfig {
   std::string component = "erfinv_stage";  // our HAL component's name
+  // When set: attach only to the HAL session that scripts/erfinv_hal --session=TAG started
+  // (it has the signal erfinv-s-TAG); another session is "not running" to this driver.
+  std::string session;
   int streamer = 0, sampler = 0;            // FIFO numbers (streamer.N, sampler.N)
   std::string stepgen = "stepgen.0";        // the stepgen the stream drives
   std::string servo_thread = "servo";       // its period must be sampling.period
@@ -58,6 +61,10 @@ struct HalServoConfig {
   // stall_time s (-1: never).
   long long stall_at_tick = -1;
   double stall_time = 0.3;
+  // When set: after each job, before its report, its tick record (ticks()) is written to this
+  // file (write_ticks_csv). HAL's own account of the move, tick by tick: for a look at the
+  // motion, and for tests that check the stream on HAL's tick grid.
+  std::string tick_log;
   void validate() const;  // InvalidArgument naming the field
 };
 
@@ -99,6 +106,10 @@ class HalServoExecutor : public MotionExecutor {
     double period = 0;          // s since the servo thread's previous run (late: > T)
   };
   std::vector<Tick> ticks() const;
+  // The record as CSV, header `tick,t_s,period_s,stream_tick,fresh,ramp,trigger,x_cmd_mm,x_mm,
+  // x_plan_mm` (one row per servo tick; t_s: plan time on the tick grid, so a late tick is late
+  // only in its period_s). Throws InvalidArgument when the file cannot be written.
+  static void write_ticks_csv(const std::string& path, const std::vector<Tick>& ticks);
 
  private:
   ExecutionResult play(const StageJob& job);
