@@ -68,9 +68,13 @@ reference_max_step_px: 0.02
 
 # ---- the short-exposure frame stream (for motion estimation) ----
 # What one camera can physically see. second_camera: a separate tracking camera on the carriage
-# streams during the move (the settings below); pulse_train: the capture camera itself, in
-# trigger-width mode, makes one frame per short trigger pulse of the stage driver
-# (trigger/pre_frames, post_frames: none inside the long exposure); none: no frames.
+# streams during the move (the settings below; its intrinsics and mount in tracking_camera/,
+# config/tracking_camera.yaml), on tracking_camera/image_raw + camera_info; pulse_train: the
+# capture camera itself, in trigger-width mode, makes one frame per short trigger pulse of the
+# stage driver (trigger/pre_frames, post_frames: none inside the long exposure), on
+# stream/image_raw + camera_info; none: no frames.
+# Principal point and fy of the capture camera: principal_x / principal_y (default the sensor
+# centre) and focal_length_y_px (0 or focal_length_px: it is rendered with square pixels).
 stream_mode: second_camera
 # Frames at stream_rate Hz (0.1 .. 10000), each a stream_exposure-long exposure (0 .. 1/rate s;
 # 0 = sharp) centred on, and stamped with, its own time. stream_span: window = the exposure

@@ -4,7 +4,13 @@
 # naming the key, its value and the bound. Units: mm, s, px.
 
 # ---- camera geometry: must match the camera (mock_camera.yaml) and the planner's PSF ----
-# Magnification, px per mm of carriage travel (> 0).
+# Where the frames come from (second_camera | pulse_train | none, as the mock camera's key):
+# second_camera turns the tracked pixels into mm at the tracking camera's own magnification and
+# angle (tracking_camera/*: config/tracking_camera.yaml, loaded into ~tracking_camera); pulse_train
+# at the capture camera's (px_per_mm, motion_angle_deg below). The PSFs are always drawn at the
+# capture camera's.
+stream_mode: second_camera
+# The capture camera's magnification, px per mm of carriage travel (> 0).
 px_per_mm: 8.0
 # Direction in the image (degrees, [-360, 360]; 0 = +columns, 90 = +rows) in which the scene
 # content moves when the carriage moves +x (the PSF's angle_deg). The camera rides the carriage,
@@ -41,9 +47,9 @@ max_scale_stderr: 0.002
 # The measured PSF replaces the driver's executed one only when an F-test rejects the executed
 # motion at this level (1e-12 .. 0.5); otherwise "consistent with executed motion".
 significance: 0.001
-# true when the frames come from the capture camera itself (trigger-width pulse train): they
-# share its trigger latency. false (a second camera): the trigger latency is unobservable.
-frames_share_trigger: false
+# frames_share_trigger: true when the frames come from the capture camera itself (trigger-width
+# pulse train): they share its trigger latency; false (a second camera): the trigger latency is
+# unobservable. Default: true for stream_mode pulse_train, else false (set it to override).
 max_jumps: 4                # missed-step / slip events looked for
 min_jump: 0.002             # mm: smaller position jumps are noise
 # Frames are stamped at their centre time (mock camera); add this to each stamp otherwise.

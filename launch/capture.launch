@@ -10,7 +10,8 @@
      config/aravis_camera.yaml (trigger line, activation) against your wiring before the first move.
      Every capture restores with the stage driver's executed PSF (the motion it played, from the
      actual edge times). Motion estimation can refine it, with frames from:
-       a second camera on the carriage (stream:=its image topic; free-running during the move), or
+       a second camera on the carriage (stream:=its image topic; free-running during the move;
+         its calibration and mount in config/tracking_camera.yaml, tracking_camera_config:=), or
        the capture camera itself in trigger-width mode (pre_frames:=8 post_frames:=8: the driver
        adds short trigger pulses around the exposure pulse; stream:= the camera's image topic, the
        camera's shortest frame period in camera_min_frame_period), or
@@ -21,7 +22,10 @@
   <arg name="camera_config" default="$(find erfinv_stage)/config/aravis_camera.yaml"/>
   <arg name="image" default="/camera/image_raw" doc="external: the driver's long-exposure image"/>
   <arg name="camera_info" default="/camera/camera_info"/>
-  <arg name="stream" default="/stream/image_raw" doc="short-exposure frames for motion estimation"/>
+  <arg name="stream" default="/tracking_camera/image_raw"
+       doc="short-exposure frames for motion estimation: the tracking camera's, or (pulse train) the capture camera's"/>
+  <arg name="tracking_camera_config" default="$(find erfinv_stage)/config/tracking_camera.yaml"
+       doc="the tracking camera's intrinsics (its calibration) and mount, when pre_frames is 0"/>
   <arg name="trigger_mode" default="width" doc="width: exposure = trigger pulse; edge: camera sets it"/>
   <arg name="stage_config" default="$(find erfinv_stage)/config/stage.yaml"/>
   <arg name="drive_config" default="$(find erfinv_stage)/config/str4_stage.yaml"/>
@@ -97,7 +101,10 @@
   <node pkg="nodelet" type="nodelet" name="motion_estimator" output="screen"
         args="load erfinv_stage/MotionEstimatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/motion_estimator.yaml" command="load"/>
+    <rosparam file="$(arg tracking_camera_config)" command="load" ns="tracking_camera"/>
     <param name="motion_angle_deg" value="$(arg motion_angle_deg)"/>
+    <param name="px_per_mm" value="$(arg px_per_mm)"/>
+    <param name="stream_mode" value="$(eval 'pulse_train' if int(pre_frames) + int(post_frames) > 0 else 'second_camera')"/>
     <remap from="stream/image_raw" to="$(arg stream)"/>
   </node>
 

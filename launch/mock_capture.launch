@@ -45,6 +45,8 @@
                         one camera whose trigger-width mode takes pulses frame_period apart);
          none           no frames: the executed PSF is used. -->
   <arg name="stream_mode" default="second_camera" doc="second_camera | pulse_train | none"/>
+  <arg name="tracking_camera_config" default="$(find erfinv_stage)/config/tracking_camera.yaml"
+       doc="second_camera: the tracking camera's intrinsics and mount (mock camera and estimator)"/>
   <arg name="pre_frames" default="6" doc="pulse_train: frame pulses before the exposure"/>
   <arg name="post_frames" default="6" doc="pulse_train: frame pulses after the exposure"/>
   <arg name="frame_period" default="0.005" doc="pulse_train: s between frame pulses"/>
@@ -111,6 +113,7 @@
   <node pkg="nodelet" type="nodelet" name="mock_camera" output="screen" required="true"
         args="load erfinv_stage/MockCameraNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/mock_camera.yaml" command="load"/>
+    <rosparam file="$(arg tracking_camera_config)" command="load" ns="tracking_camera"/>
     <param name="sensor_width" value="$(arg sensor_width)"/>
     <param name="sensor_height" value="$(arg sensor_height)"/>
     <param name="scene_scale" value="$(arg scene_scale)"/>
@@ -124,7 +127,11 @@
   <node if="$(arg refine)" pkg="nodelet" type="nodelet" name="motion_estimator" output="screen" required="true"
         args="load erfinv_stage/MotionEstimatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/motion_estimator.yaml" command="load"/>
+    <rosparam file="$(arg tracking_camera_config)" command="load" ns="tracking_camera"/>
     <param name="motion_angle_deg" value="$(arg motion_angle_deg)"/>
+    <param name="stream_mode" value="$(arg stream_mode)"/>
+    <!-- second_camera: the tracking camera's own topic -->
+    <remap if="$(eval stream_mode == 'second_camera')" from="stream/image_raw" to="tracking_camera/image_raw"/>
     <!-- pulse_train: no frame can lie inside the long exposure -->
     <param if="$(eval stream_mode == 'pulse_train')" name="min_frames_in_window" value="0"/>
     <param name="frames_share_trigger" value="$(eval stream_mode == 'pulse_train')"/>

@@ -17,6 +17,13 @@ double CameraModel::px_per_mm() const {
   return erfinv_stage::px_per_mm(focal_length_px, working_distance_mm);
 }
 
+double CameraModel::px_per_mm_rows() const { return erfinv_stage::px_per_mm(fy(), working_distance_mm); }
+
+cv::Point2d CameraModel::principal_point() const {
+  return {std::isnan(principal_x) ? (sensor_width - 1) / 2.0 : principal_x,
+          std::isnan(principal_y) ? (sensor_height - 1) / 2.0 : principal_y};
+}
+
 cv::Rect CameraModel::effective_roi() const {
   return roi.empty() ? cv::Rect(0, 0, sensor_width, sensor_height) : roi;
 }
@@ -32,6 +39,9 @@ cv::Point2d CameraModel::image_motion_direction() const {
 
 void CameraModel::validate() const {
   px_per_mm();
+  require_non_negative("focal_length_y_px", focal_length_y_px);
+  if (!std::isnan(principal_x)) require_in_range("principal_x", principal_x, 0.0, double(sensor_width));
+  if (!std::isnan(principal_y)) require_in_range("principal_y", principal_y, 0.0, double(sensor_height));
   require_in_range("sensor_width", sensor_width, 1, limits::kImageSide);
   require_in_range("sensor_height", sensor_height, 1, limits::kImageSide);
   require_within_cap("sensor pixels", double(sensor_width) * sensor_height, limits::kImagePixels,

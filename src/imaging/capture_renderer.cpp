@@ -43,6 +43,7 @@ void CaptureRenderSettings::validate() const {
     throw InvalidArgument("stream_exposure", stream_exposure,
                           "must be <= 1 / stream_rate = " + number(1.0 / stream_rate) + " s");
   require_in_range("stream_margin", stream_margin, 0.0, 100.0);
+  if (tracking) tracking->validate();
 }
 
 CaptureRenderer::Span CaptureRenderer::exposure_span(const SampledMotion& motion, double t_begin,
@@ -72,6 +73,12 @@ CaptureRenderer::CaptureRenderer(const cv::Mat& scene, const CaptureRenderSettin
       renderer_(scene, s_.camera, s_.center_scene_on_exposure ? span_.x_ref : s_.scene_center_x),
       seed_(derive_seed(s_.seed, std::hash<std::string>()(capture_id))) {
   renderer_.check_in_scene(span_.x_lo, span_.x_hi);  // nothing of an exposure off the scene
+  if (s_.tracking)
+    tracking_.emplace(scene, s_.camera, *s_.tracking, renderer_.scene_center_x_mm());
+}
+
+const CameraModel& CaptureRenderer::stream_camera() const {
+  return tracking_ ? tracking_->tracking().camera : s_.camera;
 }
 
 std::vector<double> CaptureRenderer::stream_times() const {
@@ -82,8 +89,7 @@ std::vector<double> CaptureRenderer::stream_times() const {
     b = std::min(b, t_end_ + s_.stream_margin);
   }
   const double half = s_.stream_exposure / 2;
-  const auto [lo, hi] = motion_.range(a - half, b + half);
-  renderer_.check_in_scene(lo, hi);
+  check_views(a - half, b + half);
   const double period = 1.0 / s_.stream_rate;
   const auto n = static_cast<std::size_t>(std::floor((b - a) / period + 1e-9)) + 1;
   std::vector<double> times(n);
@@ -93,13 +99,17 @@ std::vector<double> CaptureRenderer::stream_times() const {
 
 void CaptureRenderer::check_views(double t0, double t1) const {
   const auto [lo, hi] = motion_.range(t0, t1);
-  renderer_.check_in_scene(lo, hi);
+  if (tracking_)
+    tracking_->check_in_scene(lo, hi);
+  else
+    renderer_.check_in_scene(lo, hi);
 }
 
 cv::Mat CaptureRenderer::stream_frame(std::size_t k, double t, double exposure) const {
-  const cv::Mat frame = renderer_.render_short(motion_, t, exposure < 0 ? s_.stream_exposure : exposure);
+  const double e = exposure < 0 ? s_.stream_exposure : exposure;
+  const cv::Mat frame = tracking_ ? tracking_->render_short(motion_, t, e) : renderer_.render_short(motion_, t, e);
   return quantize(apply_noise(frame, s_.stream_noise, derive_seed(seed_, k + 1)),
-                  s_.camera.bit_depth);
+                  stream_camera().bit_depth);
 }
 
 cv::Mat CaptureRenderer::exposure() const {

@@ -30,21 +30,28 @@ void add_bilinear(const cv::Mat& scene, cv::Point2d origin, double weight, cv::M
 
 }  // namespace
 
-ExposureRenderer::ExposureRenderer(cv::Mat scene, CameraModel camera, double scene_center_x_mm)
-    : scene_(std::move(scene)), camera_(camera), scene_center_x_(scene_center_x_mm) {
+ExposureRenderer::ExposureRenderer(cv::Mat scene, CameraModel camera, double scene_center_x_mm,
+                                   cv::Point2d view_offset_px)
+    : scene_(std::move(scene)), camera_(camera), scene_center_x_(scene_center_x_mm),
+      view_offset_(view_offset_px) {
   validate_scene(scene_);
   camera_.validate();
+  if (camera_.fy() != camera_.focal_length_px)
+    throw InvalidArgument("focal_length_y_px", camera_.fy(),
+                          "must equal focal_length_px = " + number(camera_.focal_length_px) +
+                              " (or be 0): the scene is rendered with square pixels");
   require_finite("scene_center_x_mm", scene_center_x_);
+  require_finite("view offset (px)", view_offset_.x);
+  require_finite("view offset (px)", view_offset_.y);
   px_per_mm_ = camera_.px_per_mm();
   u_ = camera_.image_motion_direction();
 }
 
 cv::Point2d ExposureRenderer::view_origin(double x) const {
   const cv::Rect roi = camera_.effective_roi();
-  const cv::Point2d c_sensor((camera_.sensor_width - 1) / 2.0, (camera_.sensor_height - 1) / 2.0);
   const cv::Point2d c_scene((scene_.cols - 1) / 2.0, (scene_.rows - 1) / 2.0);
   const double d = (x - scene_center_x_) * px_per_mm_;
-  return c_scene - c_sensor + cv::Point2d(roi.x, roi.y) - u_ * d;
+  return c_scene - camera_.principal_point() + view_offset_ + cv::Point2d(roi.x, roi.y) - u_ * d;
 }
 
 std::pair<double, double> ExposureRenderer::feasible_range() const {

@@ -59,7 +59,7 @@ MotionEstimate fail(MotionEstimate e, MotionStatus s, const std::string& reason)
 }  // namespace
 
 MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Trajectory& commanded,
-                               const ExposureWindow& window, const ImageToStage& geometry,
+                               const ExposureWindow& window, const StreamGeometry& geometry,
                                const MotionEstimateOptions& options, int reinitialisations) {
   MotionEstimate e;
   e.frames = static_cast<int>(frames.size());
@@ -90,8 +90,8 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
       last_loss = f.translation.reason;
       continue;
     }
-    samples.push_back({f.t, geometry.along_track_mm(f.translation.dx, f.translation.dy)});
-    const double c = geometry.cross_track_px(f.translation.dx, f.translation.dy);
+    samples.push_back({f.t, geometry.tracking.along_track_mm(f.translation.dx, f.translation.dy)});
+    const double c = geometry.tracking.cross_track_px(f.translation.dx, f.translation.dy);
     cross += c * c;
     if (f.t >= window.start && f.t <= window.end) ++e.frames_in_window;
   }
@@ -157,8 +157,8 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
     return fail(e, MotionStatus::PoorFit, why.str());
   }
   try {
-    e.psf = psf_from_samples(e.t, e.x, window.start, window.end, window.x_eps, geometry.px_per_mm,
-                             geometry.angle_deg, PsfSource::Measured);
+    e.psf = psf_from_samples(e.t, e.x, window.start, window.end, window.x_eps,
+                             geometry.capture.px_per_mm, geometry.capture.angle_deg, PsfSource::Measured);
   } catch (const std::exception& ex) {
     return fail(e, MotionStatus::InvalidInput, std::string("measured PSF: ") + ex.what());
   }

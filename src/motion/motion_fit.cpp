@@ -74,6 +74,20 @@ class Problem {
   bool hold_latency_;
 };
 
+// Lag-1 autocorrelation of residuals in time order, clamped to [0, 0.99] (ModelComparison).
+double lag1_autocorrelation(const double* r, std::size_t n) {
+  double lag1 = 0, energy = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    energy += r[i] * r[i];
+    if (i > 0) lag1 += r[i] * r[i - 1];
+  }
+  return energy > 0 ? std::clamp(lag1 / energy, 0.0, 0.99) : 0.0;
+}
+
+// How much more a smooth regressor picks up from AR(1) noise of that autocorrelation than from
+// white noise of the same variance.
+double correlation_inflation(double rho) { return (1 + rho) / (1 - rho); }
+
 }  // namespace
 
 double MotionFit::jump_total(double time) const {
@@ -123,7 +137,10 @@ MotionFit fit_once(const Trajectory& commanded, const std::vector<TrackedDisplac
     const LinearSolution trial_sol = problem.solve(trial_latency, trial);
     const int dof = n - static_cast<int>(trial_sol.coef.size()) - 1;
     if (dof < 1) break;
-    const double sigma2 = std::max(trial_sol.sse / dof, 1e-30);
+    // The noise a step must stand out of: correlated tracking errors look like steps too.
+    const double inflation = correlation_inflation(
+        lag1_autocorrelation(trial_sol.residual.data(), static_cast<std::size_t>(trial_sol.residual.size())));
+    const double sigma2 = std::max(trial_sol.sse / dof, 1e-30) * inflation;
     const int col = scale_cols + 1 +
                     static_cast<int>(std::find(trial.begin(), trial.end(), best_b) - trial.begin());
     const double size = trial_sol.coef(col);
@@ -207,15 +224,31 @@ ModelComparison compare_to_executed(const Trajectory& commanded,
   for (const double e : fit.residual) c.sse_fitted += e * e;
   c.extra_parameters = (latency_free ? 1 : 0) + (options.fit_scale ? 1 : 0) +
                        2 * static_cast<int>(fit.jumps.size());
-  c.dof = n - 1 - c.extra_parameters;
-  if (c.extra_parameters == 0 || c.dof < 1) return c;
-  const double gain = std::max(0.0, c.sse_executed - c.sse_fitted) / c.extra_parameters;
+  const int q = c.extra_parameters;
+  const int dof_white = n - 1 - q;
+  c.effective_samples = n;
+  c.dof = dof_white;
+  if (q == 0 || dof_white < 1) return c;
+  // Lag-1 autocorrelation of the fitted residuals (in time order), and what it does to n.
+  c.residual_autocorrelation = lag1_autocorrelation(fit.residual.data(), fit.residual.size());
+  const double inflation = correlation_inflation(c.residual_autocorrelation);
+  c.effective_samples = n / inflation;
+  const double gain = std::max(0.0, c.sse_executed - c.sse_fitted) / q;
   // No tracker resolves better than ~0.1 um: noise-free data must not make any gain "significant".
   constexpr double kNoiseFloorMm = 1e-4;
-  const double noise = std::max(c.sse_fitted / c.dof, kNoiseFloorMm * kNoiseFloorMm);
-  c.f_statistic = gain / noise;
-  const boost::math::fisher_f dist(c.extra_parameters, c.dof);
-  c.p_value = std::isfinite(c.f_statistic) ? boost::math::cdf(boost::math::complement(dist, c.f_statistic)) : 0.0;
+  const double noise = std::max(c.sse_fitted / dof_white, kNoiseFloorMm * kNoiseFloorMm);
+  const auto p_of = [q](double f, double dof) {
+    if (!std::isfinite(f)) return 0.0;
+    return boost::math::cdf(boost::math::complement(boost::math::fisher_f(q, dof), f));
+  };
+  c.f_white = gain / noise;
+  c.p_white = p_of(c.f_white, dof_white);
+  // Fewer independent frames than the test needs: the frames cannot reject the executed motion.
+  const double dof_eff = c.effective_samples - 1 - q;
+  c.dof = static_cast<int>(std::floor(dof_eff));
+  if (dof_eff < 1) return c;
+  c.f_statistic = c.f_white / inflation;
+  c.p_value = p_of(c.f_statistic, dof_eff);
   c.supports_fit = c.p_value < options.significance;
   return c;
 }
@@ -224,7 +257,9 @@ ModelComparison compare_to_executed(const Trajectory& commanded,
 
 std::string ModelComparison::summary() const {
   std::ostringstream s;
-  s << "F(" << extra_parameters << ", " << dof << ") = " << f_statistic << ", p = " << p_value;
+  s << "F(" << extra_parameters << ", " << dof << ") = " << f_statistic << ", p = " << p_value
+    << "; residual autocorrelation " << residual_autocorrelation << ", " << effective_samples
+    << " effective frames; white-noise F " << f_white << ", p " << p_white;
   return s.str();
 }
 

@@ -38,7 +38,7 @@ void MotionSequence::add_frame(double t, const cv::Mat& image) {
 }
 
 MotionEstimate MotionSequence::estimate(const Trajectory& commanded, const ExposureWindow& window,
-                                        const ImageToStage& geometry,
+                                        const StreamGeometry& geometry,
                                         const MotionEstimateOptions& options) const {
   if (!has_reference_ && !frames_.empty()) {
     MotionEstimate e;

@@ -69,8 +69,8 @@ MoveResult MoveObservation::finish(const std::string& problem) const {
   r.estimate = sequence_.estimate(move_.plan->move, r.window, options_.geometry, options_.estimate);
   if (!problem.empty() && r.estimate.ok()) r.estimate.reason = problem;
   const Psf baseline = executed_psf_ ? *executed_psf_
-                                     : psf_from_profile(*move_.plan->profile, options_.geometry.px_per_mm,
-                                                        options_.geometry.angle_deg, PsfSource::Expected);
+                                     : psf_from_profile(*move_.plan->profile, options_.geometry.capture.px_per_mm,
+                                                        options_.geometry.capture.angle_deg, PsfSource::Expected);
   r.psf = choose_psf(r.estimate, baseline);
   return r;
 }

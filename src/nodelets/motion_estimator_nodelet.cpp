@@ -3,6 +3,7 @@
 //
 // Inputs (public handle, remappable):
 //   stream/image_raw          sensor_msgs/Image (image_transport), each frame stamped at its time
+//                             (the launch remaps it to tracking_camera/image_raw for a second camera)
 //   stage_driver/commanded    StageTrajectory: the plan, header.stamp = ROS time of t = 0
 //   stage_driver/exposure     ExposureEvent: the exposure's start/end
 //   camera/exposure           ExposureEvent echo (optional): the camera has sent all its frames
@@ -18,8 +19,11 @@
 // Per exposure: frames with stamps on the commanded move are tracked as they arrive; the
 // estimate runs once the move has ended and the stream has gone quiet for ~settle_time after
 // passing the exposure end (or the camera's exposure echo came), or has been quiet for ~max_wait
-// (motion/move_observation.hpp). Parameters: config/motion_estimator.yaml, the README's nodelet
-// table (checked at start-up; a bad value stops the nodelet naming the key, value and bound).
+// (motion/move_observation.hpp). The tracked pixels become mm at the stream camera's geometry
+// (~stream_mode second_camera: the tracking camera's, ~tracking_camera/*; pulse_train: the
+// capture camera's), the PSFs are drawn at the capture camera's (~px_per_mm, ~motion_angle_deg).
+// Parameters: config/motion_estimator.yaml (+ config/tracking_camera.yaml), the README's nodelet
+// table (ros/motion_estimator_params.hpp; a bad value stops the nodelet naming key, value, bound).
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <cv_bridge/cv_bridge.h>
@@ -39,7 +43,7 @@
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/motion/move_observation.hpp"
 #include "erfinv_stage/ros/guarded.hpp"
-#include "erfinv_stage/ros/params.hpp"
+#include "erfinv_stage/ros/motion_estimator_params.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
 
 namespace erfinv_stage {
@@ -57,8 +61,12 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    int queue = 0;
     try {
-      load(pnh);
+      const MotionEstimatorParams p = load_motion_estimator_params(pnh);
+      o_ = p.observation;
+      frame_id_ = p.frame_id;
+      queue = p.frame_queue_size;
     } catch (const std::exception& e) {
       NODELET_FATAL_STREAM("motion estimator: " << e.what());
       throw;
@@ -66,7 +74,6 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     measured_pub_ = pnh.advertise<StageTrajectory>("measured", 2, true);
     path_pub_ = pnh.advertise<nav_msgs::Path>("measured_path", 2, true);
     psf_pub_ = pnh.advertise<PSF>("psf", 4, true);
-    const int queue = params::get_int_in_range(pnh, "frame_queue_size", 2000, 1, 100000);
     it_ = std::make_unique<image_transport::ImageTransport>(nh);
     // Every callback is guarded: a bad message is logged and dropped, never the manager.
     image_sub_ = it_->subscribe("stream/image_raw", queue, guarded_callback<sensor_msgs::Image>(
@@ -86,60 +93,13 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     poll_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent& e) {
       guarded("motion estimator: poll", [&] { poll(e); });
     });
-    NODELET_INFO_STREAM("motion estimator: " << to_string(o_.tracker.method) << " tracking, "
-                        << o_.geometry.px_per_mm << " px/mm at " << o_.geometry.angle_deg << " deg");
+    const StreamGeometry& g = o_.geometry;
+    NODELET_INFO_STREAM("motion estimator: " << to_string(o_.tracker.method) << " tracking frames at "
+                        << g.tracking.px_per_mm << " px/mm, " << g.tracking.angle_deg
+                        << " deg; PSF at " << g.capture.px_per_mm << " px/mm, " << g.capture.angle_deg << " deg");
   }
 
  private:
-  void load(ros::NodeHandle& pnh) {
-    using namespace params;
-    MoveObservationOptions s;
-    TrackerOptions& t = s.tracker;
-    t.method = tracking_method_from_string(get_one_of(pnh, "method", "template", {"template", "klt"}));
-    t.cost = get_one_of(pnh, "template_cost", "ssd", {"ssd", "zncc"}) == "zncc" ? TemplateCost::Zncc
-                                                                              : TemplateCost::Ssd;
-    t.template_width = get_int_in_range(pnh, "template_width", t.template_width, 16, 100000);
-    t.template_height = get_int_in_range(pnh, "template_height", t.template_height, 16, 100000);
-    t.pyramid_levels = get_int_in_range(pnh, "pyramid_levels", t.pyramid_levels, 1, 6);
-    t.sampling = get_int_in_range(pnh, "template_sampling", t.sampling, 1, 8);
-    t.max_iterations = get_int_in_range(pnh, "max_iterations", t.max_iterations, 1, 1000);
-    t.min_zncc = get_in_range(pnh, "min_zncc", t.min_zncc, -1.0, 1.0);
-    t.min_texture = get_non_negative(pnh, "min_texture", t.min_texture);
-    t.klt_max_features = get_int_in_range(pnh, "klt_max_features", t.klt_max_features, 4, 10000);
-    t.klt_window = get_int_in_range(pnh, "klt_window", t.klt_window, 3, 101);
-    t.klt_pyramid_levels = get_int_in_range(pnh, "klt_pyramid_levels", t.klt_pyramid_levels, 0, 8);
-    t.klt_min_features = get_int_in_range(pnh, "klt_min_features", t.klt_min_features, 3,
-                                          t.klt_max_features);
-    t.klt_inlier_px = get_positive(pnh, "klt_inlier_px", t.klt_inlier_px);
-
-    s.geometry.px_per_mm = get_positive(pnh, "px_per_mm", s.geometry.px_per_mm);
-    s.geometry.angle_deg = get_in_range(pnh, "motion_angle_deg", s.geometry.angle_deg, -360, 360);
-
-    MotionEstimateOptions& e = s.estimate;
-    e.fit.max_latency = get_positive(pnh, "max_latency", e.fit.max_latency);
-    e.fit.fit_scale = get_bool(pnh, "fit_scale", e.fit.fit_scale);
-    e.fit.max_jumps = get_int_in_range(pnh, "max_jumps", e.fit.max_jumps, 0, 100);
-    e.fit.min_jump = get_non_negative(pnh, "min_jump", e.fit.min_jump);
-    e.fit.max_latency_stderr = get_positive(pnh, "max_latency_stderr", e.fit.max_latency_stderr);
-    e.fit.max_scale_stderr = get_positive(pnh, "max_scale_stderr", e.fit.max_scale_stderr);
-    e.fit.significance = get_in_range(pnh, "significance", e.fit.significance, 1e-12, 0.5);
-    e.min_frames = get_int_in_range(pnh, "min_frames", e.min_frames, 3, 1000000);
-    e.min_frames_in_window = get_int_in_range(pnh, "min_frames_in_window", e.min_frames_in_window, 0, 1000000);
-    e.max_lost_fraction = get_in_range(pnh, "max_lost_fraction", e.max_lost_fraction, 0.0, 1.0);
-    e.max_residual_rms = get_positive(pnh, "max_residual_rms", e.max_residual_rms);
-    e.residual_correction = get_bool(pnh, "residual_correction", e.residual_correction);
-    e.residual_smoothing = get_int_in_range(pnh, "residual_smoothing", e.residual_smoothing, 1, 101);
-    e.output_dt = get_in_range(pnh, "output_dt", e.output_dt, 1e-5, 0.1);
-    e.frames_share_trigger = get_bool(pnh, "frames_share_trigger", e.frames_share_trigger);
-
-    s.frame_time_offset = get_in_range(pnh, "frame_time_offset", s.frame_time_offset, -1.0, 1.0);
-    s.settle_time = get_in_range(pnh, "settle_time", s.settle_time, 0.01, 60.0);
-    s.max_wait = get_in_range(pnh, "max_wait", s.max_wait, 0.1, 600.0);
-    frame_id_ = get_string(pnh, "frame_id", frame_id_);
-    s.validate();  // the tracker options (throws InvalidArgument)
-    o_ = s;
-  }
-
   static double wall_now() { return ros::WallTime::now().toSec(); }
   // Plan time of a ROS time, for the move being observed.
   double plan_time(const ros::Time& t) const { return seconds_between(t, capture_->commanded.header.stamp); }

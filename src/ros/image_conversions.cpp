@@ -98,11 +98,11 @@ sensor_msgs::CameraInfo to_camera_info(const CameraModel& cam) {
   info.height = cam.sensor_height;
   info.distortion_model = "plumb_bob";
   info.D.assign(5, 0.0);
-  const double f = cam.focal_length_px, cx = (cam.sensor_width - 1) / 2.0,
-               cy = (cam.sensor_height - 1) / 2.0;
-  info.K = {f, 0, cx, 0, f, cy, 0, 0, 1};
+  const double fx = cam.focal_length_px, fy = cam.fy();
+  const cv::Point2d c = cam.principal_point();
+  info.K = {fx, 0, c.x, 0, fy, c.y, 0, 0, 1};
   info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  info.P = {f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0};
+  info.P = {fx, 0, c.x, 0, 0, fy, c.y, 0, 0, 0, 1, 0};
   if (!cam.roi.empty()) {
     const cv::Rect roi = cam.effective_roi();
     info.roi.x_offset = roi.x;

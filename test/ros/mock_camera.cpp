@@ -1,7 +1,8 @@
 // rostest: one capture through the mock camera yields exactly one long exposure, stamped at the
 // trigger time (the ExposureEvent's start, within 1 us: the camera copies the stamp), plus
 // camera_info, latent view and exposure echo, and the expected number of stream frames at the
-// configured rate (spacing 1/rate within 1 us), all within the window +- margin.
+// configured rate (spacing 1/rate within 1 us), all within the window +- margin, from the
+// tracking camera (its own topic, sensor size, frame_id and intrinsics).
 //   1. Synthetic stage: a planned move (core planner, Table I) published as the executed motion
 //      with its exposure event, as the stage driver does after a move.
 //   2. The stage driver on the mock STR4 in the same manager: an ExecuteTrajectory goal; the
@@ -105,7 +106,20 @@ void check_capture(const StageTrajectory& executed, const ExposureEvent& ev) {
   for (std::size_t k = 0; k < rec.stream.size(); ++k) {
     const double t = (rec.stream[k].header.stamp - executed.header.stamp).toSec();
     EXPECT_NEAR(t, a + k / rate, kStampTolerance) << "frame " << k;
-    EXPECT_EQ(rec.stream[k].width, 320u);
+    // The tracking camera's own sensor, frame and intrinsics (second_camera), not the capture camera's.
+    EXPECT_EQ(rec.stream[k].width, static_cast<unsigned>(param("tracking_camera/sensor_width")));
+    EXPECT_EQ(rec.stream[k].height, static_cast<unsigned>(param("tracking_camera/sensor_height")));
+    EXPECT_EQ(rec.stream[k].header.frame_id, "tracking_camera");
+    EXPECT_EQ(rec.stream[k].encoding, "mono8");
+  }
+  if (!rec.stream_infos.empty()) {
+    const sensor_msgs::CameraInfo& ti = rec.stream_infos.front();
+    EXPECT_NEAR(ti.K[0], param("tracking_camera/focal_length_px"), 1e-9);
+    EXPECT_NEAR(ti.K[4], param("tracking_camera/focal_length_y_px"), 1e-9);
+    EXPECT_NEAR(ti.K[2], param("tracking_camera/principal_x"), 1e-9);
+    EXPECT_NEAR(ti.K[5], param("tracking_camera/principal_y"), 1e-9);
+    EXPECT_EQ(ti.width, static_cast<unsigned>(param("tracking_camera/sensor_width")));
+    EXPECT_NE(ti.K[0], rec.infos.empty() ? 0.0 : rec.infos[0].K[0]) << "the capture camera's intrinsics";
   }
 }
 
@@ -115,8 +129,8 @@ class MockCameraTest : public ::testing::Test {
     ros::NodeHandle nh;
     subscribe(nh, "camera/image_raw", rec.images, 10);
     subscribe(nh, "camera/camera_info", rec.infos, 10);
-    subscribe(nh, "stream/image_raw", rec.stream, 5000);
-    subscribe(nh, "stream/camera_info", rec.stream_infos, 5000);
+    subscribe(nh, "tracking_camera/image_raw", rec.stream, 5000);
+    subscribe(nh, "tracking_camera/camera_info", rec.stream_infos, 5000);
     subscribe(nh, "camera/latent", rec.latent, 10);
     subscribe(nh, "camera/exposure", rec.exposures, 10);
     subscribe(nh, "stage_driver/exposure", rec.driver_exposures, 10);

@@ -2,7 +2,10 @@
 // Whole captures on the mock stage and camera, in both stream modes (second_camera,
 // pulse_train), the captures x0 50 .. xf 70 mm, x_eps 60, v_e 50 mm/s, gamma 3 mm, tau 0.5 s:
 //   1. no fault, each of linear, parabolic, erfinv, dwell: MSE(PSF used) <= 1.02 MSE(planned),
-//      and L1(executed PSF, PSF of the mock's ground-truth motion) <= 0.01;
+//      and L1(executed PSF, PSF of the mock's ground-truth motion) <= 0.01; the estimator's
+//      measured motion is within 0.02 mm of the ground truth (second_camera: the tracking
+//      camera's 16 px/mm, not the capture camera's 8, turns its pixels into mm) and its PSF is at
+//      the capture camera's 8 px/mm;
 //   2. faults on dwell (20 ms lag, 2 % scale, 10 missed steps before the exposure, 5 ms trigger
 //      latency), one at a time: where the frames can see the fault (kFaults), the PSF used beats
 //      the planned one by >= 10 % (lag, scale; missed steps: no worse, see kFaults); where they cannot, it is within 1.02 x and the report names
@@ -20,6 +23,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "erfinv_stage/core/psf.hpp"
@@ -110,6 +114,8 @@ class PsfUsed : public ::testing::TestWithParam<std::string> {
     ASSERT_TRUE(client_->waitForServer(ros::Duration(90))) << ns_ << "/coordinator/capture is not up";
     truth_ = std::make_unique<ById<StageTrajectory>>(nh_, ns_ + "/stage_driver/ground_truth");
     executed_ = std::make_unique<ById<PSF>>(nh_, ns_ + "/stage_driver/psf");
+    measured_ = std::make_unique<ById<StageTrajectory>>(nh_, ns_ + "/motion_estimator/measured");
+    measured_psf_ = std::make_unique<ById<PSF>>(nh_, ns_ + "/motion_estimator/psf");
     set_faults({});
   }
   void TearDown() override { set_faults({}); }
@@ -147,6 +153,36 @@ class PsfUsed : public ::testing::TestWithParam<std::string> {
     return psf_l1_distance(from_msg(executed).kernel, gt.kernel);
   }
 
+  // The estimator's measured motion over the exposure against the mock's ground truth, mm (max
+  // |difference|), and the px/mm of its PSF. The tracked pixels are turned into mm at the
+  // stream camera's scale: at the capture camera's instead (second_camera: 8 vs 16 px/mm) every
+  // displacement would read 2x and the fit would report a scale of 0.5 .. 2, millimetres off.
+  std::pair<double, double> measured_vs_truth(const std::string& id) {
+    StageTrajectory truth, measured;
+    PSF psf;
+    if (!truth_->get(id, truth, 10.0) || !measured_->get(id, measured, 10.0) ||
+        !measured_psf_->get(id, psf, 10.0)) {
+      ADD_FAILURE() << "no ground truth, measured motion or estimator PSF for " << id;
+      return {NAN, NAN};
+    }
+    double worst = 0;
+    const double shift = (measured.header.stamp - truth.header.stamp).toSec();
+    for (std::size_t i = 0; i < measured.t.size(); ++i) {
+      const double t = measured.t[i] + shift;  // on the truth's time base
+      const auto k = std::upper_bound(truth.t.begin(), truth.t.end(), t) - truth.t.begin();
+      if (k == 0 || k == static_cast<long>(truth.t.size())) continue;
+      const double w = (t - truth.t[k - 1]) / (truth.t[k] - truth.t[k - 1]);
+      worst = std::max(worst, std::abs(measured.x[i] - ((1 - w) * truth.x[k - 1] + w * truth.x[k])));
+    }
+    return {worst, psf.px_per_mm};
+  }
+
+  double param(const std::string& key) {
+    double v = NAN;
+    EXPECT_TRUE(ros::param::get(ns_ + "/" + key, v)) << key;
+    return v;
+  }
+
   static bool names(const CaptureReport& r, const std::string& parameter) {
     return std::find(r.unobservable.begin(), r.unobservable.end(), parameter) != r.unobservable.end();
   }
@@ -164,9 +200,18 @@ class PsfUsed : public ::testing::TestWithParam<std::string> {
   std::unique_ptr<Client> client_;
   std::unique_ptr<ById<StageTrajectory>> truth_;
   std::unique_ptr<ById<PSF>> executed_;
+  std::unique_ptr<ById<StageTrajectory>> measured_;
+  std::unique_ptr<ById<PSF>> measured_psf_;
 };
 
 TEST_P(PsfUsed, NoFaultTheUsedPsfIsNoWorseThanThePlanAndTheExecutedPsfIsTheTruth) {
+  if (ns_ == "second_camera") {  // the tracking camera is not the capture camera
+    const double tracking_ppm = param("motion_estimator/tracking_camera/focal_length_px") /
+                                param("motion_estimator/tracking_camera/working_distance_mm");
+    EXPECT_NEAR(tracking_ppm, param("mock_camera/tracking_camera/focal_length_px") /
+                                  param("mock_camera/tracking_camera/working_distance_mm"), 1e-12);
+    ASSERT_GT(std::abs(tracking_ppm / kPxPerMm - 1), 0.2) << "the tracking camera has the capture camera's scale";
+  }
   for (const std::string profile : {"linear", "parabolic", "erfinv", "dwell"}) {
     SCOPED_TRACE(profile);
     const CaptureReport r = capture(profile);
@@ -178,6 +223,11 @@ TEST_P(PsfUsed, NoFaultTheUsedPsfIsNoWorseThanThePlanAndTheExecutedPsfIsTheTruth
     EXPECT_LE(r.mse_restored_refined, 1.02 * r.mse_restored_expected) << r.psf_used_reason;
     EXPECT_LE(l1, 0.01);
     EXPECT_FALSE(r.psf_l1_exceeded) << r.psf_l1_executed_vs_planned;
+    const auto [worst_mm, psf_ppm] = measured_vs_truth(r.trajectory_id);
+    ROS_INFO("%s | %-22s | measured vs ground truth: max %.4f mm over the exposure; PSF at %.3f px/mm",
+             ns_.c_str(), profile.c_str(), worst_mm, psf_ppm);
+    EXPECT_LE(worst_mm, 0.02) << "the tracked pixels were not turned into mm at the stream camera's scale";
+    EXPECT_DOUBLE_EQ(psf_ppm, kPxPerMm) << "the estimator's PSF must be at the capture camera's scale";
   }
 }
 

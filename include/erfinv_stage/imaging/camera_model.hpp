@@ -3,6 +3,9 @@
 //
 // Geometry (orthographic, flat scene parallel to the sensor): px_per_mm = f_px / Z, with f_px
 // the focal length in pixels (focal length / pixel pitch) and Z the working distance in mm.
+// Intrinsics as in sensor_msgs/CameraInfo's K: fx = focal_length_px, fy (0: = fx), principal
+// point (cx, cy) in full-sensor pixels (NaN: the sensor centre, (size - 1) / 2). The principal
+// point is the pixel that sees the scene point straight below the camera.
 //
 // Image-motion convention (the one the deblur and motion estimator must use):
 //   motion_angle_deg is the direction, in the image (0 = +columns, 90 = +rows), in which the
@@ -15,6 +18,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <cmath>
+
 namespace erfinv_stage {
 
 // Magnification of an orthographic view of a flat scene, px/mm. Throws on non-positive input.
@@ -23,7 +28,9 @@ double px_per_mm(double focal_length_px, double working_distance_mm);
 struct CameraModel {
   // The lab's camera (the paper's Ximea XiC, 1936 x 1216, 5.86 um pixels) with a 14 mm lens
   // (f = 2400 px) at 300 mm: 8 px/mm.
-  double focal_length_px = 2400.0;
+  double focal_length_px = 2400.0;    // fx
+  double focal_length_y_px = 0.0;     // fy; 0: square pixels (= fx)
+  double principal_x = NAN, principal_y = NAN;  // cx, cy; NaN: the sensor centre
   double working_distance_mm = 300.0;
   int sensor_width = 1936;
   int sensor_height = 1216;
@@ -31,12 +38,16 @@ struct CameraModel {
   double motion_angle_deg = 180.0;
   int bit_depth = 12;  // 8, 12 or 16
 
-  double px_per_mm() const;
+  double px_per_mm() const;       // along the columns: fx / Z
+  double px_per_mm_rows() const;  // along the rows: fy / Z
+  double fy() const { return focal_length_y_px > 0 ? focal_length_y_px : focal_length_px; }
+  cv::Point2d principal_point() const;  // (cx, cy), the centre when unset
   cv::Rect effective_roi() const;  // roi, or the full sensor when roi is empty
   // Unit vector (columns, rows) of the scene-content motion per +x of the carriage.
   cv::Point2d image_motion_direction() const;
-  // Throws InvalidArgument on a non-positive focal length, distance or sensor size, an ROI
-  // outside the sensor, a non-finite angle or a bit depth other than 8, 12 or 16.
+  // Throws InvalidArgument on a non-positive focal length, distance or sensor size, a negative
+  // fy, a principal point off the sensor, an ROI outside the sensor, a non-finite angle or a bit
+  // depth other than 8, 12 or 16.
   void validate() const;
 };
 

@@ -2,7 +2,9 @@
 // what a camera on the carriage records and when (the mock camera nodelet publishes it):
 //   the short-exposure stream  frames at stream_rate over the exposure window +- stream_margin
 //                              (clipped to the move) or the whole move, each a stream_exposure
-//                              exposure centred on its own time, noisy and quantized;
+//                              exposure centred on its own time, noisy and quantized; seen by
+//                              the tracking camera when the settings have one (second_camera,
+//                              tracking_camera.hpp), else by the capture camera (pulse_train);
 //   the long exposure          over [t_begin, t_end], rendered fast (B = K (x) L) or by direct
 //                              integration, with the noise model, quantized to bit_depth;
 //   the latent view            the sharp view at x_ref, noiseless and unquantized.
@@ -15,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +26,7 @@
 #include "erfinv_stage/imaging/exposure_renderer.hpp"
 #include "erfinv_stage/imaging/noise_model.hpp"
 #include "erfinv_stage/imaging/sampled_motion.hpp"
+#include "erfinv_stage/imaging/tracking_camera.hpp"
 
 namespace erfinv_stage {
 
@@ -49,6 +53,8 @@ struct CaptureRenderSettings {
   double stream_exposure = 0.001;  // s, <= 1 / stream_rate
   StreamSpan stream_span = StreamSpan::Window;
   double stream_margin = 0.05;     // s
+  // The stream's own camera (second_camera); none: the capture camera's frames (pulse_train).
+  std::optional<TrackingCamera> tracking;
   // Throws InvalidArgument naming the setting and the bound.
   void validate() const;
 };
@@ -73,9 +79,11 @@ class CaptureRenderer {
   // itself may still be rendered).
   std::vector<double> stream_times() const;
   // Frame k of the stream, centred at time t (from stream_times()), `exposure` s long (< 0:
-  // stream_exposure): CV_32FC1 on [0, 1].
+  // stream_exposure), by the tracking camera when there is one: CV_32FC1 on [0, 1].
   cv::Mat stream_frame(std::size_t k, double t, double exposure = -1) const;
-  // Throws InvalidArgument when the views over [t0, t1] leave the scene.
+  // The camera the stream frames come from (the tracking camera, or the capture camera).
+  const CameraModel& stream_camera() const;
+  // Throws InvalidArgument when the stream camera's views over [t0, t1] leave the scene.
   void check_views(double t0, double t1) const;
   // The long exposure, noisy and quantized: CV_32FC1 on [0, 1].
   cv::Mat exposure() const;
@@ -93,6 +101,7 @@ class CaptureRenderer {
   double t_begin_, t_end_;
   Span span_;
   ExposureRenderer renderer_;
+  std::optional<TrackingRenderer> tracking_;
   std::uint64_t seed_;
 };
 

@@ -1,8 +1,10 @@
 // Image formation: what the camera on the carriage records while the carriage moves.
 //
 // Where the scene sits: with the carriage at x, the sensor ROI sees the scene through the view
-//   V_x(s) = S(s - c_sensor + c_scene - u * (x - x_c) * px_per_mm),
-// s a sensor pixel, c_* the centres ((size - 1) / 2), u the camera's image-motion direction
+//   V_x(s) = S(s - p + c_scene + o - u * (x - x_c) * px_per_mm),
+// s a sensor pixel, p the principal point (default the sensor centre), c_scene the scene's
+// centre ((size - 1) / 2), o a fixed view offset (scene px; 0 but for a second camera's
+// footprint, tracking_camera.hpp), u the camera's image-motion direction
 // (camera_model.hpp: default 180 deg, so a camera moving +x sees the content move to -columns),
 // and x_c the carriage position at which the sensor centre sees the scene centre. Sub-pixel
 // views are bilinear (exact weights, see view()).
@@ -28,8 +30,10 @@ namespace erfinv_stage {
 
 class ExposureRenderer {
  public:
-  // Validates the scene (scene.hpp) and the camera; the scene is shared, not copied.
-  ExposureRenderer(cv::Mat scene, CameraModel camera, double scene_center_x_mm);
+  // Validates the scene (scene.hpp) and the camera; the scene is shared, not copied. The
+  // scene's pixels are the camera's, so it must have square pixels (fy = fx).
+  ExposureRenderer(cv::Mat scene, CameraModel camera, double scene_center_x_mm,
+                   cv::Point2d view_offset_px = {});
 
   const CameraModel& camera() const { return camera_; }
   const cv::Mat& scene() const { return scene_; }
@@ -66,6 +70,7 @@ class ExposureRenderer {
   cv::Mat scene_;
   CameraModel camera_;
   double scene_center_x_;
+  cv::Point2d view_offset_;
   double px_per_mm_;
   cv::Point2d u_;
 };

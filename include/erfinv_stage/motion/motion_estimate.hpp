@@ -68,9 +68,10 @@ struct MotionEstimate {
   bool ok() const { return status == MotionStatus::Ok; }
 };
 
-// Never throws for poor data: the status and reason say what is wrong.
+// Never throws for poor data: the status and reason say what is wrong. The frames' pixels are
+// turned into mm with geometry.tracking; the measured PSF is at geometry.capture.
 MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Trajectory& commanded,
-                               const ExposureWindow& window, const ImageToStage& geometry,
+                               const ExposureWindow& window, const StreamGeometry& geometry,
                                const MotionEstimateOptions& options = {}, int reinitialisations = 0);
 
 // The PSF to deblur with: the measured one when the estimate is Ok and the model comparison

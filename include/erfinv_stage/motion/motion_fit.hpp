@@ -60,14 +60,24 @@ struct PositionJump {
 
 // The F-test of the fitted model against the executed motion (L = 0, s = 1, no jumps; only the
 // displacement origin k free), on the same samples.
+// The tracking errors are not white: a tracker's sub-pixel error depends on where the view is,
+// and consecutive frames see nearly the same view (a slow pass, a dwell), so neighbouring
+// residuals are alike. A smooth regressor's least-squares gain then carries (1 + rho) / (1 - rho)
+// times the white-noise variance (rho the residuals' lag-1 autocorrelation), and the n frames
+// hold only n_eff = n (1 - rho) / (1 + rho) independent ones (the AR(1) effective sample size).
+// The test uses F / inflation on (extra, n_eff - 1 - extra) degrees of freedom; the white-noise
+// F and p are kept for the report (docs/MATH.md).
 struct ModelComparison {
   double sse_executed = 0, sse_fitted = 0;  // mm^2
   int extra_parameters = 0;                 // fitted beyond k (a jump counts 2: size and time)
-  int dof = 0;                              // n - parameters of the fitted model
-  double f_statistic = 0;
+  int dof = 0;                              // n_eff - parameters of the fitted model
+  double residual_autocorrelation = 0;      // rho, lag 1, clamped to [0, 0.99]
+  double effective_samples = 0;             // n_eff
+  double f_statistic = 0;                   // corrected for rho
   double p_value = 1;                       // of the executed motion explaining the frames
+  double f_white = 0, p_white = 1;          // as if the residuals were white
   bool supports_fit = false;                // p_value < significance
-  std::string summary() const;              // "F = ..., p = ..."
+  std::string summary() const;              // "F(q, dof) = ..., p = ... (rho ..., white p ...)"
 };
 
 struct MotionFit {

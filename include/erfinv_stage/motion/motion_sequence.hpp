@@ -28,7 +28,7 @@ class MotionSequence {
 
   // Textureless when no frame could be the reference; otherwise estimate_motion.
   MotionEstimate estimate(const Trajectory& commanded, const ExposureWindow& window,
-                          const ImageToStage& geometry,
+                          const StreamGeometry& geometry,
                           const MotionEstimateOptions& options = {}) const;
 
  private:

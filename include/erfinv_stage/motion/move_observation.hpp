@@ -27,7 +27,7 @@ namespace erfinv_stage {
 struct MoveObservationOptions {
   TrackerOptions tracker;
   MotionEstimateOptions estimate;
-  ImageToStage geometry;
+  StreamGeometry geometry;  // tracking: the stream's camera; capture: the PSF's
   double frame_time_offset = 0;  // s added to each frame's stamp (e.g. half its exposure)
   double settle_time = 0.3;      // s without frames before the estimate
   double max_wait = 10.0;        // s without frames after the move's end: estimate with what is there

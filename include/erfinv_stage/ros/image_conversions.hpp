@@ -30,8 +30,8 @@ sensor_msgs::ImagePtr float_to_image(const cv::Mat& image, const std_msgs::Heade
 std::string float_encoding(int channels);
 
 // The camera's fixed camera info (header left to the caller): full-sensor size and pinhole
-// intrinsics (focal length, principal point at the sensor centre, no distortion: plumb_bob with
-// D = 0), the ROI in roi when one is set (REP 104).
+// intrinsics (fx, fy, principal point; no distortion: plumb_bob with D = 0), the ROI in roi
+// when one is set (REP 104). The one conversion for the capture and the tracking camera.
 sensor_msgs::CameraInfo to_camera_info(const CameraModel& camera);
 
 }  // namespace erfinv_stage

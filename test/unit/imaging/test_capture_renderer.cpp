@@ -145,3 +145,50 @@ TEST(CaptureRenderer, BadSettingsAreRefusedByName) {
 
 }  // namespace
 }  // namespace erfinv_stage
+
+namespace erfinv_stage {
+namespace {
+
+// second_camera: the stream comes from the tracking camera (its sensor, bit depth and view), the
+// exposure and latent view stay the capture camera's; its footprint bounds the stream span.
+TEST(CaptureRenderer, WithATrackingCameraTheStreamIsItsView) {
+  CaptureRenderSettings s = settings();
+  TrackingCamera t;
+  t.camera.focal_length_px = 2160;  // 12 px/mm at 180 mm
+  t.camera.working_distance_mm = 180;
+  t.camera.sensor_width = 60;
+  t.camera.sensor_height = 40;
+  t.camera.bit_depth = 8;
+  t.offset_along_mm = 1.0;
+  t.offset_across_mm = 0.5;
+  s.tracking = t;
+  const CaptureRenderer capture(scene(), s, pass(), 0.2, 0.3, 60.0, "capture-7");
+  EXPECT_EQ(capture.stream_camera().sensor_width, 60);
+  const cv::Mat frame = capture.stream_frame(3, 0.25);
+  EXPECT_EQ(frame.cols, 60);
+  EXPECT_EQ(frame.rows, 40);
+  // Its own view, noise and quantization (8 bit).
+  const TrackingRenderer view(scene(), s.camera, t, 60.0);
+  const std::uint64_t seed = derive_seed(s.seed, std::hash<std::string>()("capture-7"));
+  const cv::Mat expected = quantize(apply_noise(view.render_short(pass(), 0.25, s.stream_exposure),
+                                                s.stream_noise, derive_seed(seed, 3 + 1)), 8);
+  EXPECT_EQ(cv::norm(frame, expected, cv::NORM_INF), 0.0);
+  // The capture camera's images are unchanged by it.
+  CaptureRenderSettings alone = settings();
+  const CaptureRenderer without(scene(), alone, pass(), 0.2, 0.3, 60.0, "capture-7");
+  EXPECT_EQ(cv::norm(capture.exposure(), without.exposure(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(capture.latent().cols, 96);
+  // Mounted far ahead: its footprint leaves the scene, the stream is refused naming it.
+  s.tracking->offset_along_mm = 40;  // 320 px: past the 600 px scene's edge
+  const CaptureRenderer far(scene(), s, pass(), 0.2, 0.3, 60.0, "id");
+  try {
+    far.stream_times();
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("tracking camera"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(far.exposure());
+}
+
+}  // namespace
+}  // namespace erfinv_stage

@@ -200,5 +200,46 @@ TEST(PsfDistance, CentredAndBounded) {
   EXPECT_THROW(psf_l1_distance(cv::Mat(1, 2, CV_32F, cv::Scalar(0.5)), a), InvalidArgument);
 }
 
+// second_camera: the tracked pixels are the tracking camera's (here 16 px/mm at 90 deg, rows),
+// the PSF the capture camera's (8 px/mm at 180 deg). Converting with the capture camera's scale
+// would read every displacement 2x too long: a fitted scale of 2 and a PSF twice as wide.
+TEST(MotionEstimate, SecondCameraPixelsUseTheTrackingCamerasScaleAndThePsfTheCaptureCameras) {
+  const CapturePlan plan = test::lab_plan();
+  const ExposureWindow window{plan.exposure_start, plan.exposure_end, plan.request.x_eps};
+  const ImageToStage tracking{16.0, 90.0}, capture{kPxPerMm, kAngle};
+  const test::FaultyMotion m(plan.move);
+  std::vector<TrackedFrame> frames;
+  const double t0 = window.start - 0.2, ref = m.x(t0);
+  for (double t = t0; t <= window.end + 0.1; t += 0.005) {
+    TrackedFrame f;
+    f.t = t;
+    f.translation.ok = true;
+    f.translation.dy = tracking.px_per_mm * (m.x(t) - ref);  // content moves +rows per +x
+    frames.push_back(f);
+  }
+  const MotionEstimate e = estimate_motion(frames, plan.move, window, StreamGeometry{tracking, capture});
+  ASSERT_TRUE(e.ok()) << e.reason;
+  EXPECT_NEAR(e.fit.scale, 1.0, 1e-3);
+  EXPECT_LT(e.cross_track_rms_px, 1e-9);
+  EXPECT_DOUBLE_EQ(e.psf.px_per_mm, capture.px_per_mm);
+  EXPECT_DOUBLE_EQ(e.psf.angle_deg, capture.angle_deg);
+  const Psf expected = psf_from_profile(*plan.profile, kPxPerMm, kAngle);
+  EXPECT_LT(psf_l1_distance(e.psf.kernel, expected.kernel), 0.02);
+  // The wrong camera's geometry shows: the tracked motion is not a stage motion at 8 px/mm, 90 deg.
+  const MotionEstimate wrong = estimate_motion(frames, plan.move, window, StreamGeometry{ImageToStage{kPxPerMm, 90.0}, capture});
+  ASSERT_TRUE(wrong.fitted);
+  EXPECT_NEAR(wrong.fit.scale, 2.0, 0.01);
+}
+
+TEST(ImageToStage, NonSquarePixels) {
+  // fx / Z = 8, fy / Z = 4 px/mm; at 90 deg one mm is 4 rows, at 0 deg 8 columns.
+  const ImageToStage rows{8.0, 90.0, 4.0};
+  EXPECT_NEAR(rows.along_track_mm(0.0, 8.0), 2.0, 1e-12);
+  EXPECT_NEAR(rows.cross_track_px(-0.5, 8.0), 0.5, 1e-12);
+  const ImageToStage cols{8.0, 0.0, 4.0};
+  EXPECT_NEAR(cols.along_track_mm(16.0, 0.0), 2.0, 1e-12);
+  EXPECT_THROW((ImageToStage{8.0, 0.0, -1.0}.validate()), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace erfinv_stage

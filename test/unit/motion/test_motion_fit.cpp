@@ -161,6 +161,53 @@ TEST(MotionFit, NoFaultIsConsistentWithTheExecutedMotion) {
   EXPECT_EQ(supported, 0);
 }
 
+// Tracking errors that follow the view (neighbouring frames alike): AR(1) noise, rho 0.95, of
+// 0.05 px at 8 px/mm. The white-noise F-test calls such frames a fault; the effective-sample
+// correction does not, and a real 20 ms lag under the same noise is still seen.
+std::vector<TrackedDisplacement> observe_correlated(const FaultyMotion& m, double t0, double t1,
+                                                    double noise_mm, double rho, int seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> white(0.0, noise_mm * std::sqrt(1 - rho * rho));
+  std::vector<TrackedDisplacement> out;
+  const double ref = m.x(t0);
+  double e = std::normal_distribution<double>(0.0, noise_mm)(rng);
+  for (double t = t0; t <= t1; t += 1.0 / 200.0) {
+    out.push_back({t, m.x(t) - ref + e});
+    e = rho * e + white(rng);
+  }
+  return out;
+}
+
+TEST(MotionFit, CorrelatedTrackingErrorsAreNotAFault) {
+  const CapturePlan plan = test::lab_plan();
+  const FaultyMotion none(plan.move);
+  FaultyMotion lag(plan.move);
+  lag.lag = 0.020;
+  int white_rejects = 0, rejects = 0, lag_seen = 0;
+  for (int seed = 1; seed <= 20; ++seed) {
+    const double t0 = plan.exposure_start - 0.05, t1 = plan.exposure_end + 0.05;
+    const MotionFit fit = fit_motion(plan.move, observe_correlated(none, t0, t1, 0.05 / 8.0, 0.95, seed));
+    white_rejects += fit.comparison.p_white < 1e-3 ? 1 : 0;
+    rejects += fit.comparison.supports_fit ? 1 : 0;
+    EXPECT_GT(fit.comparison.residual_autocorrelation, 0.5) << fit.comparison.summary();
+    EXPECT_LT(fit.comparison.effective_samples, 0.3 * fit.samples_used);
+    const MotionFit with_lag = fit_motion(plan.move, observe_correlated(lag, t0, t1, 0.05 / 8.0, 0.95, seed));
+    lag_seen += with_lag.comparison.supports_fit ? 1 : 0;
+    if (!with_lag.comparison.supports_fit || fit.comparison.supports_fit)
+      std::printf("seed %d: no fault %s (%zu jumps); lag %s (%zu jumps)\n", seed,
+                  fit.comparison.summary().c_str(), fit.jumps.size(),
+                  with_lag.comparison.summary().c_str(), with_lag.jumps.size());
+    if (seed == 1)
+      std::printf("no fault: %s\nlag 20 ms: %s\n", fit.comparison.summary().c_str(),
+                  with_lag.comparison.summary().c_str());
+  }
+  std::printf("of 20: white-noise test rejects %d, corrected %d; lag 20 ms seen %d\n", white_rejects,
+              rejects, lag_seen);
+  EXPECT_GE(white_rejects, 5) << "the noise is not correlated enough to show the problem";
+  EXPECT_LE(rejects, 1);
+  EXPECT_EQ(lag_seen, 20);
+}
+
 TEST(MotionFit, LatencyAtConstantSpeedIsUnobservableAndHeldAtTheExecutedValue) {
   // The linear profile: the window (and +-40 ms) at constant v_e; a lag is a shift there, which
   // the displacement origin k absorbs.

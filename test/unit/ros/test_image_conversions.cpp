@@ -2,6 +2,7 @@
 // [0, 1] (8-bit / 255, 16-bit / 65535, float as is), round trips, colour to grey, and refusals
 // (unknown or signed encodings, a message whose data is shorter than it says).
 #include "erfinv_stage/ros/image_conversions.hpp"
+#include "erfinv_stage/ros/camera_params.hpp"
 
 #include <cv_bridge/cv_bridge.h>
 #include <gtest/gtest.h>
@@ -107,6 +108,29 @@ TEST(ImageConversions, CameraInfoOfACameraModel) {
   EXPECT_EQ(info.width, 640u);  // intrinsics stay full-sensor (REP 104)
   EXPECT_EQ(info.roi.x_offset, 10u);
   EXPECT_EQ(info.roi.height, 50u);
+  // The tracking camera's K through the same conversion: its own fy and principal point.
+  cam.focal_length_y_px = 990;
+  cam.principal_x = 321.25;
+  cam.principal_y = 241.5;
+  info = to_camera_info(cam);
+  EXPECT_DOUBLE_EQ(info.K[4], 990.0);
+  EXPECT_DOUBLE_EQ(info.K[2], 321.25);
+  EXPECT_DOUBLE_EQ(info.K[5], 241.5);
+  EXPECT_DOUBLE_EQ(info.P[5], 990.0);
+  EXPECT_DOUBLE_EQ(info.P[2], 321.25);
+  EXPECT_DOUBLE_EQ(info.P[6], 241.5);
+}
+
+TEST(ImageConversions, ImageToStageOfACameraModelIsItsOwnScale) {
+  CameraModel cam;
+  cam.focal_length_px = 2880;
+  cam.focal_length_y_px = 1440;
+  cam.working_distance_mm = 180;
+  cam.motion_angle_deg = 90;
+  const ImageToStage g = image_to_stage(cam);
+  EXPECT_DOUBLE_EQ(g.px_per_mm, 16.0);
+  EXPECT_DOUBLE_EQ(g.px_per_mm_rows, 8.0);
+  EXPECT_DOUBLE_EQ(g.angle_deg, 90.0);
 }
 
 }  // namespace
