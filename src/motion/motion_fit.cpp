@@ -245,7 +245,7 @@ ModelComparison compare_to_executed(const Trajectory& commanded,
   c.p_white = p_of(c.f_white, dof_white);
   // Fewer independent frames than the test needs: the frames cannot reject the executed motion.
   const double dof_eff = c.effective_samples - 1 - q;
-  c.dof = static_cast<int>(std::floor(dof_eff));
+  c.dof = std::max(0, static_cast<int>(std::floor(dof_eff)));
   if (dof_eff < 1) return c;
   c.f_statistic = c.f_white / inflation;
   c.p_value = p_of(c.f_statistic, dof_eff);
