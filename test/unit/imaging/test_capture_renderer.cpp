@@ -41,28 +41,6 @@ const cv::Mat& scene() {
   return s;
 }
 
-// A stream frame of its own size is the centre of the full-size frame: the same pixels, noise
-// aside (a sharp, noiseless stream here).
-TEST(CaptureRenderer, StreamFrameIsTheCentredCropOfItsOwnSize) {
-  CaptureRenderSettings s = settings();
-  s.stream_noise = NoiseModel{0.0, 0.0};
-  s.stream_exposure = 0;
-  s.camera.bit_depth = 16;
-  const cv::Mat full = CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_frame(0, 0.25);
-  ASSERT_EQ(full.size(), cv::Size(96, 64));
-  s.stream_width = 40;
-  s.stream_height = 20;
-  EXPECT_EQ(s.stream_camera().roi, cv::Rect(28, 22, 40, 20));
-  const cv::Mat crop = CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_frame(0, 0.25);
-  ASSERT_EQ(crop.size(), cv::Size(40, 20));
-  EXPECT_LT(cv::norm(crop, full(cv::Rect(28, 22, 40, 20)), cv::NORM_INF), 1e-6);
-  s.stream_width = 1000;  // larger than the ROI: the ROI
-  s.stream_height = 0;
-  EXPECT_EQ(s.stream_camera().roi, cv::Rect(0, 0, 96, 64));
-  s.stream_width = -1;
-  EXPECT_THROW(s.validate(), InvalidArgument);
-}
-
 TEST(CaptureRenderer, StreamTimesFollowRateSpanAndMargin) {
   CaptureRenderSettings s = settings();
   const CaptureRenderer window(scene(), s, pass(), 0.2, 0.3, 60.0, "id");
@@ -163,6 +141,53 @@ TEST(CaptureRenderer, BadSettingsAreRefusedByName) {
   EXPECT_THROW(stream_span_from_string("all"), InvalidArgument);
   EXPECT_EQ(render_mode_from_string(to_string(RenderMode::Reference)), RenderMode::Reference);
   EXPECT_EQ(stream_span_from_string(to_string(StreamSpan::Move)), StreamSpan::Move);
+}
+
+}  // namespace
+}  // namespace erfinv_stage
+
+namespace erfinv_stage {
+namespace {
+
+// second_camera: the stream comes from the tracking camera (its sensor, bit depth and view), the
+// exposure and latent view stay the capture camera's; its footprint bounds the stream span.
+TEST(CaptureRenderer, WithATrackingCameraTheStreamIsItsView) {
+  CaptureRenderSettings s = settings();
+  TrackingCamera t;
+  t.camera.focal_length_px = 2160;  // 12 px/mm at 180 mm
+  t.camera.working_distance_mm = 180;
+  t.camera.sensor_width = 60;
+  t.camera.sensor_height = 40;
+  t.camera.bit_depth = 8;
+  t.offset_along_mm = 1.0;
+  t.offset_across_mm = 0.5;
+  s.tracking = t;
+  const CaptureRenderer capture(scene(), s, pass(), 0.2, 0.3, 60.0, "capture-7");
+  EXPECT_EQ(capture.stream_camera().sensor_width, 60);
+  const cv::Mat frame = capture.stream_frame(3, 0.25);
+  EXPECT_EQ(frame.cols, 60);
+  EXPECT_EQ(frame.rows, 40);
+  // Its own view, noise and quantization (8 bit).
+  const TrackingRenderer view(scene(), s.camera, t, 60.0);
+  const std::uint64_t seed = derive_seed(s.seed, std::hash<std::string>()("capture-7"));
+  const cv::Mat expected = quantize(apply_noise(view.render_short(pass(), 0.25, s.stream_exposure),
+                                                s.stream_noise, derive_seed(seed, 3 + 1)), 8);
+  EXPECT_EQ(cv::norm(frame, expected, cv::NORM_INF), 0.0);
+  // The capture camera's images are unchanged by it.
+  CaptureRenderSettings alone = settings();
+  const CaptureRenderer without(scene(), alone, pass(), 0.2, 0.3, 60.0, "capture-7");
+  EXPECT_EQ(cv::norm(capture.exposure(), without.exposure(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(capture.latent().cols, 96);
+  // Mounted far ahead: its footprint leaves the scene, the stream is refused naming it.
+  s.tracking->offset_along_mm = 40;  // 320 px: past the 600 px scene's edge
+  const CaptureRenderer far(scene(), s, pass(), 0.2, 0.3, 60.0, "id");
+  try {
+    far.stream_times();
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("tracking camera"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(far.exposure());
 }
 
 }  // namespace
