@@ -11,7 +11,7 @@ hal:
   sampler: 0                  # sampler.N we read back (loadrt sampler cfg=fbssusf)
   stepgen: stepgen.0          # the stepgen the stream drives (hm2_7i96s.0.stepgen.00 on a Mesa card)
   servo_thread: servo         # its period must equal servo_period (checked)
-  estop_signal: ""            # HAL signal netted to erfinv_stage.estop (estop/source: hal), e.g. estop-in
+  # estop_signal: erfinv-estop  # HAL signal netted to erfinv_stage.estop at start-up (estop/source: hal); unset: none
   servo_period: 0.001         # s, T: one sample per servo tick; a T^2/8 must stay under the bound
   position_lead_periods: 1.5  # samples lead the plan by this many T (the stepgen's lag; docs/MATH.md §6.1)
   max_interpolation_error_px: 0.05  # bound on a T^2/8 (chord error between samples), px

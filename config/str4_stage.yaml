@@ -62,7 +62,7 @@ position_known_at_start: false
 # ---- safety ----
 heartbeat_timeout: 1.0       # s: a move whose client stops its ~heartbeat is stopped (0: off)
 estop:                       # e-stop input: stop ramp, every move refused until ~reset
-  source: ""                 # "": gpiod when offset >= 0, else none; hal: the pin erfinv_stage.estop (hal_stage.yaml)
+  # source: gpiod            # default: gpiod when offset >= 0, else none; hal: the pin erfinv_stage.estop (hal_stage.yaml)
   chip: gpiochip0
   offset: -1                 # -1: none wired; else the line offset
   active_low: true           # pressed = low (normally closed to ground)

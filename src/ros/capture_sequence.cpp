@@ -17,16 +17,6 @@ namespace {
 
 double ms_between(const ros::Time& a, const ros::Time& b) { return (b - a).toSec() * 1e3; }
 
-// Runs one stage step; its failure becomes the capture's, prefixed with the phase.
-template <class Step>
-auto stage_step(const std::string& phase, Step step) {
-  try {
-    return step();
-  } catch (const std::runtime_error& e) {
-    throw CaptureFailed(phase + ": " + e.what());
-  }
-}
-
 std::string lateness_figures(const TimingStats& t) {
   return "lateness p99 " + number(t.p99_us) + " us, max " + number(t.max_us) + " us over " +
          std::to_string(t.edges) + " edges; abort_lateness_us " + number(t.abort_lateness_us);
@@ -96,10 +86,23 @@ ExecuteTrajectoryResultConstPtr CaptureSequence::plan_and_move(const CaptureGoal
     if (!stage_->is_at(traj.x.front(), config_.position_tolerance)) {
       feedback(CapturePhase::Positioning);
       t = ros::Time::now();
-      stage_step("positioning to x0", [&] {
-        return stage_->move_to(traj.x.front(), config_.positioning_speed, config_.plan_timeout,
-                               config_.positioning_timeout, stop);
-      });
+      // A positioning move stopped for lateness is tried again from where it came to rest, as
+      // often as a capture move (lateness_retries): nothing is exposed, so nothing is lost.
+      for (int tries = 1;; ++tries) {
+        try {
+          stage_->move_to(traj.x.front(), config_.positioning_speed, config_.plan_timeout,
+                          config_.positioning_timeout, stop);
+          break;
+        } catch (const PositioningAbortedLate& e) {
+          const std::string why = "positioning to x0, attempt " + std::to_string(tries) + " aborted for lateness: " + e.what();
+          if (tries > config_.lateness_retries) throw CaptureFailed(why);
+          report.retries.push_back(why);
+          ROS_WARN_STREAM("capture " << traj.trajectory_id << ": RETRY: " << why << "; trying again (lateness_retries "
+                                     << config_.lateness_retries << ")");
+        } catch (const std::runtime_error& e) {
+          throw CaptureFailed(std::string("positioning to x0: ") + e.what());
+        }
+      }
       ms.positioning += ms_between(t, ros::Time::now());
     }
     check_cancel("positioning");

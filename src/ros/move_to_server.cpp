@@ -57,6 +57,7 @@ bool MoveToServer::on_move_to(MoveTo::Request& req, MoveTo::Response& res) {
   info_(r.summary);
   res.success = r.success;
   res.final_position = r.final_position;
+  res.aborted_late = r.execution.aborted;
   res.message = r.summary;
   return true;
 }

@@ -88,9 +88,14 @@ bool StageDriverClient::move_to(double x, double speed, double wait_s, double ti
     }
   }
   if (!done.get()) throw std::runtime_error("the call to " + move_client_.getService() + " failed");
-  if (!call->response.success)
-    throw std::runtime_error("the move to " + number(x) + " mm from " + from + ": " +
-                             call->response.message);
+  if (!call->response.success) {
+    const std::string what = "the move to " + number(x) + " mm from " + from + ": " + call->response.message;
+    if (call->response.aborted_late) {
+      set_position(call->response.final_position);
+      throw PositioningAbortedLate(what, call->response.final_position);
+    }
+    throw std::runtime_error(what);
+  }
   set_position(call->response.final_position);
   return true;
 }

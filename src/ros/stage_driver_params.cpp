@@ -139,7 +139,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
     h.sampler = get_int_in_range(pnh, "hal/sampler", 0, 0, 7);
     h.stepgen = get_string(pnh, "hal/stepgen", "stepgen.0");
     h.servo_thread = get_string(pnh, "hal/servo_thread", "servo");
-    h.estop_signal = get_string(pnh, "hal/estop_signal", "");
+    if (pnh.hasParam("hal/estop_signal")) h.estop_signal = get_string(pnh, "hal/estop_signal", "");  // unset: none
     h.sampling.period = get_in_range(pnh, "hal/servo_period", 0.001, 1e-5, 0.1);
     h.sampling.position_lead =
         get_in_range(pnh, "hal/position_lead_periods", kStepgenLagPeriods, 0.0, 100.0) * h.sampling.period;

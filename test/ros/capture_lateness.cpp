@@ -4,8 +4,9 @@
 //      and succeeds: attempts >= 2, retries[0] says "aborted for lateness" with p99, max and
 //      abort_lateness_us, the message says RETRIED;
 //   2. with abort_lateness_us 0.001 every move is aborted: the first attempt is retried (its
-//      figures in retries[0]), the retry's move back to x0 is aborted too and ends the capture
-//      with the driver's reason; timing.aborted_late is set.
+//      figures in retries[0]), the retry's move back to x0 is aborted too, tried again
+//      (retries[1]), aborted again, and ends the capture with the driver's reason;
+//      timing.aborted_late is set.
 // Each attempt is planned afresh (a trajectory id of its own: the mock camera and the motion
 // estimator key their work by it).
 #include "erfinv_stage/ros/messages.hpp"
@@ -66,12 +67,15 @@ TEST(CaptureLateness, AHiccupAbortsTheMoveAndTheRetrySucceeds) {
 TEST(CaptureLateness, EveryMoveLateFailsAfterTheRetryWithTheFigures) {
   const CaptureReport r = capture("tight/coordinator/capture");
   ASSERT_FALSE(r.success);
-  // The retry begins with the move back to x0, which is late too: the capture ends there.
+  // The retry begins with the move back to x0, which is late too: it is tried again (as often
+  // as a capture move), late again, and the capture ends there.
   EXPECT_EQ(r.attempts, 2u) << r.message;
-  ASSERT_EQ(r.retries.size(), 1u) << r.message;
+  ASSERT_EQ(r.retries.size(), 2u) << r.message;
   const std::string& first = r.retries.front();
   EXPECT_TRUE(has(first, "attempt 1 aborted for lateness (lateness p99 ")) << first;
   EXPECT_TRUE(has(first, "abort_lateness_us 0.001")) << first;
+  EXPECT_TRUE(has(r.retries[1], "positioning to x0, attempt 1 aborted for lateness")) << r.retries[1];
+  EXPECT_TRUE(has(r.message, "positioning to x0, attempt 2 aborted for lateness")) << r.message;
   EXPECT_TRUE(has(r.message, "beyond abort_lateness_us")) << r.message;
   EXPECT_TRUE(r.timing.aborted_late);
   EXPECT_GT(r.timing.max_us, 0.001);

@@ -248,7 +248,8 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
       image(320, 240, "no_such_encoding", 320 * 240, 320), image(4000000000u, 1, "mono8", 0, 1),
       image(320, 240, "mono16", 320 * 240 * 2, 1),  // step below a row
       image(16, 16, "32FC1", 16 * 16 * 4, 64, ros::Time(4294967295u, 0))};
-  for (const char* topic : {"stream/image_raw", "tracking_camera/image_raw", "camera/image_raw", "camera/latent"})
+  // the estimator takes the tracking camera's stream (second_camera, the mock launch's mode)
+  for (const char* topic : {"tracking_camera/image_raw", "camera/image_raw", "camera/latent"})
     publish_all(topic, images);
 
   // ---- PSF (coordinator, deblur: motion_estimator/psf) ----

@@ -23,6 +23,12 @@
 
 namespace erfinv_stage {
 
+// A positioning move the driver stopped for lateness (MoveTo aborted_late), at rest at `position`.
+struct PositioningAbortedLate : std::runtime_error {
+  PositioningAbortedLate(const std::string& what, double at) : std::runtime_error(what), position(at) {}
+  double position;
+};
+
 // A planned move the driver ran and reported failed, with its result.
 struct MoveFailed : std::runtime_error {
   explicit MoveFailed(ExecuteTrajectoryResultConstPtr r) : std::runtime_error(r->message), result(std::move(r)) {}
@@ -45,7 +51,8 @@ class StageDriverClient {
   // Moves the carriage from rest to rest at x (mm) at `speed` (0: the driver's positioning
   // speed). The service must come up within `wait_s`, the move end within `timeout_s`.
   // Returns false when `stop` held (the stage was stopped); throws when the service is
-  // missing, the move times out (the stage is stopped first) or the driver refuses it.
+  // missing, the move times out (the stage is stopped first) or the driver refuses it; throws
+  // PositioningAbortedLate when the driver stopped it for lateness (the caller may try again).
   bool move_to(double x, double speed, double wait_s, double timeout_s, const Stop& stop);
 
   // Runs a planned move; `feedback` gets the driver's feedback (on a ROS thread, possibly after
