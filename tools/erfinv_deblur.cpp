@@ -19,6 +19,7 @@
 #include <string>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/core/huge_page_allocator.hpp"
 #include "erfinv_stage/core/image_io.hpp"
 #include "erfinv_stage/experiment/image_quality.hpp"
@@ -111,6 +112,7 @@ int run(const Args& a) {
 
 int main(int argc, char** argv) {
   use_huge_pages_for_large_images();  // a one-shot process: first-touch faults cost ~30 %
+  retain_freed_heap_memory();         // freed image buffers are reused, not re-faulted
   Args a;
   po::options_description d("erfinv_deblur options");
   d.add_options()

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/core/huge_page_allocator.hpp"
 #include "erfinv_stage/design/scene_statistics.hpp"
 #include "erfinv_stage/design/restoration_error.hpp"
@@ -48,6 +49,7 @@ std::string shell_quoted(const std::string& s) {
 
 int main(int argc, char** argv) {
   use_huge_pages_for_large_images();  // a one-shot process: fewer first-touch faults
+  retain_freed_heap_memory();         // freed image buffers are reused, not re-faulted
   ExperimentConfig cfg;
   std::vector<std::string> inputs;
   std::string crop, resize, entry_speeds = "25,50,100", gammas = "2,3,5",

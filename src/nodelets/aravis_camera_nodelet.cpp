@@ -33,6 +33,7 @@
 #include <memory>
 #include <mutex>
 
+#include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/camera/camera_health.hpp"
 #include "erfinv_stage/camera/camera_supervisor.hpp"
 #include "erfinv_stage/camera/frame_stamper.hpp"
@@ -52,6 +53,7 @@ class AravisCameraNodelet : public nodelet::Nodelet {
 
  private:
   void onInit() override {
+    retain_freed_heap_memory();  // process-wide: the manager's image buffers are reused
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     CameraSupervisor::Options opt;

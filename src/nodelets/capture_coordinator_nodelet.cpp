@@ -27,6 +27,7 @@
 // attempts and gives each retry's figures. The report's phase_ms times every phase (ROS time,
 // the clock of the driver's exposure stamps) and exposure end -> ~restored published.
 // This nodelet translates (parameters, topics, the action); ros/capture_sequence.hpp runs it.
+#include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/ros/capture_sequence.hpp"
 
 #include <diagnostic_msgs/DiagnosticStatus.h>
@@ -47,6 +48,7 @@ namespace erfinv_stage {
 class CaptureCoordinatorNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
+    retain_freed_heap_memory();  // process-wide: the manager's image buffers are reused
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     CaptureSequenceConfig c;

@@ -13,6 +13,7 @@
 //   ~sync_queue_size (message_filters queue).
 // Every dropped image or unmatched message is a warning and counted in the diagnostics, with
 // the compute time of the last restoration.
+#include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -65,6 +66,7 @@ class DeblurNodelet : public nodelet::Nodelet {
   };
 
   void onInit() override {
+    retain_freed_heap_memory();  // process-wide: the manager's image buffers are reused
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     int sync_queue = 10;

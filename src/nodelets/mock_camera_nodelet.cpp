@@ -33,6 +33,7 @@
 // stream span that leaves it: no stream, the exposure is still published). Parameters:
 // config/mock_camera.yaml and config/tracking_camera.yaml (ros/mock_camera_params.hpp, the
 // README's nodelet table), checked at start-up (a bad value stops the nodelet naming it).
+#include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -72,6 +73,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
   };
 
   void onInit() override {
+    retain_freed_heap_memory();  // process-wide: the manager's image buffers are reused
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     try {

@@ -24,6 +24,7 @@
 // capture camera's), the PSFs are drawn at the capture camera's (~px_per_mm, ~motion_angle_deg).
 // Parameters: config/motion_estimator.yaml (+ config/tracking_camera.yaml), the README's nodelet
 // table (ros/motion_estimator_params.hpp; a bad value stops the nodelet naming key, value, bound).
+#include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <cv_bridge/cv_bridge.h>
@@ -59,6 +60,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
 
  public:
   void onInit() override {
+    retain_freed_heap_memory();  // process-wide: the manager's image buffers are reused
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     int queue = 0;
