@@ -128,7 +128,7 @@ CompressedSchedule compress_steps(const StepSchedule& s, const CompressionConfig
       if (lo_known && hi_known) next = lo_add + (hi_add - lo_add) / 2;
       else if (lo_known) next = std::max(lo_add, cur.add + step);
       else next = std::min(hi_add, cur.add - step);
-      step *= 2;
+      if (step <= hi_add / 2 - lo_add / 2) step *= 2;  // no wider than the add range: no overflow
       cur = fitter.longest(i, limit, pos, next, first);
       if (cur.n > best.n || (cur.n == best.n && std::llabs(cur.add) < std::llabs(best.add)))
         best = cur;

@@ -130,3 +130,16 @@ TEST(StepCompression, TicksBeyondTheStreamRangeAreRefused) {
   const StepSchedule far = step_schedule_from_times(d, 0, 0, 0, 1e7, {1e-3, 9e6}, {1, 1});
   EXPECT_NEAR(static_cast<double>(decompress_steps(compress_steps(far)).ticks.back()), 9e15, 1e3);
 }
+
+// Fuzz finding (fuzz_step_schedule): a linear capture over a 6 um window steps twice a second;
+// the one-sided search for the add doubled its step past INT64_MAX (UBSan: signed overflow).
+TEST(StepCompression, ASlowCaptureKeepsTheAddSearchInRange) {
+  CaptureRequest r;
+  r.profile.name = "linear";
+  r.profile.entry_speed = 0;
+  r.profile.gamma = 0.0031885398047442814;
+  r.xf = 120;
+  r.x_eps = 60;
+  const StepSchedule s = build_step_schedule(plan_capture(r), DriveConfig{});
+  expect_within_bound(s, CompressionConfig{});
+}
