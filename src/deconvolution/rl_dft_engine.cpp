@@ -41,6 +41,20 @@ class DftModel {
     out_(cv::Rect(0, 0, w_, h_)).copyTo(reblurred);
   }
 
+  // ratio = rl_ratio(H u, wdata); to = rl_update(from, H^T ratio, scale).
+  void forward_ratio(const cv::Mat& u, const cv::Mat& wdata, const RlPointwise& p,
+                     cv::Mat& ratio) {
+    forward(u, reblur_);
+    ratio.create(h_, w_, CV_32F);
+    rl_ratio_vectorised(reblur_.ptr<float>(), wdata.ptr<float>(), h_ * w_, p, ratio.ptr<float>());
+  }
+  void backward_update(const cv::Mat& ratio, const cv::Mat& from, const float* scale,
+                       bool non_negative, cv::Mat& to) {
+    backward(ratio, back_);
+    rl_update_vectorised(from.ptr<float>(), back_.ptr<float>(), scale, h_ * w_, non_negative,
+                         to.ptr<float>());
+  }
+
   // back (h x w) = H^T r
   void backward(const cv::Mat& r, cv::Mat& back) {
     r.copyTo(rbuf_(cv::Rect(0, 0, w_, h_)));  // the rest of rbuf_ stays zero
@@ -58,7 +72,7 @@ class DftModel {
   int h_, w_, kh_, kw_, cy_, cx_, ly_, lx_, hext_, wext_;
   RlBoundary boundary_;
   int border_;
-  cv::Mat spectrum_, ext_, rbuf_, freq_, out_, fold_cols_;
+  cv::Mat spectrum_, ext_, rbuf_, freq_, out_, fold_cols_, reblur_, back_;
 };
 
 template <class Model>
@@ -68,7 +82,7 @@ RlChannelResult iterate(Model& model, RlBoundary boundary, const RlChannelProble
   const int n = static_cast<int>(pb.observed.total());
   const cv::Size size = pb.observed.size();
 
-  cv::Mat wdata(size, CV_32F), reblur, ratio(size, CV_32F), back, scale;
+  cv::Mat wdata(size, CV_32F), ratio(size, CV_32F), scale;
   rl_weighted_data(pb.observed.ptr<float>(), pb.weights.empty() ? nullptr : pb.weights.ptr<float>(),
                    n, p, wdata.ptr<float>());
   if (!pb.weights.empty() || boundary == RlBoundary::Symmetric) {
@@ -80,18 +94,8 @@ RlChannelResult iterate(Model& model, RlBoundary boundary, const RlChannelProble
   VectorAcceleration acc(o.accelerate ? n : 0);
   RlChannelResult res;
   auto step = [&](const cv::Mat& from, cv::Mat& to) {
-    model.forward(from, reblur);
-    if (p.damp22 == 0)  // the vectorised forms of the plain ratio and update (same results)
-      divide_offset(wdata.ptr<float>(), reblur.ptr<float>(), p.readout, kRlDivisionEps, n,
-                    ratio.ptr<float>());
-    else
-      rl_ratio(reblur.ptr<float>(), wdata.ptr<float>(), n, p, ratio.ptr<float>());
-    model.backward(ratio, back);
-    if (sp)
-      update_scaled(from.ptr<float>(), back.ptr<float>(), sp, kRlMinScale, n, o.non_negative,
-                    to.ptr<float>());
-    else
-      multiply_clamped(from.ptr<float>(), back.ptr<float>(), n, o.non_negative, to.ptr<float>());
+    model.forward_ratio(from, wdata, p, ratio);
+    model.backward_update(ratio, from, sp, o.non_negative, to);
   };
   for (int it = 0; it < o.iterations;) {
     if (o.cancelled && o.cancelled()) {

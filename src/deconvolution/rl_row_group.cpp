@@ -70,15 +70,9 @@ int RowGroupSolver::solve(int rows, const float* const* g, const float* const* w
     ext_.fill_halo(x_.data(), L_);
     correlate_lanes(x_.data(), L_, n, s_.a.ptr<float>(), k, reblur_.data(), L_);
     float* ratio = lanes(rpad_, k - 1);  // written in place of the backward step's input
-    if (p_.damp22 == 0)
-      divide_offset(wdata_.data(), reblur_.data(), p_.readout, kRlDivisionEps, nl, ratio);
-    else
-      rl_ratio(reblur_.data(), wdata_.data(), nl, p_, ratio);
+    rl_ratio_vectorised(reblur_.data(), wdata_.data(), nl, p_, ratio);
     backward(ratio, back_.data());
-    if (scale)
-      update_scaled(x, back_.data(), scale, kRlMinScale, nl, o_.non_negative, x);
-    else
-      multiply_clamped(x, back_.data(), nl, o_.non_negative, x);
+    rl_update_vectorised(x, back_.data(), scale, nl, o_.non_negative, x);
   }
   deinterleave_rows(x, rows, n, out);
   return it;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "erfinv_stage/deconvolution/rl_options.hpp"
+#include "row_correlation.hpp"
 
 namespace erfinv_stage {
 
@@ -63,6 +64,23 @@ inline void rl_update(const float* y, const float* back, const float* scale, int
       v = y[i] * back[i];
     x_new[i] = non_negative ? std::max(v, 0.f) : v;
   }
+}
+
+// rl_ratio and rl_update through their vectorised forms where there is one (row_correlation.hpp:
+// the same operations in the same order, so the same results).
+inline void rl_ratio_vectorised(const float* reblurred, const float* wdata, int n,
+                                const RlPointwise& p, float* ratio) {
+  if (p.damp22 == 0)
+    divide_offset(wdata, reblurred, p.readout, kRlDivisionEps, n, ratio);
+  else
+    rl_ratio(reblurred, wdata, n, p, ratio);
+}
+inline void rl_update_vectorised(const float* y, const float* back, const float* scale, int n,
+                                 bool non_negative, float* x_new) {
+  if (scale)
+    update_scaled(y, back, scale, kRlMinScale, n, non_negative, x_new);
+  else
+    multiply_clamped(y, back, n, non_negative, x_new);
 }
 
 // ||a - b||_2 / ||b||_2 (0 when both are 0).
