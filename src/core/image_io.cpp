@@ -80,10 +80,11 @@ cv::Mat checked_imread(const std::string& path, const std::string& what) {
 
 void checked_imwrite(const std::string& path, const cv::Mat& image) {
   bool ok = false;
-  // OpenCV 4.6's default for multi-channel float TIFF is lossy (SGILOG); ask for LZW, which
-  // is lossless, so float TIFFs round-trip exactly.
+  // OpenCV 4.6's default for multi-channel float TIFF is lossy (SGILOG); ask for no
+  // compression, which is lossless (float TIFFs round-trip exactly) and what PIL and tifffile
+  // write: LZW barely shrinks float noise and costs time to encode.
   std::vector<int> params;
-  if (is_tiff_path(path)) params = {cv::IMWRITE_TIFF_COMPRESSION, 5 /* COMPRESSION_LZW */};
+  if (is_tiff_path(path)) params = {cv::IMWRITE_TIFF_COMPRESSION, 1 /* COMPRESSION_NONE */};
   try {
     ok = cv::imwrite(path, image, params);
   } catch (const cv::Exception& e) {
@@ -125,7 +126,10 @@ cv::Mat read_image(const std::string& path, ImageColour colour) {
                    " (expected 8/16-bit unsigned or float)");
 
   cv::Mat img;
-  raw.convertTo(img, CV_32F, 1.0 / dn);
+  if (raw.depth() == CV_32F)
+    img = raw;  // unscaled: no copy (a 9 MB copy is ~2300 first-touch page faults)
+  else
+    raw.convertTo(img, CV_32F, 1.0 / dn);
   switch (img.channels()) {
     case 1: break;
     case 3: break;
@@ -148,7 +152,10 @@ void write_image(const std::string& path, const cv::Mat& image, int png_bits) {
   const std::string ext = lower_extension(path);
   cv::Mat out;
   if (is_tiff_path(path)) {
-    image.convertTo(out, CV_32F);  // unscaled: the exact values round-trip
+    if (image.depth() == CV_32F)
+      out = image;  // unscaled: the exact values round-trip, and no copy
+    else
+      image.convertTo(out, CV_32F);
   } else if (ext == ".png" && png_bits == 16) {
     image.convertTo(out, CV_16U, full_scale(CV_16U));  // saturate_cast clips to [0, 65535]
   } else if (ext == ".png" && png_bits != 8) {

@@ -354,6 +354,35 @@ TEST(RichardsonLucy, SeparablePathMatchesDft) {
   }
 }
 
+// The separable path's fused steps (ratio and update inside the column pass, the halo built in
+// the interleaved rows, zero-boundary H^T as the unreversed model) against the double-precision
+// oracle: an asymmetric rank-1 kernel (a flip or shift would show), an image with whole groups
+// of 16 rows and column strips plus tails, every boundary, damping, weights (the scale),
+// readout, acceleration.
+TEST(RichardsonLucy, SeparableFusedStepsMatchTheOracleWithEveryOption) {
+  const cv::Mat k = cv::Mat(row_kernel(5).t() * row_kernel(7));
+  const cv::Mat g = blur(scene(37, 45, 4), k);
+  cv::Mat w(g.size(), CV_32F, cv::Scalar(1.0));
+  w.at<float>(20, 33) = 0;
+  w.at<float>(3, 40) = 0.5f;
+  for (RlBoundary b : {RlBoundary::Zero, RlBoundary::Symmetric, RlBoundary::Periodic,
+                       RlBoundary::Taper})
+    for (int variant = 0; variant < 4; ++variant) {
+      RlOptions o;
+      o.iterations = 6;
+      o.boundary = b;
+      o.threads = 2;
+      if (variant == 1) o.damping = 0.03;
+      if (variant == 2) o.readout = 0.05, o.init = RlInit::Observed;
+      if (variant == 3) o.accelerate = true;
+      const cv::Mat weights = variant == 0 ? w : cv::Mat();
+      const RlResult r = richardson_lucy(g, k, o, weights);
+      EXPECT_EQ(r.engine, "separable");
+      EXPECT_LT(max_abs_diff(r.image, reference_rl(g, k, o, weights)), 2e-5)
+          << to_string(b) << " variant " << variant;
+    }
+}
+
 TEST(RichardsonLucy, PsfIsNormalisedWithAWarning) {
   const cv::Mat k = row_kernel(5);
   const cv::Mat g = blur(scene(10, 12), k);

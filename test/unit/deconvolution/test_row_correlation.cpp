@@ -95,18 +95,23 @@ TEST(LaneCorrelation, MatchesDoubleLoopPerLaneFoldedAndPlain) {
 }
 
 TEST(LaneCorrelation, InterleaveRoundTripsAndZeroesPadLanes) {
-  const int n = 5, rows = 3;
-  std::vector<std::vector<float>> src(rows);
-  const float* in[rows];
-  for (int r = 0; r < rows; ++r) src[r] = random_row(n, 40 + r), in[r] = src[r].data();
-  std::vector<float> lanes(n * kLanes, 9.f);
-  interleave_rows(in, rows, n, lanes.data());
-  for (int j = 0; j < n; ++j)
-    for (int l = 0; l < kLanes; ++l)
-      EXPECT_EQ(lanes[j * kLanes + l], l < rows ? src[l][j] : 0.f) << j << " " << l;
-  std::vector<std::vector<float>> back(rows, std::vector<float>(n));
-  float* out[rows];
-  for (int r = 0; r < rows; ++r) out[r] = back[r].data();
-  deinterleave_rows(lanes.data(), rows, n, out);
-  for (int r = 0; r < rows; ++r) EXPECT_EQ(back[r], src[r]);
+  // A partial group (one by one) and whole groups of 16 rows at lengths that hit the 16 x 16
+  // block transposes, their seams and the tail.
+  for (int rows : {3, kLanes})
+    for (int n : {5, 16, 17, 47, 48}) {
+      std::vector<std::vector<float>> src(rows);
+      const float* in[kLanes];
+      for (int r = 0; r < rows; ++r) src[r] = random_row(n, 40 + r), in[r] = src[r].data();
+      std::vector<float> lanes(n * kLanes, 9.f);
+      interleave_rows(in, rows, n, lanes.data());
+      for (int j = 0; j < n; ++j)
+        for (int l = 0; l < kLanes; ++l)
+          ASSERT_EQ(lanes[j * kLanes + l], l < rows ? src[l][j] : 0.f)
+              << "rows " << rows << " n " << n << " pixel " << j << " lane " << l;
+      std::vector<std::vector<float>> back(rows, std::vector<float>(n));
+      float* out[kLanes];
+      for (int r = 0; r < rows; ++r) out[r] = back[r].data();
+      deinterleave_rows(lanes.data(), rows, n, out);
+      for (int r = 0; r < rows; ++r) ASSERT_EQ(back[r], src[r]) << "rows " << rows << " n " << n;
+    }
 }
