@@ -24,7 +24,7 @@ double full_scale(int depth);
 cv::Mat read_image(const std::string& path, ImageColour colour = ImageColour::Keep);
 
 // Writes a CV_32F (1 or 3 channel) image. The format follows the extension:
-// .tif/.tiff -> 32-bit float TIFF, unscaled (exact); .png -> 16-bit PNG, clipped to [0,1];
+// .tif/.tiff -> 32-bit float TIFF, unscaled and uncompressed (exact); .png -> 16-bit PNG, clipped to [0,1];
 // any other extension OpenCV can write (.jpg, .bmp, .pgm, ...) -> 8-bit, clipped to [0,1].
 // `png_bits` selects 8 or 16 bits for .png.
 void write_image(const std::string& path, const cv::Mat& image, int png_bits = 16);
