@@ -1,7 +1,10 @@
 // The mock camera's image formation at the XiC's 1936x1216, the work behind its real-time
 // targets: the long exposure (PSF render, noise, quantize; target <= 150 ms from the exposure
-// end to publishing) and one tracking-stream frame at 640x480 (target <= 5 ms), p50 / p99 over
-// N renders, with the noise alone beside the per-pixel std::poisson_distribution it replaced.
+// end to publishing) and one tracking-stream frame (target <= 5 ms p99 from its exposure end),
+// p50 / p99 over a capture's frames, split by stage, for the default tracking camera
+// (second_camera, config/tracking_camera.yaml: 640x480 at 16 px/mm) and for a 640x480 ROI of the
+// capture camera (pulse_train); with the noise alone beside the per-pixel
+// std::poisson_distribution it replaced.
 //   erfinv_bench_render [N=10] [threads=0]
 // The last line is JSON. Timings on a loaded machine are upper bounds (give `uptime`).
 #include <opencv2/core.hpp>
@@ -10,7 +13,9 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "erfinv_stage/imaging/capture_renderer.hpp"
@@ -59,37 +64,81 @@ cv::Mat std_poisson(const cv::Mat& b, double lambda, std::uint64_t seed) {
   return out;
 }
 
+struct StreamFigures {
+  std::size_t frames;
+  Stats frame, render, noise, quantize;
+};
+
+// One capture's stream frames, whole (stream_frame) and stage by stage on the same frames.
+StreamFigures time_stream(const CaptureRenderer& capture, const CaptureRenderSettings& s,
+                          const SampledMotion& motion, const cv::Mat& scene) {
+  const std::vector<double> times = capture.stream_times();
+  const int n = static_cast<int>(times.size());
+  StreamFigures f{times.size(), {}, {}, {}, {}};
+  f.frame = time_it(n, [&](int k) { cv::Mat m = capture.stream_frame(k, times[k]); });
+  std::vector<cv::Mat> blurred(n), noisy(n);
+  if (s.tracking) {
+    const TrackingRenderer tracking(scene, s.camera, *s.tracking, capture.x_ref());
+    f.render = time_it(n, [&](int k) { blurred[k] = tracking.render_short(motion, times[k], s.stream_exposure); });
+  } else {
+    const ExposureRenderer renderer(scene, s.camera, capture.x_ref());
+    f.render = time_it(n, [&](int k) { blurred[k] = renderer.render_short(motion, times[k], s.stream_exposure); });
+  }
+  f.noise = time_it(n, [&](int k) { noisy[k] = apply_noise(blurred[k], s.stream_noise, k + 1); });
+  const int bits = capture.stream_camera().bit_depth;
+  f.quantize = time_it(n, [&](int k) { cv::Mat q = quantize(noisy[k], bits); });
+  return f;
+}
+
+void print_stream(const char* name, const StreamFigures& f) {
+  std::printf("stream frame %s (%zu frames): p50 %.2f ms, p99 %.2f ms (target 5); stages p50: "
+              "blur+view %.2f, noise %.2f, quantize %.2f ms\n",
+              name, f.frames, f.frame.p50, f.frame.p99, f.render.p50, f.noise.p50, f.quantize.p50);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
+    std::printf("usage: erfinv_bench_render [N=10] [threads=0 (OpenCV's default)]\n");
+    return 0;
+  }
   const int n = argc > 1 ? std::max(1, std::atoi(argv[1])) : 10;
   if (argc > 2) cv::setNumThreads(std::atoi(argv[2]));
   // 60 mm/s through the 0.1 s exposure: 6 mm, 48 px of blur at 8 px/mm.
   std::vector<double> t, x;
   for (int i = 0; i <= 1000; ++i) t.push_back(i * 1e-3), x.push_back(50.0 + 60.0 * i * 1e-3);
+  const SampledMotion motion(t, x);
   CaptureRenderSettings s;  // the XiC, 12 bit, the nodelet's default noise
   const cv::Mat scene = generate_scene("texture", cv::Size(1936 + 400, 1216 + 200), 1);
-  const CaptureRenderer full(scene, s, SampledMotion(t, x), 0.45, 0.55, 53.0, "bench");
+  const CaptureRenderer full(scene, s, motion, 0.45, 0.55, 53.0, "bench");
+  // second_camera (the default): the tracking camera of config/tracking_camera.yaml.
   CaptureRenderSettings st = s;
-  st.camera.roi = cv::Rect((1936 - 640) / 2, (1216 - 480) / 2, 640, 480);
-  const CaptureRenderer stream(scene, st, SampledMotion(t, x), 0.45, 0.55, 53.0, "bench");
-  const std::vector<double> times = stream.stream_times();
+  st.tracking = TrackingCamera{};
+  const CaptureRenderer tracking(scene, st, motion, 0.45, 0.55, 53.0, "bench");
+  // pulse_train: a 640x480 ROI of the capture camera.
+  CaptureRenderSettings sp = s;
+  sp.camera.roi = cv::Rect((1936 - 640) / 2, (1216 - 480) / 2, 640, 480);
+  const CaptureRenderer pulse(scene, sp, motion, 0.45, 0.55, 53.0, "bench");
 
   const Stats exposure = time_it(n, [&](int) { cv::Mat e = full.exposure(); });
-  const Stats frame = time_it(static_cast<int>(times.size()),
-                              [&](int k) { cv::Mat f = stream.stream_frame(k, times[k]); });
+  const StreamFigures tf = time_stream(tracking, st, motion, scene);
+  const StreamFigures pf = time_stream(pulse, sp, motion, scene);
   const cv::Mat b = full.latent();
   const Stats noise = time_it(n, [&](int i) { cv::Mat e = apply_noise(b, s.noise, i); });
   const Stats noise_std = time_it(n, [&](int i) { cv::Mat e = std_poisson(b, s.noise.lambda, i); });
   std::printf("long exposure 1936x1216 (render + noise + quantize): p50 %.1f ms, max %.1f ms (target 150)\n",
               exposure.p50, exposure.max);
-  std::printf("stream frame 640x480 (%zu frames): p50 %.2f ms, p99 %.2f ms (target 5)\n",
-              times.size(), frame.p50, frame.p99);
+  print_stream("640x480 tracking camera (second_camera)", tf);
+  print_stream("640x480 capture-camera ROI (pulse_train)", pf);
   std::printf("noise 1936x1216: %.1f ms p50 (std::poisson_distribution per pixel: %.1f ms)\n",
               noise.p50, noise_std.p50);
   std::printf("{\"sensor\":\"1936x1216\",\"threads\":%d,\"exposure_p50_ms\":%.2f,"
-              "\"stream_640x480_p50_ms\":%.3f,\"stream_640x480_p99_ms\":%.3f,\"noise_p50_ms\":%.2f,"
-              "\"noise_std_poisson_p50_ms\":%.2f}\n",
-              cv::getNumThreads(), exposure.p50, frame.p50, frame.p99, noise.p50, noise_std.p50);
+              "\"stream_640x480_p50_ms\":%.3f,\"stream_640x480_p99_ms\":%.3f,"
+              "\"stream_stages_p50_ms\":{\"blur_view\":%.3f,\"noise\":%.3f,\"quantize\":%.3f},"
+              "\"pulse_train_640x480_p50_ms\":%.3f,\"pulse_train_640x480_p99_ms\":%.3f,"
+              "\"noise_p50_ms\":%.2f,\"noise_std_poisson_p50_ms\":%.2f}\n",
+              cv::getNumThreads(), exposure.p50, tf.frame.p50, tf.frame.p99, tf.render.p50,
+              tf.noise.p50, tf.quantize.p50, pf.frame.p50, pf.frame.p99, noise.p50, noise_std.p50);
   return 0;
 }
