@@ -1,5 +1,6 @@
 #include "erfinv_stage/imaging/camera_model.hpp"
 
+#include <cfloat>
 #include <cmath>
 
 #include "erfinv_stage/core/errors.hpp"
@@ -66,18 +67,31 @@ int max_digital_number(int bit_depth) {
 }
 
 cv::Mat quantize(const cv::Mat& image, int bit_depth) {
+  cv::Mat out;
+  quantize(image, bit_depth, out);
+  return out;
+}
+
+void quantize(const cv::Mat& image, int bit_depth, cv::Mat& out) {
   const double levels = max_digital_number(bit_depth);
   if (image.empty()) throw InvalidArgument("image size", 0, "must not be empty");
   if (image.type() != CV_32FC1)
     throw InvalidArgument("image type", image.type(), "must be CV_32FC1 (" + number(CV_32FC1) + ")");
-  if (cv::countNonZero(image != image) > 0)
+  if (!cv::checkRange(image, true, nullptr, -DBL_MAX, DBL_MAX) &&  // only then look for a NaN
+      cv::countNonZero(image != image) > 0)
     throw InvalidArgument("image pixel", NAN, "must not be NaN");
-  cv::Mat out;
-  cv::min(cv::max(image, 0.0), 1.0, out);  // saturation and clipping (inf included)
-  out.forEach<float>([levels](float& v, const int*) {
-    v = static_cast<float>(std::nearbyint(v * levels) / levels);
+  out.create(image.size(), CV_32FC1);
+  // Saturation and clipping (inf included), then the nearest level: one pass, in place allowed.
+  cv::parallel_for_(cv::Range(0, image.rows), [&](const cv::Range& rows) {
+    for (int r = rows.start; r < rows.end; ++r) {
+      const float* in = image.ptr<float>(r);
+      float* o = out.ptr<float>(r);
+      for (int c = 0; c < image.cols; ++c) {
+        const double v = std::min(std::max(in[c], 0.0f), 1.0f);
+        o[c] = static_cast<float>(std::nearbyint(v * levels) / levels);
+      }
+    }
   });
-  return out;
 }
 
 }  // namespace erfinv_stage

@@ -106,10 +106,19 @@ void CaptureRenderer::check_views(double t0, double t1) const {
 }
 
 cv::Mat CaptureRenderer::stream_frame(std::size_t k, double t, double exposure) const {
+  cv::Mat out;
+  stream_frame(k, t, exposure, out);
+  return out;
+}
+
+void CaptureRenderer::stream_frame(std::size_t k, double t, double exposure, cv::Mat& out) const {
   const double e = exposure < 0 ? s_.stream_exposure : exposure;
-  const cv::Mat frame = tracking_ ? tracking_->render_short(motion_, t, e) : renderer_.render_short(motion_, t, e);
-  return quantize(apply_noise(frame, s_.stream_noise, derive_seed(seed_, k + 1)),
-                  stream_camera().bit_depth);
+  if (tracking_)
+    tracking_->render_short(motion_, t, e, out);
+  else
+    renderer_.render_short(motion_, t, e, out);
+  apply_noise(out, s_.stream_noise, derive_seed(seed_, k + 1), out);
+  quantize(out, stream_camera().bit_depth, out);
 }
 
 cv::Mat CaptureRenderer::exposure() const {

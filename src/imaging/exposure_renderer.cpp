@@ -115,7 +115,7 @@ cv::Mat ExposureRenderer::view(double x) const {
   return out;
 }
 
-cv::Mat ExposureRenderer::padded_view(double x, int pad_x, int pad_y) const {
+void ExposureRenderer::padded_view(double x, int pad_x, int pad_y, cv::Mat& inside, cv::Mat& out) const {
   // The ROI grown by the pad, where it lies inside the scene; replicated beyond. check_window has
   // made sure that every pixel the motion reaches is inside, so replicated pixels get no weight.
   const cv::Rect roi = camera_.effective_roi();
@@ -125,12 +125,11 @@ cv::Mat ExposureRenderer::padded_view(double x, int pad_x, int pad_y) const {
   const int r0 = std::max(0, static_cast<int>(std::ceil(-o.y)));
   const int c1 = std::min(full.width - 1, static_cast<int>(std::floor(scene_.cols - 1 - o.x)));
   const int r1 = std::min(full.height - 1, static_cast<int>(std::floor(scene_.rows - 1 - o.y)));
-  cv::Mat inside(std::max(0, r1 - r0 + 1), std::max(0, c1 - c0 + 1), CV_32FC1, cv::Scalar(0));
-  if (inside.empty()) throw InvalidArgument("carriage x", x, "puts the padded view outside the scene");
+  if (r1 < r0 || c1 < c0) throw InvalidArgument("carriage x", x, "puts the padded view outside the scene");
+  inside.create(r1 - r0 + 1, c1 - c0 + 1, CV_32FC1);
+  inside.setTo(0);
   add_bilinear(scene_, o + cv::Point2d(c0, r0), 1.0, inside);
-  cv::Mat out;
   cv::copyMakeBorder(inside, out, r0, full.height - 1 - r1, c0, full.width - 1 - c1, cv::BORDER_REPLICATE);
-  return out;
 }
 
 void ExposureRenderer::check_window(const SampledMotion& motion, double t_begin, double t_end) const {
@@ -147,21 +146,35 @@ Psf ExposureRenderer::psf(const SampledMotion& motion, double t_begin, double t_
                           camera_.motion_angle_deg, PsfSource::Executed);
 }
 
+// Intermediate images of render_fast_into. render_short keeps one set per thread, so that a
+// stream of frames of one size reuses them (glibc hands freed megabyte buffers back to the
+// kernel, and the page faults of a fresh one cost more than the arithmetic of a short frame);
+// render_fast (the long exposure, ~10 MB each) does not hold on to its own.
+struct ExposureRenderer::Scratch {
+  cv::Mat inside, padded, blurred, kernel;
+};
+
 cv::Mat ExposureRenderer::render_fast(const SampledMotion& motion, double t_begin, double t_end,
                                       double x_ref, Psf* kernel) const {
+  cv::Mat out;
+  Scratch scratch;
+  render_fast_into(motion, t_begin, t_end, x_ref, kernel, scratch, out);
+  return out;
+}
+
+void ExposureRenderer::render_fast_into(const SampledMotion& motion, double t_begin, double t_end,
+                                        double x_ref, Psf* kernel, Scratch& s, cv::Mat& out) const {
   check_window(motion, t_begin, t_end);
   require_finite("x_ref", x_ref);
   Psf k = psf(motion, t_begin, t_end, x_ref);
   const int pad_x = (k.kernel.cols - 1) / 2, pad_y = (k.kernel.rows - 1) / 2;
-  const cv::Mat latent = padded_view(x_ref, pad_x, pad_y);
+  padded_view(x_ref, pad_x, pad_y, s.inside, s.padded);
   // filter2D correlates; B = K (x) L is a convolution, hence the flipped kernel.
-  cv::Mat flipped, blurred;
-  cv::flip(k.kernel, flipped, -1);
-  cv::filter2D(latent, blurred, CV_32F, flipped, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+  cv::flip(k.kernel, s.kernel, -1);
+  cv::filter2D(s.padded, s.blurred, CV_32F, s.kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
   const cv::Rect roi = camera_.effective_roi();
-  cv::Mat out = blurred(cv::Rect(pad_x, pad_y, roi.width, roi.height)).clone();
+  s.blurred(cv::Rect(pad_x, pad_y, roi.width, roi.height)).copyTo(out);
   if (kernel) *kernel = std::move(k);
-  return out;
 }
 
 cv::Mat ExposureRenderer::render_reference(const SampledMotion& motion, double t_begin,
@@ -195,18 +208,32 @@ cv::Mat ExposureRenderer::render_reference(const SampledMotion& motion, double t
 }
 
 cv::Mat ExposureRenderer::render_short(const SampledMotion& motion, double t, double exposure) const {
+  cv::Mat out;
+  render_short(motion, t, exposure, out);
+  return out;
+}
+
+void ExposureRenderer::render_short(const SampledMotion& motion, double t, double exposure,
+                                    cv::Mat& out) const {
   require_finite("frame time", t);
   require_non_negative("frame exposure", exposure);
   const double x_t = motion.position(t);
-  if (exposure == 0.0) return view(x_t);
+  if (exposure == 0.0) {
+    view(x_t).copyTo(out);
+    return;
+  }
   // The motion over the frame alone, with rests at the end positions outside the sampled span.
   const double a = t - exposure / 2, b = t + exposure / 2;
   std::vector<double> ts{a}, xs{motion.position(a)};
-  for (std::size_t i = 0; i < motion.t().size(); ++i)
-    if (motion.t()[i] > a && motion.t()[i] < b) ts.push_back(motion.t()[i]), xs.push_back(motion.x()[i]);
+  const auto& mt = motion.t();
+  for (auto i = std::upper_bound(mt.begin(), mt.end(), a); i != mt.end() && *i < b; ++i) {
+    ts.push_back(*i);
+    xs.push_back(motion.x()[i - mt.begin()]);
+  }
   ts.push_back(b);
   xs.push_back(motion.position(b));
-  return render_fast(SampledMotion(std::move(ts), std::move(xs)), a, b, x_t);
+  thread_local Scratch scratch;
+  render_fast_into(SampledMotion(std::move(ts), std::move(xs)), a, b, x_t, nullptr, scratch, out);
 }
 
 }  // namespace erfinv_stage

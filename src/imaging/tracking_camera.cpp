@@ -94,20 +94,35 @@ void TrackingRenderer::check_in_scene(double x_min, double x_max) const {
   }
 }
 
-cv::Mat TrackingRenderer::resample(const cv::Mat& footprint) const {
-  cv::Mat src = footprint;
-  if (prefilter_sigma_ > 0) cv::GaussianBlur(footprint, src, cv::Size(), prefilter_sigma_);
+void TrackingRenderer::resample(const cv::Mat& footprint, cv::Mat& out) const {
+  thread_local cv::Mat blurred;
+  const cv::Mat* src = &footprint;
+  if (prefilter_sigma_ > 0) {
+    cv::GaussianBlur(footprint, blurred, cv::Size(), prefilter_sigma_);
+    src = &blurred;
+  }
   const cv::Rect roi = tracking_.camera.effective_roi();
-  cv::Mat out;
-  cv::warpAffine(src, out, cv::Mat(map_), roi.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+  cv::warpAffine(*src, out, cv::Mat(map_), roi.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                  cv::BORDER_REPLICATE);
+}
+
+cv::Mat TrackingRenderer::view(double x) const {
+  cv::Mat out;
+  resample(footprint_.view(x), out);
   return out;
 }
 
-cv::Mat TrackingRenderer::view(double x) const { return resample(footprint_.view(x)); }
-
 cv::Mat TrackingRenderer::render_short(const SampledMotion& motion, double t, double exposure) const {
-  return resample(footprint_.render_short(motion, t, exposure));
+  cv::Mat out;
+  render_short(motion, t, exposure, out);
+  return out;
+}
+
+void TrackingRenderer::render_short(const SampledMotion& motion, double t, double exposure,
+                                    cv::Mat& out) const {
+  thread_local cv::Mat footprint;
+  footprint_.render_short(motion, t, exposure, footprint);
+  resample(footprint, out);
 }
 
 }  // namespace erfinv_stage

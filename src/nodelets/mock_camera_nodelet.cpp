@@ -24,8 +24,10 @@
 //                        mid time when x_eps is not inside the window's motion), same stamp;
 //   camera/exposure      the ExposureEvent echoed (trajectory id, same stamp). Published last: it
 //                        says that the capture's images are all out.
-// Stream subscribers must queue a whole capture's frames (they come in a burst after the move):
-// ~stream_rate * span frames, e.g. 120 for the default window.
+// Stream subscribers must queue a whole capture's frames (they come in a burst after the move,
+// when the executed motion arrives): ~stream_rate * span frames, e.g. 120 for the default window.
+// Each capture's log line and the diagnostics give how late the frames were published after
+// their own exposure end (p50 / p99 / max) and how many were over 5 ms.
 // Image formation (imaging/capture_renderer.hpp, exposure_renderer.hpp): B = K (x) L with K the PSF of the executed
 // motion at px_per_mm = focal_length_px / working_distance_mm and ~motion_angle_deg (default
 // 180: a camera moving +x sees the scene move to -columns; the deblur must use the same angle).
@@ -58,6 +60,7 @@
 #include "erfinv_stage/ros/pair_by_key.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
 #include "erfinv_stage/ros/work_queue.hpp"
+#include "erfinv_stage/timing/lateness_stats.hpp"
 
 namespace erfinv_stage {
 
@@ -154,6 +157,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     const ExposureEvent& ev = job.exposure;
     const StageTrajectory& tr = job.executed;
     std::size_t frames = 0;
+    std::vector<std::int64_t> late_ns;  // per stream frame: published - its exposure end
     try {
       // Nothing is published for an exposure that leaves the samples or the scene.
       const MockCaptureInputs in = mock_capture_inputs(ev, tr);
@@ -166,10 +170,14 @@ class MockCameraNodelet : public nodelet::Nodelet {
       try {
         const std::vector<StreamFrameTime> times = stream_frame_times(
             p_.stream_mode, capture, in.pulses, in.trigger_latency, p_.settings.stream_exposure);
+        cv::Mat frame;  // one buffer for the whole stream
         for (std::size_t k = 0; k < times.size() && ros::ok(); ++k, ++frames) {
           header.stamp = ros_time_at(tr.header.stamp, times[k].stamp, "stream frame time");
-          publish_camera(stream_pub_, capture.stream_frame(k, times[k].centre, times[k].exposure),
-                         header, stream_info_, stream_encoding);
+          capture.stream_frame(k, times[k].centre, times[k].exposure, frame);
+          publish_camera(stream_pub_, frame, header, stream_info_, stream_encoding);
+          const ros::Time end = ros_time_at(tr.header.stamp, times[k].centre + times[k].exposure / 2,
+                                            "stream frame exposure end");
+          late_ns.push_back((ros::Time::now() - end).toNSec());
         }
       } catch (const InvalidArgument& e) {
         NODELET_ERROR_STREAM("mock camera: no frame stream for '" << ev.trajectory_id
@@ -189,11 +197,15 @@ class MockCameraNodelet : public nodelet::Nodelet {
       const auto [x_lo, x_hi] = capture.exposure_range();
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      const LatenessStats late = lateness_stats(late_ns, kStreamTargetUs);
       NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' exposure "
                           << capture.t_end() - capture.t_begin() << " s over x [" << x_lo << ", "
-                          << x_hi << "] mm, " << frames << " stream frames, rendered in "
-                          << seconds << " s");
+                          << x_hi << "] mm, " << frames << " stream frames (published - exposure end: p50 "
+                          << late.p50_us * 1e-3 << ", p99 " << late.p99_us * 1e-3 << ", max "
+                          << late.max_us * 1e-3 << " ms, " << late.over_threshold << " over "
+                          << kStreamTargetUs * 1e-3 << " ms), rendered in " << seconds << " s");
       std::lock_guard<std::mutex> lock(status_mutex_);
+      stream_late_ = late;
       ++captures_;
       stream_frames_ += frames;
       last_render_s_ = seconds;
@@ -223,6 +235,8 @@ class MockCameraNodelet : public nodelet::Nodelet {
     stat.add("stream frames", stream_frames_);
     stat.add("last trajectory id", last_id_);
     stat.add("last render time (s)", last_render_s_);
+    stat.add("last stream: published - exposure end p99 (ms)", stream_late_.p99_us * 1e-3);
+    stat.add("last stream: frames over 5 ms", stream_late_.over_threshold);
     stat.add("queued captures", queued);
     stat.add("exposure events waiting for motion", pending_exposures);
     stat.add("executed motions waiting for an exposure", pending_executed);
@@ -246,6 +260,8 @@ class MockCameraNodelet : public nodelet::Nodelet {
   std::mutex status_mutex_;
   std::size_t captures_ = 0, failures_ = 0, stream_frames_ = 0;
   double last_render_s_ = 0;
+  static constexpr double kStreamTargetUs = 5000;  // a frame's publishing deadline after its exposure end
+  LatenessStats stream_late_;
   std::string last_id_, last_error_;
   WorkQueue<Job> jobs_;  // last: its worker uses the members above
 };

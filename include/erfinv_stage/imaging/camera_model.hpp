@@ -58,5 +58,7 @@ int max_digital_number(int bit_depth);
 // negative ones clip to 0, and the rest round to the nearest of 2^bits - 1 steps. Returns CV_32F
 // on [0, 1] (DN / max DN). Throws on an empty or non-CV_32FC1 image or a NaN pixel.
 cv::Mat quantize(const cv::Mat& image, int bit_depth);
+// The same into `out` (which may be `image` itself; its buffer is reused when it fits).
+void quantize(const cv::Mat& image, int bit_depth, cv::Mat& out);
 
 }  // namespace erfinv_stage

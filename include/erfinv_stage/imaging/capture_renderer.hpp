@@ -81,6 +81,9 @@ class CaptureRenderer {
   // Frame k of the stream, centred at time t (from stream_times()), `exposure` s long (< 0:
   // stream_exposure), by the tracking camera when there is one: CV_32FC1 on [0, 1].
   cv::Mat stream_frame(std::size_t k, double t, double exposure = -1) const;
+  // The same into `out`, rendered, noised and quantized in place in its buffer (reused when it
+  // has the size): a stream of frames allocates nothing per frame.
+  void stream_frame(std::size_t k, double t, double exposure, cv::Mat& out) const;
   // The camera the stream frames come from (the tracking camera, or the capture camera).
   const CameraModel& stream_camera() const;
   // Throws InvalidArgument when the stream camera's views over [t0, t1] leave the scene.

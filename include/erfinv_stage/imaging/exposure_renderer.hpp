@@ -62,10 +62,18 @@ class ExposureRenderer {
   // A short exposure of length `exposure` centred on time t (the carriage rests at its end
   // positions outside the sampled span); exposure 0 gives view(position(t)).
   cv::Mat render_short(const SampledMotion& motion, double t, double exposure) const;
+  // The same into `out`, reusing its buffer when it fits, and the intermediate images kept per
+  // thread: a frame stream allocates (and page-faults) nothing per frame.
+  void render_short(const SampledMotion& motion, double t, double exposure, cv::Mat& out) const;
 
  private:
   void check_window(const SampledMotion& motion, double t_begin, double t_end) const;
-  cv::Mat padded_view(double x, int pad_x, int pad_y) const;
+  struct Scratch;  // the intermediate images of a render
+  // render_fast into `out` (ROI size; its buffer reused), through `scratch`.
+  void render_fast_into(const SampledMotion& motion, double t_begin, double t_end, double x_ref,
+                        Psf* kernel, Scratch& scratch, cv::Mat& out) const;
+  // The ROI grown by the pad into `out`, through `inside` (both reused when they fit).
+  void padded_view(double x, int pad_x, int pad_y, cv::Mat& inside, cv::Mat& out) const;
 
   cv::Mat scene_;
   CameraModel camera_;

@@ -40,6 +40,9 @@ struct NoiseModel {
 // Adds noise to the expected image `expected` (CV_32FC1, finite, >= 0; B in eq. 2). Returns a
 // new CV_32FC1 image. Throws InvalidArgument on a bad model or image.
 cv::Mat apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed);
+// The same into `out`, which may be `expected` itself; out's buffer is reused when it has the
+// size and type (a frame stream allocates, and page-faults, nothing per frame).
+void apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed, cv::Mat& out);
 
 // Photo-electron counts at or above this mean are drawn from the normal approximation of the
 // Poisson law, round(mean + sqrt(mean) z) (clamped at 0), below it exactly: the largest CDF

@@ -69,13 +69,15 @@ class TrackingRenderer {
   cv::Mat view(double x) const;
   // A short exposure centred on time t (ExposureRenderer::render_short), then resampled.
   cv::Mat render_short(const SampledMotion& motion, double t, double exposure) const;
+  // The same into `out` (its buffer, and the footprint's per thread, reused when they fit).
+  void render_short(const SampledMotion& motion, double t, double exposure, cv::Mat& out) const;
 
  private:
   struct Layout;
   static Layout layout(const CameraModel& capture, const TrackingCamera& tracking);
   TrackingRenderer(const cv::Mat& scene, const TrackingCamera& tracking, double scene_center_x_mm,
                    const Layout& layout);
-  cv::Mat resample(const cv::Mat& footprint) const;
+  void resample(const cv::Mat& footprint, cv::Mat& out) const;
 
   TrackingCamera tracking_;
   cv::Matx23d map_;

@@ -190,5 +190,28 @@ TEST(CaptureRenderer, WithATrackingCameraTheStreamIsItsView) {
   EXPECT_NO_THROW(far.exposure());
 }
 
+// The nodelet's path: a capture's stream rendered, noised and quantized into one reused buffer
+// gives every frame exactly as stream_frame's own (the noise of frame k is seeded by k alone).
+TEST(CaptureRenderer, StreamFramesIntoOneBufferAreTheFramesThemselves) {
+  CaptureRenderSettings s = settings();
+  s.stream_noise = NoiseModel{2000.0, 0.004};
+  for (const bool tracking : {false, true}) {
+    if (tracking) {  // a small one: 60 x 40 at 16 px/mm
+      s.tracking = TrackingCamera{};
+      s.tracking->camera.sensor_width = 60;
+      s.tracking->camera.sensor_height = 40;
+      s.tracking->offset_along_mm = 1.0;
+    }
+    const CaptureRenderer capture(scene(), s, pass(), 0.2, 0.3, 60.0, "capture-9");
+    const std::vector<double> times = capture.stream_times();
+    cv::Mat buffer;
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      capture.stream_frame(k, times[k], -1, buffer);
+      ASSERT_EQ(cv::norm(buffer, capture.stream_frame(k, times[k]), cv::NORM_INF), 0.0)
+          << "frame " << k << (tracking ? " (tracking camera)" : "");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace erfinv_stage

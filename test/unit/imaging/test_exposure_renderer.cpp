@@ -203,3 +203,26 @@ TEST(ExposureRenderer, RejectsBadInputs) {
   EXPECT_THROW(SampledMotion({0.0, 1.0}, {1.0}), InvalidArgument);
   EXPECT_THROW(SampledMotion({0.0, 1.0}, {1.0, NAN}), InvalidArgument);
 }
+
+// The stream's path: short frames rendered one after another into one reused buffer, through the
+// per-thread scratch images (after a render of another size in the same thread), equal the
+// allocating render bit for bit and direct integration (render_reference over the frame's
+// 1 ms) within 1e-3 RMS, the bound of ShortExposureFrames; the figures are printed.
+TEST(ExposureRenderer, ShortFramesIntoAReusedBufferMatchFreshOnesAndIntegration) {
+  const cv::Mat scene = texture();
+  CameraModel other = small_camera();
+  other.sensor_width = 120;  // another size first: the scratch images must be resized, not reused stale
+  ExposureRenderer(scene, other, kXeps).render_short(profile_motion("erfinv"), kTc, 1e-3);
+  ExposureRenderer r(scene, small_camera(), kXeps);
+  const SampledMotion m = profile_motion("erfinv", 200.0);  // 200 mm/s entry: 1.6 px in 1 ms
+  cv::Mat buffer(7, 9, CV_32FC1, cv::Scalar(5));
+  double worst = 0;
+  for (int k = 0; k < 12; ++k) {
+    const double t = kTc - 0.3 + k * 0.05;  // entry, window and exit speeds
+    r.render_short(m, t, 1e-3, buffer);
+    EXPECT_EQ(cv::norm(buffer, r.render_short(m, t, 1e-3), cv::NORM_INF), 0.0) << "frame " << k;
+    worst = std::max(worst, rms(buffer, r.render_reference(m, t - 0.5e-3, t + 0.5e-3)));
+  }
+  std::printf("short frames into a reused buffer vs direct integration: worst RMS %.2e\n", worst);
+  EXPECT_LE(worst, 1e-3);
+}

@@ -181,3 +181,64 @@ TEST(NoiseModel, PoissonCountIsExactBelowTheThresholdAndNormalAbove) {
   boost::math::chi_squared dist(static_cast<double>(counts.size() - 1));
   EXPECT_LT(chi2, boost::math::quantile(dist, 1 - kLevel)) << "counts do not fit Poisson(5)";
 }
+
+// The exact draws below kPoissonNormalMinMean come from tabulated inversion with thinning
+// (poisson_tables.hpp). Their counts must follow the Poisson pmf wherever a mean falls: a
+// fractional mean (the thinning), a small one, an integer one, and the top of the table. A
+// chi-squared goodness-of-fit over the bins holding >= 20 expected counts plus the two tails, and
+// the sample mean within its normal bound, each at a 1e-6 level, 200000 draws per mean.
+TEST(NoiseModel, ExactBranchFollowsThePoissonPmfAtEveryMean) {
+  std::mt19937_64 rng(11);
+  const int n = 200000;
+  for (double mean : {0.3, 5.0, 37.5, 612.4, 999.9}) {
+    std::vector<double> counts(n);
+    for (double& c : counts) {
+      c = poisson_count(mean, 0.0, rng);
+      ASSERT_EQ(c, std::round(c));
+    }
+    const auto pmf = [&](double k) { return std::exp(-mean + k * std::log(mean) - std::lgamma(k + 1.0)); };
+    // Bins: k < lo (one tail), lo .. hi one each, k > hi (the other tail).
+    int lo = static_cast<int>(mean), hi = lo;
+    while (lo > 0 && n * pmf(lo - 1) >= 20) --lo;
+    while (n * pmf(hi + 1) >= 20) ++hi;
+    std::vector<double> observed(hi - lo + 3, 0.0), expected(hi - lo + 3, 0.0);
+    for (double c : counts) observed[c < lo ? 0 : c > hi ? hi - lo + 2 : static_cast<int>(c) - lo + 1] += 1;
+    double inside = 0;
+    for (int k = lo; k <= hi; ++k) inside += expected[k - lo + 1] = n * pmf(k);
+    double below = 0;
+    for (int k = 0; k < lo; ++k) below += n * pmf(k);
+    expected[0] = below;
+    expected.back() = n - inside - below;
+    double chi2 = 0;
+    int bins = 0;
+    for (std::size_t b = 0; b < observed.size(); ++b) {
+      if (expected[b] < 1e-9) {
+        EXPECT_EQ(observed[b], 0.0) << "mean " << mean << ": counts where the pmf has none";
+        continue;
+      }
+      chi2 += (observed[b] - expected[b]) * (observed[b] - expected[b]) / expected[b];
+      ++bins;
+    }
+    boost::math::chi_squared dist(bins - 1);
+    EXPECT_LT(chi2, boost::math::quantile(dist, 1 - kLevel)) << "counts do not fit Poisson(" << mean << ")";
+    double sum = 0;
+    for (double c : counts) sum += c;
+    const double z = boost::math::quantile(boost::math::normal(), 1 - kLevel / 2);
+    EXPECT_NEAR(sum / n, mean, z * std::sqrt(mean / n)) << "mean " << mean;
+  }
+}
+
+// Noise into a reused buffer (the frame stream's path, in place) is the same draw as into a new one.
+TEST(NoiseModel, InPlaceIntoAReusedBufferIsTheSameDraw) {
+  NoiseModel m;
+  m.lambda = 2000;
+  m.sigma = 0.004;
+  cv::Mat b(64, 80, CV_32FC1);
+  cv::randu(b, 0.05, 0.95);  // both branches: means 100 .. 1900
+  cv::Mat buffer(64, 80, CV_32FC1, cv::Scalar(7));
+  for (std::uint64_t seed : {1, 2}) {
+    b.copyTo(buffer);
+    apply_noise(buffer, m, seed, buffer);
+    EXPECT_EQ(cv::norm(buffer, apply_noise(b, m, seed), cv::NORM_INF), 0.0) << seed;
+  }
+}
