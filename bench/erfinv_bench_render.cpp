@@ -7,7 +7,6 @@
 // std::poisson_distribution it replaced.
 //   erfinv_bench_render [N=10] [threads=0]
 // The last line is JSON. Timings on a loaded machine are upper bounds (give `uptime`).
-#include <boost/random/poisson_distribution.hpp>
 #include <opencv2/core.hpp>
 
 #include <algorithm>
@@ -51,8 +50,8 @@ Stats time_it(int n, F f) {
   return stats(t);
 }
 
-// Shot noise with a per-pixel sampler of the exact count, as apply_noise did before: the
-// samplers it replaced, std::poisson_distribution (first) and Boost's PTRS (until the tables).
+// Shot noise with a per-pixel sampler of the exact count, as apply_noise did before its normal
+// branch: std::poisson_distribution, constructed per pixel.
 template <class Sampler>
 cv::Mat peer_poisson(const cv::Mat& b, double lambda, std::uint64_t seed, Sampler sample) {
   cv::Mat out = b.clone();
@@ -68,10 +67,6 @@ cv::Mat peer_poisson(const cv::Mat& b, double lambda, std::uint64_t seed, Sample
 
 double std_poisson(double mean, std::mt19937_64& rng) {
   return std::poisson_distribution<long long>(mean)(rng);
-}
-
-double boost_ptrs(double mean, std::mt19937_64& rng) {
-  return boost::random::poisson_distribution<long long, double>(mean)(rng);
 }
 
 struct StreamFigures {
@@ -137,37 +132,18 @@ int main(int argc, char** argv) {
   const cv::Mat b = full.latent();
   const Stats noise = time_it(n, [&](int i) { cv::Mat e = apply_noise(b, s.noise, i); });
   const Stats noise_std = time_it(n, [&](int i) { cv::Mat e = peer_poisson(b, s.noise.lambda, i, std_poisson); });
-  // The exact draw alone, single-threaded, over the stream's means below the normal branch
-  // (lambda 2000: every pixel below B = 0.5), the tables against Boost's PTRS.
-  const double lam = st.stream_noise.lambda;
-  std::vector<double> means;
-  for (auto it = b.begin<float>(); it != b.end<float>() && means.size() < 400000; ++it)
-    if (lam * *it > 0 && lam * *it < kPoissonNormalMinMean) means.push_back(lam * *it);
-  std::mt19937_64 rng(1);
-  volatile double sink = 0;  // keeps the draws
-  const auto per_draw_ns = [&](auto sample) {
-    const double t0 = now();
-    for (double m : means) sink = sink + sample(m);
-    return (now() - t0) / means.size() * 1e9;
-  };
-  const double tables_ns = per_draw_ns([&](double m) { return poisson_count(m, 0.0, rng); });
-  const double ptrs_ns = per_draw_ns([&](double m) { return boost_ptrs(m, rng); });
   std::printf("long exposure 1936x1216 (render + noise + quantize): p50 %.1f ms, max %.1f ms (target 150)\n",
               exposure.p50, exposure.max);
   print_stream("640x480 tracking camera (second_camera)", tf);
   print_stream("640x480 capture-camera ROI (pulse_train)", pf);
   std::printf("noise 1936x1216: %.1f ms p50 (std::poisson_distribution per pixel: %.1f ms)\n",
               noise.p50, noise_std.p50);
-  std::printf("exact Poisson draw (%zu stream means below %.0f, 1 thread): tables %.1f ns, Boost PTRS %.1f ns\n",
-              means.size(), kPoissonNormalMinMean, tables_ns, ptrs_ns);
   std::printf("{\"sensor\":\"1936x1216\",\"threads\":%d,\"exposure_p50_ms\":%.2f,"
               "\"stream_640x480_p50_ms\":%.3f,\"stream_640x480_p99_ms\":%.3f,"
               "\"stream_stages_p50_ms\":{\"blur_view\":%.3f,\"noise\":%.3f,\"quantize\":%.3f},"
               "\"pulse_train_640x480_p50_ms\":%.3f,\"pulse_train_640x480_p99_ms\":%.3f,"
-              "\"noise_p50_ms\":%.2f,\"noise_std_poisson_p50_ms\":%.2f,"
-              "\"exact_draw_tables_ns\":%.2f,\"exact_draw_ptrs_ns\":%.2f}\n",
+              "\"noise_p50_ms\":%.2f,\"noise_std_poisson_p50_ms\":%.2f}\n",
               cv::getNumThreads(), exposure.p50, tf.frame.p50, tf.frame.p99, tf.render.p50,
-              tf.noise.p50, tf.quantize.p50, pf.frame.p50, pf.frame.p99, noise.p50, noise_std.p50,
-              tables_ns, ptrs_ns);
+              tf.noise.p50, tf.quantize.p50, pf.frame.p50, pf.frame.p99, noise.p50, noise_std.p50);
   return 0;
 }

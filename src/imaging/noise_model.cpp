@@ -1,5 +1,7 @@
 #include "erfinv_stage/imaging/noise_model.hpp"
 
+#include <boost/random/poisson_distribution.hpp>
+
 #include <algorithm>
 #include <limits>
 #include <optional>
@@ -8,7 +10,6 @@
 
 #include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
-#include "poisson_tables.hpp"
 
 namespace erfinv_stage {
 
@@ -37,8 +38,6 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) {
   return z ^ (z >> 31);
 }
 
-static_assert(kPoissonTableMeans == kPoissonNormalMinMean, "the exact tables end where the normal branch starts");
-
 namespace {
 // poisson_count without the exact branch: 0, or the normal approximation at or above
 // kPoissonNormalMinMean. False when the mean needs the exact draw.
@@ -52,7 +51,7 @@ bool approximate_count(double mean, double z, double* count) {
 double poisson_count(double mean, double z, std::mt19937_64& rng) {
   double count;
   if (approximate_count(mean, z, &count)) return count;
-  return poisson_table_count(mean, rng);
+  return static_cast<double>(boost::random::poisson_distribution<long long, double>(mean)(rng));
 }
 
 cv::Mat apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed) {
@@ -80,9 +79,10 @@ void apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t
   const bool alpha_mode = model.mode == NoiseMode::AlphaSampling;
   const bool fixed_alpha = alpha_mode && !std::isnan(model.alpha);
   // Per row: standard normals in bulk from cv::RNG (its vectorised fill is ~5 ns a value,
-  // std::normal_distribution ~30), and std::mt19937_64 for the exact Poisson draws (tabulated
-  // inversion, poisson_tables.hpp), seeded only for a row that needs one (its 2.5 KB state
-  // costs ~2 us to seed).
+  // std::normal_distribution ~30), and std::mt19937_64 for the exact Poisson draws (Boost's
+  // PTRS sampler: ~50 ns a draw against ~230 for std::poisson_distribution, whose set-up per
+  // mean dominates when every pixel has its own mean), seeded only for a row that needs one
+  // (its 2.5 KB state costs ~2 us to seed).
   const bool shot_normals = alpha_mode ? !fixed_alpha : lambda > 0;
   const bool read_normals = !alpha_mode && sigma > 0;
   cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {

@@ -182,9 +182,9 @@ TEST(NoiseModel, PoissonCountIsExactBelowTheThresholdAndNormalAbove) {
   EXPECT_LT(chi2, boost::math::quantile(dist, 1 - kLevel)) << "counts do not fit Poisson(5)";
 }
 
-// The exact draws below kPoissonNormalMinMean come from tabulated inversion with thinning
-// (poisson_tables.hpp). Their counts must follow the Poisson pmf wherever a mean falls: a
-// fractional mean (the thinning), a small one, an integer one, and the top of the table. A
+// The exact draws below kPoissonNormalMinMean must follow the Poisson pmf wherever a mean falls:
+// below 1, small, medium, and just under the threshold (the stream's lambda 2000 puts every
+// pixel below B = 0.5 there). A
 // chi-squared goodness-of-fit over the bins holding >= 20 expected counts plus the two tails, and
 // the sample mean within its normal bound, each at a 1e-6 level, 200000 draws per mean.
 TEST(NoiseModel, ExactBranchFollowsThePoissonPmfAtEveryMean) {
