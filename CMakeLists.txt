@@ -9,10 +9,11 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 # scripts/test --sanitize: AddressSanitizer + UndefinedBehaviorSanitizer, in a build folder of
-# its own (build-sanitize/). Any UB report fails the run (no recovery).
+# its own (build-sanitize/). Any UB report fails the run (no recovery). -O1 (after the build
+# type's -O2, so it wins): the usual ASan level, quicker to build, exact stack traces.
 option(ERFINV_SANITIZE "build with ASan and UBSan" OFF)
 if(ERFINV_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
