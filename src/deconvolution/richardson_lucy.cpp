@@ -32,8 +32,7 @@ class ThreadCount {
 RlResult richardson_lucy(const cv::Mat& observed, const cv::Mat& psf, const RlOptions& options,
                          const cv::Mat& weights) {
   validate(options);
-  validate_observed(observed, weights);
-  validate_weights(weights, observed.size());
+  validate_observed(observed, weights);  // the weights too
   RlResult result;
   cv::Mat kernel = prepare_psf(psf, observed.size(), result.warnings);
 

@@ -61,6 +61,8 @@ void validate_observed(const cv::Mat& image, const cv::Mat& weights) {
   if (image.depth() != CV_32F && image.depth() != CV_64F)
     throw InvalidArgument("image depth", image.depth(),
                           "must be CV_32F (5) or CV_64F (6); convert 8/16-bit images to float");
+  // The weights first: the pixel check below reads them at every pixel of the image.
+  validate_weights(weights, image.size());
   if (weights.empty()) {  // fast path: OpenCV's vectorised range check
     cv::Point bad;
     if (cv::checkRange(image, true, &bad)) return;

@@ -13,8 +13,9 @@ namespace erfinv_stage {
 // larger than `image` in either direction. A sum other than 1 (beyond 1e-6 relative) is normalised and reported in `warnings`.
 cv::Mat prepare_psf(const cv::Mat& psf, cv::Size image, std::vector<std::string>& warnings);
 
-// Throws InvalidArgument unless `image` is non-empty CV_32F/CV_64F and finite wherever the
-// weight is > 0 (everywhere without weights).
+// Throws InvalidArgument unless `image` is non-empty CV_32F/CV_64F, `weights` pass
+// validate_weights for its size, and it is finite wherever the weight is > 0 (everywhere
+// without weights).
 void validate_observed(const cv::Mat& image, const cv::Mat& weights);
 
 // Throws InvalidArgument unless `weights` is empty, or 1-channel float of `image` size, finite

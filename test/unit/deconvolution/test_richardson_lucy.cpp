@@ -406,6 +406,9 @@ TEST(RichardsonLucy, BadInputsAreRejectedByName) {
   g_nan.at<float>(3, 4) = INFINITY;
   EXPECT_NE(run(g_nan, k, o).find("image[3,4]"), std::string::npos);
   EXPECT_NE(run(g, k, o, cv::Mat::ones(5, 5, CV_32F)).find("weights size"), std::string::npos);
+  // Weights of the wrong size are refused before any pixel is looked up through them (ASan:
+  // the finiteness check read a 5 x 5 weight image at every pixel of the 12 x 10 image).
+  EXPECT_NE(run(g_nan, k, o, cv::Mat::ones(5, 5, CV_32F)).find("weights size"), std::string::npos);
   cv::Mat w = cv::Mat::ones(g.size(), CV_32F);
   w.at<float>(1, 1) = -1;
   EXPECT_NE(run(g, k, o, w).find("weights[1,1]"), std::string::npos);
