@@ -1,6 +1,10 @@
 #include "erfinv_stage/camera/aravis_camera.hpp"
 
+#include <arpa/inet.h>
 #include <arv.h>
+#include <linux/if_ether.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
@@ -51,6 +55,13 @@ std::optional<Encoding> encoding_of(ArvPixelFormat format) {
   }
 }
 
+bool can_open_packet_socket() {
+  const int fd = socket(PF_PACKET, SOCK_RAW, htons(ETH_P_ALL));
+  if (fd < 0) return false;
+  close(fd);
+  return true;
+}
+
 }  // namespace
 
 void enable_fake_interface() { arv_enable_interface("Fake"); }
@@ -61,7 +72,7 @@ std::vector<CameraDescription> list_cameras() {
   for (unsigned i = 0; i < arv_get_n_devices(); ++i)
     out.push_back({or_empty(arv_get_device_id(i)), or_empty(arv_get_device_vendor(i)),
                    or_empty(arv_get_device_model(i)), or_empty(arv_get_device_serial_nbr(i)),
-                   or_empty(arv_get_device_address(i)), or_empty(arv_get_device_protocol(i))});
+                   or_empty(arv_get_device_address(i)), or_empty(arv_get_device_protocol(i)), ""});
   return out;
 }
 
@@ -339,6 +350,20 @@ void AravisCamera::start(int n_buffers, FrameCallback on_frame) {
   if (m.running) return;
   require_in_range("buffer_count", n_buffers, 2, 256);
   GError* error = nullptr;
+  // GigE Vision: the stream's own UDP socket, not Aravis's AF_PACKET ring (its default when the
+  // process may open raw sockets, e.g. as root). Until its BPF filter is attached (after a 32 MB
+  // MAP_POPULATE: hundreds of ms under load) the ring takes every packet of every interface, and
+  // Aravis reads each as GVSP: a stray one sets the frame-id baseline, and the camera's frames up
+  // to 99 ids below it are dropped as "late" (or the stray "frames" take every buffer). The camera
+  // is connected and triggers work, but no frame ever comes. The kernel delivers to the UDP
+  // socket only the packets sent to its port.
+  if (arv_camera_is_gv_device(m.camera)) {
+    arv_camera_gv_set_stream_options(m.camera, ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED);
+    // What Aravis will do (its own test: the option, and whether a raw packet socket opens).
+    const bool ring = (arv_gv_device_get_stream_options(ARV_GV_DEVICE(m.device)) &
+                       ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED) == 0 && can_open_packet_socket();
+    m.description.stream_receiver = ring ? "AF_PACKET ring" : "udp socket";
+  }
   m.stream = arv_camera_create_stream(m.camera, nullptr, nullptr, &error);
   if (!m.stream) check(error ? error : g_error_new_literal(ARV_DEVICE_ERROR, 0, "no stream"),
                        "creating the stream");

@@ -22,6 +22,7 @@ CameraHealth assess_camera(const CameraStatus& st, const StamperStats& sp, doubl
   add("vendor_model", st.camera.vendor + " " + st.camera.model);
   add("serial", st.camera.serial);
   add("protocol", st.camera.protocol);
+  add("stream_receiver", st.camera.stream_receiver.empty() ? "n/a" : st.camera.stream_receiver);
   add("frame_rate_hz", number(rate));
   add("frames_published", std::to_string(sp.frames));
   add("triggers_matched", std::to_string(sp.matched));

@@ -297,6 +297,7 @@ TEST_F(AravisCameraNodeTest, OneTriggerAfterALongIdleYieldsItsFrame) {
   EXPECT_EQ(diag_value(kGigeDiag, "triggers_missed"), missed_before);
   EXPECT_EQ(diag_value(kGigeDiag, "triggers_missed"), "0");
   EXPECT_EQ(diag_value(kGigeDiag, "buffers_incomplete"), "0") << diag_value(kGigeDiag, "buffers_incomplete_last");
+  EXPECT_EQ(diag_value(kGigeDiag, "stream_receiver"), "udp socket");
   ROS_INFO("GigE fake: buffers returned unused %s", diag_value(kGigeDiag, "buffers_returned_unused").c_str());
   ROS_INFO("GigE fake: stamp offset %s s, residual RMS %s us (max %s us), frames %s",
            diag_value(kGigeDiag, "stamp_offset_s").c_str(),

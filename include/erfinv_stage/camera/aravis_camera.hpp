@@ -20,6 +20,9 @@ namespace erfinv_stage {
 
 struct CameraDescription {
   std::string id, vendor, model, serial, address, protocol;
+  // How the stream is received (set by start()): "udp socket" for GigE Vision (never Aravis's
+  // AF_PACKET ring, see AravisCamera::start), "" for the others.
+  std::string stream_receiver;
 };
 
 // The cameras Aravis finds now, and one line listing them ("none" when empty).

@@ -65,6 +65,9 @@ TEST(CameraSupervisor, SoftwareTriggersLossAndRecovery) {
   sup.start();
   ASSERT_EQ(sup.status().state, CameraState::kStreaming) << sup.status().reason;
   EXPECT_EQ(sup.status().camera.protocol, "GigEVision");
+  // Never Aravis's AF_PACKET ring (its default as root): stray packets it takes in before its
+  // filter is set make a connected camera stream nothing (AravisCamera::start).
+  EXPECT_EQ(sup.status().camera.stream_receiver, "udp socket");
   EXPECT_EQ(sup.status().settings.trigger_source, "Software");
 
   // Exactly as many frames as triggers.
