@@ -107,6 +107,11 @@ joint_state_rate: 50.0
 joint_name: carriage
 # Sample interval of ~executed (dense executed trajectory), s (1e-5 .. 0.1).
 executed_sample_dt: 0.001
+# Mock only: once the move has played this long past the camera's exposure end (s, 0 .. 1), the
+# exposure event (~exposure) and the simulated carriage so far (~exposed_ground_truth) are
+# published mid-move, so that the mock camera renders the long exposure at once, not after the
+# move (pulse_train: only after the move, its frame pulses follow the exposure).
+early_exposure_margin: 0.01
 # Points of ~lateness (per-edge lateness of each capture, for plots), 2 .. 1e6; beyond it runs
 # of consecutive edges are shown by their latest edge.
 lateness_max_points: 2000

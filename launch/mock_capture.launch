@@ -122,6 +122,8 @@
     <param name="stream_mode" value="$(arg stream_mode)"/>
     <!-- the camera sees the simulated carriage (and its trigger latency), not the driver's steps -->
     <remap from="stage_driver/executed" to="stage_driver/ground_truth"/>
+    <!-- and its motion up to just past the exposure, mid-move: the exposure is rendered at once -->
+    <remap from="stage_driver/exposed_motion" to="stage_driver/exposed_ground_truth"/>
   </node>
 
   <node if="$(arg refine)" pkg="nodelet" type="nodelet" name="motion_estimator" output="screen" required="true"
@@ -144,8 +146,8 @@
   <node pkg="nodelet" type="nodelet" name="coordinator" output="screen" required="true"
         args="load erfinv_stage/CaptureCoordinatorNodelet $(arg manager)">
     <rosparam file="$(find erfinv_stage)/config/coordinator.yaml" command="load"/>
-    <!-- the mock camera renders after the move: ~20 s for a 968 x 608 sensor on a loaded 2-core
-         VM (120 stream frames + the exposure), so wait longer than for a real camera -->
+    <!-- the mock camera renders the exposure mid-move, its 120 stream frames after the move: ~20 s
+         for a 968 x 608 sensor on a loaded 2-core VM, so wait longer than for a real camera -->
     <param name="image_timeout" value="$(arg image_timeout)"/>
     <param name="psf_timeout" value="$(arg image_timeout)"/>
     <param if="$(eval save_root != '')" name="save_root" value="$(arg save_root)"/>
@@ -162,7 +164,7 @@
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o $(arg bag_prefix) /planner/trajectory /planner/psf /stage_driver/commanded
-              /stage_driver/exposure /stage_driver/executed /stage_driver/ground_truth /stage_driver/psf /joint_states /tf /tf_static
+              /stage_driver/exposure /stage_driver/executed /stage_driver/ground_truth /stage_driver/exposed_ground_truth /stage_driver/psf /joint_states /tf /tf_static
               /camera/image_raw /camera/camera_info /camera/exposure /camera/latent
               /motion_estimator/psf /motion_estimator/measured /coordinator/restored
               /coordinator/report"/>

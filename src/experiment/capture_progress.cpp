@@ -13,7 +13,7 @@ constexpr EnumName<CapturePhase> kPhases[] = {
     {CapturePhase::Planning, "planning"},     {CapturePhase::Positioning, "positioning"},
     {CapturePhase::Moving, "moving"},         {CapturePhase::Exposing, "exposing"},
     {CapturePhase::Estimating, "estimating"}, {CapturePhase::Deblurring, "deblurring"},
-    {CapturePhase::Done, "done"}};
+    {CapturePhase::Comparing, "comparing"},   {CapturePhase::Done, "done"}};
 
 }  // namespace
 
@@ -27,6 +27,7 @@ CaptureProgress capture_progress(CapturePhase phase) {
     case CapturePhase::Exposing: return {phase, 0.62};
     case CapturePhase::Estimating: return {phase, 0.70};
     case CapturePhase::Deblurring: return {phase, 0.80};
+    case CapturePhase::Comparing: return {phase, 0.90};
     case CapturePhase::Done: return {phase, 1.0};
   }
   return {phase, 0.0};

@@ -16,7 +16,8 @@
 //           motion_estimator/psf     the refined PSF (when the goal asks for refinement): measured
 //                                    when its F-test beats the executed motion, else the executed
 // The baseline is the stage driver's executed PSF (in its execute result); the planned one is
-// restored too, for comparison. The report says which PSF was used (psf_used) and why.
+// restored too, for comparison, after ~restored (the PSF used) is out (feedback phase
+// "comparing"). The report says which PSF was used (psf_used) and why.
 //   publishes ~restored, ~restored_expected (32FC1, the exposure's header), ~report (latched)
 //
 // Every wait has a timeout (parameters: config/coordinator.yaml, the README's nodelet table); a

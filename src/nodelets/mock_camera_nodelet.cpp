@@ -5,9 +5,18 @@
 // Inputs (public handle, relative names, remappable):
 //   stage_driver/exposure   erfinv_stage/ExposureEvent (trigger: start, end, trajectory id)
 //   stage_driver/executed   erfinv_stage/StageTrajectory (dense samples, header.stamp = ROS time
-//                           of t = 0 of the samples)
-// When both have arrived for the same trajectory id, a worker thread (never the callback thread)
-// renders the capture and publishes, in this order (public handle, image_transport names):
+//                           of t = 0 of the samples): the whole move
+//   stage_driver/exposed_motion  the same up to just past the exposure end, sent mid-move
+//                           (optional; the mock stage's ~exposed_ground_truth)
+// A worker thread (never the callback thread) renders and publishes (ros/mock_capture_jobs.hpp):
+// the long exposure as soon as the event and a motion (the early one, or the whole) are there,
+// the stream and the echo once the whole move's motion is, in this order (public handle,
+// image_transport names):
+//   camera/image_raw + camera/camera_info  the long exposure over [start, end] with the noise model,
+//                        quantized to ~bit_depth, stamped at the exposure start, frame ~frame_id;
+//   camera/latent        the sharp view (32FC1, noiseless, unquantized) at the exposure centre
+//                        x_eps (from the executed message's spec; the position at the exposure's
+//                        mid time when x_eps is not inside the window's motion), same stamp;
 //   short frames (~stream_mode, imaging/stream_mode.hpp):
 //     second_camera: tracking_camera/image_raw + camera_info, frame ~tracking_camera/frame_id:
 //                        the tracking camera (its own intrinsics and mount, ~tracking_camera/*,
@@ -17,14 +26,10 @@
 //     pulse_train:   stream/image_raw + camera_info, the capture camera: one frame per frame
 //                        pulse of the event, stamped at the pulse centre;
 //     none:          no stream;
-//   camera/image_raw + camera/camera_info  the long exposure over [start, end] with the noise model,
-//                        quantized to ~bit_depth, stamped at the exposure start, frame ~frame_id;
-//   camera/latent        the sharp view (32FC1, noiseless, unquantized) at the exposure centre
-//                        x_eps (from the executed message's spec; the position at the exposure's
-//                        mid time when x_eps is not inside the window's motion), same stamp;
 //   camera/exposure      the ExposureEvent echoed (trajectory id, same stamp). Published last: it
 //                        says that the capture's images are all out.
-// Stream subscribers must queue a whole capture's frames (they come in a burst after the move):
+// The exposure goes first: the restoration waits for it, the frames' stamps say when they were
+// taken. Stream subscribers must queue a whole capture's frames (they come in a burst after the move):
 // ~stream_rate * span frames, e.g. 120 for the default window.
 // Image formation (imaging/capture_renderer.hpp, exposure_renderer.hpp): B = K (x) L with K the PSF of the executed
 // motion at px_per_mm = focal_length_px / working_distance_mm and ~motion_angle_deg (default
@@ -55,7 +60,7 @@
 #include "erfinv_stage/ros/image_conversions.hpp"
 #include "erfinv_stage/ros/mock_camera_params.hpp"
 #include "erfinv_stage/ros/mock_capture_inputs.hpp"
-#include "erfinv_stage/ros/pair_by_key.hpp"
+#include "erfinv_stage/ros/mock_capture_jobs.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
 #include "erfinv_stage/ros/work_queue.hpp"
 
@@ -66,11 +71,6 @@ class MockCameraNodelet : public nodelet::Nodelet {
   ~MockCameraNodelet() override { jobs_.stop(); }
 
  private:
-  struct Job {
-    ExposureEvent exposure;
-    StageTrajectory executed;
-  };
-
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
@@ -102,11 +102,13 @@ class MockCameraNodelet : public nodelet::Nodelet {
     updater_->add("mock camera", this, &MockCameraNodelet::diagnose);
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
 
-    jobs_.start({}, [this](Job& job) { render_and_publish(job); });
+    jobs_.start({}, [this](MockCaptureJob& job) { render_and_publish(job); });
     exposure_sub_ = nh.subscribe<ExposureEvent>("stage_driver/exposure", 16, guarded_callback<ExposureEvent>(
         "mock camera: stage_driver/exposure", [this](const auto& m) { on_exposure(m); }));
     executed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/executed", 4, guarded_callback<StageTrajectory>(
         "mock camera: stage_driver/executed", [this](const auto& m) { on_executed(m); }));
+    exposed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/exposed_motion", 4, guarded_callback<StageTrajectory>(
+        "mock camera: stage_driver/exposed_motion", [this](const auto& m) { on_exposed_motion(m); }));
     const CameraModel& cam = p_.settings.camera;
     const cv::Rect roi = cam.effective_roi();
     std::ostringstream stream;
@@ -122,17 +124,23 @@ class MockCameraNodelet : public nodelet::Nodelet {
                         << p_.scene.rows << ", stream " << to_string(p_.stream_mode) << stream.str());
   }
 
-  // ---- pairing of exposure events and executed motions by trajectory id ----
+  // ---- exposure events and motions, keyed by trajectory id ----
   void on_exposure(const ExposureEvent::ConstPtr& msg) {
     validate_exposure_msg(*msg);  // a bad one is dropped (guarded), never paired
     std::lock_guard<std::mutex> lock(mutex_);
-    if (auto job = pending_.add_first(msg->trajectory_id, *msg)) jobs_.push({job->first, job->second});
+    if (auto job = pending_.add_exposure(*msg)) jobs_.push(std::move(*job));
   }
 
   void on_executed(const StageTrajectory::ConstPtr& msg) {
     validate_trajectory_msg(*msg);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (auto job = pending_.add_second(msg->trajectory_id, *msg)) jobs_.push({job->first, job->second});
+    if (auto job = pending_.add_motion(*msg)) jobs_.push(std::move(*job));
+  }
+
+  void on_exposed_motion(const StageTrajectory::ConstPtr& msg) {
+    validate_trajectory_msg(*msg);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto job = pending_.add_exposed_motion(*msg)) jobs_.push(std::move(*job));
   }
 
   static void publish_camera(image_transport::CameraPublisher& pub, const cv::Mat& image,
@@ -149,55 +157,11 @@ class MockCameraNodelet : public nodelet::Nodelet {
     last_error_ = what;
   }
 
-  void render_and_publish(const Job& job) {
-    const auto t_start = std::chrono::steady_clock::now();
+  void render_and_publish(const MockCaptureJob& job) {
     const ExposureEvent& ev = job.exposure;
-    const StageTrajectory& tr = job.executed;
-    std::size_t frames = 0;
     try {
-      // Nothing is published for an exposure that leaves the samples or the scene.
-      const MockCaptureInputs in = mock_capture_inputs(ev, tr);
-      const CaptureRenderer capture(p_.scene, p_.settings, SampledMotion(tr.t, tr.x), in.t_begin,
-                                    in.t_end, tr.spec.x_eps, ev.trajectory_id);
-      std_msgs::Header header;
-      // The short-exposure stream first.
-      header.frame_id = p_.settings.tracking ? p_.tracking_frame_id : p_.frame_id;
-      const std::string& stream_encoding = p_.settings.tracking ? p_.tracking_encoding : p_.encoding;
-      try {
-        const std::vector<StreamFrameTime> times = stream_frame_times(
-            p_.stream_mode, capture, in.pulses, in.trigger_latency, p_.settings.stream_exposure);
-        for (std::size_t k = 0; k < times.size() && ros::ok(); ++k, ++frames) {
-          header.stamp = ros_time_at(tr.header.stamp, times[k].stamp, "stream frame time");
-          publish_camera(stream_pub_, capture.stream_frame(k, times[k].centre, times[k].exposure),
-                         header, stream_info_, stream_encoding);
-        }
-      } catch (const InvalidArgument& e) {
-        NODELET_ERROR_STREAM("mock camera: no frame stream for '" << ev.trajectory_id
-                             << "' (stream_mode " << to_string(p_.stream_mode) << "): "
-                             << e.what());
-        failed(std::string("stream: ") + e.what());
-      }
-      // The long exposure, the latent view, and the exposure echo last.
-      header.frame_id = p_.frame_id;
-      header.stamp = ev.start;
-      publish_camera(camera_pub_, capture.exposure(), header, info_, p_.encoding);
-      latent_pub_.publish(
-          float_to_image(capture.latent(), header, sensor_msgs::image_encodings::TYPE_32FC1));
-      ExposureEvent echo = ev;
-      echo.header = header;
-      exposure_pub_.publish(echo);
-      const auto [x_lo, x_hi] = capture.exposure_range();
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-      NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' exposure "
-                          << capture.t_end() - capture.t_begin() << " s over x [" << x_lo << ", "
-                          << x_hi << "] mm, " << frames << " stream frames, rendered in "
-                          << seconds << " s");
-      std::lock_guard<std::mutex> lock(status_mutex_);
-      ++captures_;
-      stream_frames_ += frames;
-      last_render_s_ = seconds;
-      last_id_ = ev.trajectory_id;
+      if (job.exposure_motion) render_exposure(ev, *job.exposure_motion);
+      if (job.stream_motion) render_stream(ev, *job.stream_motion);
     } catch (const std::exception& e) {
       NODELET_ERROR_STREAM("mock camera: capture '" << ev.trajectory_id
                            << "' not rendered: " << e.what());
@@ -205,12 +169,74 @@ class MockCameraNodelet : public nodelet::Nodelet {
     }
   }
 
+  // Nothing is published for an exposure that leaves the samples or the scene.
+  CaptureRenderer renderer(const ExposureEvent& ev, const StageTrajectory& tr, MockCaptureInputs& in) const {
+    in = mock_capture_inputs(ev, tr);
+    return CaptureRenderer(p_.scene, p_.settings, SampledMotion(tr.t, tr.x), in.t_begin, in.t_end,
+                           tr.spec.x_eps, ev.trajectory_id);
+  }
+
+  // The long exposure and the latent view.
+  void render_exposure(const ExposureEvent& ev, const StageTrajectory& tr) {
+    const auto t_start = std::chrono::steady_clock::now();
+    MockCaptureInputs in;
+    const CaptureRenderer capture = renderer(ev, tr, in);
+    std_msgs::Header header;
+    header.frame_id = p_.frame_id;
+    header.stamp = ev.start;
+    publish_camera(camera_pub_, capture.exposure(), header, info_, p_.encoding);
+    latent_pub_.publish(
+        float_to_image(capture.latent(), header, sensor_msgs::image_encodings::TYPE_32FC1));
+    const auto [x_lo, x_hi] = capture.exposure_range();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' exposure "
+                        << capture.t_end() - capture.t_begin() << " s over x [" << x_lo << ", "
+                        << x_hi << "] mm rendered in " << seconds << " s");
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    ++captures_;
+    last_render_s_ = seconds;
+    last_id_ = ev.trajectory_id;
+  }
+
+  // The short-exposure stream over the whole move's motion, then the echo: all is out.
+  void render_stream(const ExposureEvent& ev, const StageTrajectory& tr) {
+    const auto t_start = std::chrono::steady_clock::now();
+    MockCaptureInputs in;
+    const CaptureRenderer capture = renderer(ev, tr, in);
+    std_msgs::Header header;
+    header.frame_id = p_.settings.tracking ? p_.tracking_frame_id : p_.frame_id;
+    const std::string& stream_encoding = p_.settings.tracking ? p_.tracking_encoding : p_.encoding;
+    std::size_t frames = 0;
+    try {
+      const std::vector<StreamFrameTime> times = stream_frame_times(
+          p_.stream_mode, capture, in.pulses, in.trigger_latency, p_.settings.stream_exposure);
+      for (std::size_t k = 0; k < times.size() && ros::ok(); ++k, ++frames) {
+        header.stamp = ros_time_at(tr.header.stamp, times[k].stamp, "stream frame time");
+        publish_camera(stream_pub_, capture.stream_frame(k, times[k].centre, times[k].exposure),
+                       header, stream_info_, stream_encoding);
+      }
+    } catch (const InvalidArgument& e) {
+      NODELET_ERROR_STREAM("mock camera: no frame stream for '" << ev.trajectory_id
+                           << "' (stream_mode " << to_string(p_.stream_mode) << "): " << e.what());
+      failed(std::string("stream: ") + e.what());
+    }
+    ExposureEvent echo = ev;
+    echo.header.frame_id = p_.frame_id;
+    echo.header.stamp = ev.start;
+    exposure_pub_.publish(echo);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' " << frames
+                        << " stream frames rendered in " << seconds << " s");
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    stream_frames_ += frames;
+  }
+
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::size_t pending_exposures = 0, pending_executed = 0, queued = 0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      pending_exposures = pending_.waiting_first();
-      pending_executed = pending_.waiting_second();
+      pending_exposures = pending_.exposures_waiting();
+      pending_executed = pending_.motions_waiting();
       queued = jobs_.stats().waiting;
     }
     std::lock_guard<std::mutex> lock(status_mutex_);
@@ -236,18 +262,18 @@ class MockCameraNodelet : public nodelet::Nodelet {
   image_transport::CameraPublisher camera_pub_, stream_pub_;
   image_transport::Publisher latent_pub_;
   ros::Publisher exposure_pub_;
-  ros::Subscriber exposure_sub_, executed_sub_;
+  ros::Subscriber exposure_sub_, executed_sub_, exposed_sub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_;
 
   std::mutex mutex_;  // pending_
-  PairByKey<ExposureEvent, StageTrajectory> pending_;  // the last 8 unmatched of each
+  MockCaptureJobs pending_;  // the last 8 unfinished captures
 
   std::mutex status_mutex_;
   std::size_t captures_ = 0, failures_ = 0, stream_frames_ = 0;
   double last_render_s_ = 0;
   std::string last_id_, last_error_;
-  WorkQueue<Job> jobs_;  // last: its worker uses the members above
+  WorkQueue<MockCaptureJob> jobs_;  // last: its worker uses the members above
 };
 
 }  // namespace erfinv_stage

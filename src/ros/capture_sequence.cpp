@@ -227,25 +227,43 @@ void CaptureSequence::run(const CaptureGoal& goal, const RestoreOptions& default
     }
   }
 
-  // ---- deblurring, publishing, saving ----
+  // ---- deblurring with the PSF used, publishing, then the comparisons ----
+  // ~restored is what the lab waits for: it goes out before the other PSFs' restorations.
   feedback(CapturePhase::Deblurring);
   t = ros::Time::now();
-  const CaptureEvaluation eval = evaluate_capture(blurred, latent, psfs, restore);
+  const NamedPsf used = psfs.back();
+  psfs.pop_back();
+  CaptureEvaluation eval = evaluate_capture(blurred, latent, {used}, restore);
   check_cancel("deblurring");
-  record_evaluation(eval, report);
+  if (eval.restorations.empty()) throw CaptureFailed("deblurring: the restoration was stopped");
   ms.deblur = ms_between(t, ros::Time::now());
   t = ros::Time::now();
-  hooks_.publish_expected(image_msg.header, eval.restorations.front().image);
   hooks_.publish_restored(image_msg.header, eval.restorations.back().image);
   const ros::Time restored = ros::Time::now();
   ms.publish = ms_between(t, restored);
   ms.exposure_end_to_restored = ms_between(exposure_end, restored);
 
+  // The planned (and executed) PSFs' restorations, for the report's comparison; a cancel stops
+  // them between RL iterations (restore.cancelled) and fails the capture, ~restored being out.
+  ms.compare = 0;
+  if (!psfs.empty()) {
+    feedback(CapturePhase::Comparing);
+    CaptureEvaluation compared = evaluate_capture(blurred, latent, psfs, restore);
+    check_cancel("comparing");
+    if (compared.cancelled) throw CaptureFailed("comparing: the restoration was stopped");
+    compared.restorations.push_back(std::move(eval.restorations.back()));
+    eval = std::move(compared);  // expected first, the PSF used last, as the report reads them
+  }
+  record_evaluation(eval, report);
+  hooks_.publish_expected(image_msg.header, eval.restorations.front().image);
+  ms.compare = ms_between(restored, ros::Time::now());
+
   ms.save = 0;
   if (!goal.save_dir.empty()) {
+    t = ros::Time::now();
     report.saved_files = save_capture_images(
         confine_save_dir(config_.save_root, goal.save_dir).string(), blurred, latent, eval);
-    ms.save = ms_between(restored, ros::Time::now());
+    ms.save = ms_between(t, ros::Time::now());
   }
   feedback(CapturePhase::Done);
   report.message = "captured " + report.profile + " in " + number(report.t_final) +

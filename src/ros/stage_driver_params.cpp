@@ -120,6 +120,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
   p.joint_state_rate = get_in_range(pnh, "joint_state_rate", 50.0, 1.0, 1000.0);
   p.joint_name = get_string(pnh, "joint_name", "carriage");
   p.executed_sample_dt = get_in_range(pnh, "executed_sample_dt", 0.001, 1e-5, 0.1);
+  p.early_exposure_margin = get_in_range(pnh, "early_exposure_margin", 0.01, 0.0, 1.0);
   p.lateness_max_points = get_int_in_range(pnh, "lateness_max_points", 2000, 2, 1000000);
   p.setup.sample_tolerance = get_in_range(pnh, "sample_tolerance", 1e-6, 1e-12, 1.0);
   p.camera_xyz = {get_double(pnh, "camera_x", 0.0), get_double(pnh, "camera_y", 0.0),

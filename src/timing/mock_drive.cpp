@@ -115,9 +115,11 @@ void MockDrive::write(DriveLine line, bool active, std::int64_t t) {
     case DriveLine::kEnable:
       break;
     case DriveLine::kTrigger:
-      if (changed && active) exposures_.push_back({t + to_ns(f.trigger_latency), -1});
-      if (changed && !active && !exposures_.empty() && exposures_.back().end_ns < 0)
+      if (changed && active) exposures_.push_back({t + to_ns(f.trigger_latency), -1, t, -1});
+      if (changed && !active && !exposures_.empty() && exposures_.back().end_ns < 0) {
         exposures_.back().end_ns = t + to_ns(f.trigger_latency);
+        exposures_.back().fall_ns = t;
+      }
       break;
     case DriveLine::kDir:
       if (changed) {

@@ -11,17 +11,21 @@
 //      at most kAllowedRssGrowthMb (16 MB) between the 3rd and the 20th capture: measured 1.3 -
 //      3.9 MB; keeping one capture's stream (~120 x 150 kB) would add ~300 MB, and four 320 x 240
 //      float images per capture ~20 MB.
+//   6. ~restored (the PSF used) is published before the comparison's ~restored_expected, and the
+//      report's compare phase follows it (order, not speed).
 // Images are small (320 x 240 sensor, scene at 1/4) and moves short (x0 50 .. xf 70 mm).
 #include "erfinv_stage/ros/conversions.hpp"
 #include "erfinv_stage/ros/capture_action.hpp"
 
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>
+#include <image_transport/image_transport.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -124,6 +128,43 @@ TEST_F(CaptureE2E, EveryProfileCapturesAndRestores) {
              r.t_final, r.mse_blurred, r.mse_restored_expected, r.mse_restored_refined,
              sources.str().c_str());
   }
+}
+
+TEST_F(CaptureE2E, TheRestoredImageGoesOutBeforeTheComparison) {
+  // Receipt order per topic, by the images' stamp (the exposure start, shared by both topics).
+  std::mutex m;
+  long received = 0;
+  std::map<std::string, std::vector<std::pair<ros::Time, long>>> got;
+  image_transport::ImageTransport it(*nh_);
+  auto sub = [&](const std::string& topic) {
+    return it.subscribe(topic, 4, [&, topic](const sensor_msgs::ImageConstPtr& msg) {
+      std::lock_guard<std::mutex> l(m);
+      got[topic].push_back({msg->header.stamp, received++});
+    });
+  };
+  image_transport::Subscriber restored = sub("coordinator/restored");
+  image_transport::Subscriber expected = sub("coordinator/restored_expected");
+  ros::WallDuration(1.0).sleep();  // connected (the latched images of earlier captures come first)
+  const CaptureReport r = capture(*client_, capture_goal("erfinv"));
+  ASSERT_TRUE(r.success) << r.message;
+  ASSERT_NE(r.psf_used, "expected") << "nothing to compare";
+  ros::WallDuration(0.5).sleep();
+  const auto order = [&](const std::string& topic) {
+    std::lock_guard<std::mutex> l(m);
+    for (const auto& [stamp, n] : got[topic])
+      if (stamp == r.exposure.start) return n;
+    return -1L;
+  };
+  const long restored_at = order("coordinator/restored"), expected_at = order("coordinator/restored_expected");
+  ASSERT_GE(restored_at, 0) << "no ~restored for this capture";
+  ASSERT_GE(expected_at, 0) << "no ~restored_expected for this capture";
+  EXPECT_LT(restored_at, expected_at) << "~restored must not wait for the comparison";
+  // The report: one RL run before ~restored, the comparison after it.
+  EXPECT_GT(r.phase_ms.compare, 0.0);
+  EXPECT_TRUE(std::isfinite(r.mse_restored_expected));
+  EXPECT_TRUE(std::isfinite(r.mse_restored_refined));
+  ROS_INFO("exposure end -> restored %.1f ms (deblur %.1f ms), then compare %.1f ms",
+           r.phase_ms.exposure_end_to_restored, r.phase_ms.deblur, r.phase_ms.compare);
 }
 
 TEST_F(CaptureE2E, CancelMidCaptureLeavesTheStageAtRest) {

@@ -7,7 +7,11 @@
 //      with its exposure event, as the stage driver does after a move.
 //   2. The stage driver on the mock STR4 in the same manager: an ExecuteTrajectory goal; the
 //      trigger the driver reports is also checked against the plan's exposure start (0.1 s: only
-//      a wrong clock mapping; the trigger's lateness on the loaded VM reaches tens of ms).
+//      a wrong clock mapping; the trigger's lateness on the loaded VM reaches tens of ms). The
+//      driver sends its simulated carriage up to just past the exposure mid-move
+//      (~exposed_ground_truth: its samples end before the move does, its exposure window is the
+//      final one's, it comes before ~executed), and the camera renders the exposure from it.
+// In both, the long exposure is published before the first stream frame (order, not time).
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/client/simple_action_client.h>
@@ -17,7 +21,9 @@
 #include <sensor_msgs/Image.h>
 
 #include <cmath>
+#include <map>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "erfinv_stage/core/capture_planner.hpp"
@@ -34,11 +40,18 @@ struct Received {
   std::vector<sensor_msgs::Image> images, stream, latent;
   std::vector<sensor_msgs::CameraInfo> infos, stream_infos;
   std::vector<ExposureEvent> exposures, driver_exposures;
-  std::vector<StageTrajectory> driver_executed, driver_commanded;
+  std::vector<StageTrajectory> driver_executed, driver_commanded, driver_exposed, driver_truth;
+  std::map<std::string, std::vector<long>> order;  // topic -> receipt numbers of its messages
+  long received = 0;
   void clear() {
     std::lock_guard<std::mutex> lock(m);
     images.clear(), stream.clear(), latent.clear(), infos.clear(), stream_infos.clear();
     exposures.clear(), driver_exposures.clear(), driver_executed.clear(), driver_commanded.clear();
+    driver_exposed.clear(), driver_truth.clear(), order.clear();
+  }
+  long first(const std::string& topic) {
+    const auto it = order.find(topic);
+    return it == order.end() || it->second.empty() ? -1 : it->second.front();
   }
 };
 
@@ -47,9 +60,10 @@ std::vector<ros::Subscriber> subs;
 
 template <class M>
 void subscribe(ros::NodeHandle& nh, const std::string& topic, std::vector<M>& into, int queue) {
-  subs.push_back(nh.subscribe<M>(topic, queue, [&into](const boost::shared_ptr<const M>& m) {
+  subs.push_back(nh.subscribe<M>(topic, queue, [&into, topic](const boost::shared_ptr<const M>& m) {
     std::lock_guard<std::mutex> lock(rec.m);
     into.push_back(*m);
+    rec.order[topic].push_back(rec.received++);
   }));
 }
 
@@ -94,6 +108,11 @@ void check_capture(const StageTrajectory& executed, const ExposureEvent& ev) {
   EXPECT_EQ(rec.latent[0].encoding, "32FC1");
   EXPECT_EQ(rec.latent[0].header.stamp, img.header.stamp);
 
+  // The exposure is out before the stream: the restoration waits for it, the stream has stamps.
+  ASSERT_FALSE(rec.stream.empty());
+  EXPECT_LT(rec.first("camera/image_raw"), rec.first("tracking_camera/image_raw"))
+      << "the long exposure must be published before the first stream frame";
+
   // The stream: frames every 1/rate over the window +- margin (within the move).
   const double rate = param("stream_rate"), margin = param("stream_margin");
   const double t_begin = (ev.start - executed.header.stamp).toSec();
@@ -136,6 +155,8 @@ class MockCameraTest : public ::testing::Test {
     subscribe(nh, "stage_driver/exposure", rec.driver_exposures, 10);
     subscribe(nh, "stage_driver/executed", rec.driver_executed, 10);
     subscribe(nh, "stage_driver/commanded", rec.driver_commanded, 10);
+    subscribe(nh, "stage_driver/exposed_ground_truth", rec.driver_exposed, 10);
+    subscribe(nh, "stage_driver/ground_truth", rec.driver_truth, 10);
     // Wait for the camera to be connected.
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(20.0);
     while (ros::ok() && ros::WallTime::now() < give_up &&
@@ -193,17 +214,36 @@ TEST_F(MockCameraTest, CaptureOnTheMockStageDriver) {
   ASSERT_EQ(client.getState(), actionlib::SimpleClientGoalState::SUCCEEDED)
       << client.getState().getText();
   wait_for_capture(30.0);
-  StageTrajectory executed, commanded;
+  StageTrajectory executed, commanded, exposed, truth;
   ExposureEvent ev;
+  long exposed_at = -1, executed_at = -1;
   {
     std::lock_guard<std::mutex> lock(rec.m);
     ASSERT_EQ(rec.driver_executed.size(), 1u);
-    ASSERT_EQ(rec.driver_exposures.size(), 1u);
+    ASSERT_EQ(rec.driver_exposures.size(), 1u) << "the exposure event once (mid-move, not again)";
     ASSERT_EQ(rec.driver_commanded.size(), 1u);
+    ASSERT_EQ(rec.driver_exposed.size(), 1u) << "no mid-move ground truth";
+    ASSERT_EQ(rec.driver_truth.size(), 1u);
     executed = rec.driver_executed[0];
     commanded = rec.driver_commanded[0];
     ev = rec.driver_exposures[0];
+    exposed = rec.driver_exposed[0];
+    truth = rec.driver_truth[0];
+    exposed_at = rec.first("stage_driver/exposed_ground_truth");
+    executed_at = rec.first("stage_driver/executed");
   }
+  // Mid-move: sent before the move's end, cut before the move's end but past the exposure, with
+  // the final ground truth's exposure window and stamp base.
+  EXPECT_LT(exposed_at, executed_at) << "the mid-move ground truth must come before ~executed";
+  EXPECT_EQ(exposed.trajectory_id, commanded.trajectory_id);
+  EXPECT_EQ(exposed.header.stamp, truth.header.stamp);
+  EXPECT_DOUBLE_EQ(exposed.exposure_start, truth.exposure_start);
+  EXPECT_DOUBLE_EQ(exposed.exposure_end, truth.exposure_end);
+  ASSERT_FALSE(exposed.t.empty());
+  EXPECT_GE(exposed.t.back(), exposed.exposure_end);
+  EXPECT_LT(exposed.t.back(), plan.t_final) << "not cut mid-move";
+  EXPECT_NEAR((ev.start - commanded.header.stamp).toSec(), truth.exposure_start, 1e-8)
+      << "no trigger latency: the event's start is the sensor's";
   // The driver's trigger against the plan (the camera image is stamped with that trigger, 1 us).
   // The trigger's own lateness is the driver's business; on the loaded 2-core VM it reaches
   // tens of ms, so only a gross mismatch (wrong clock mapping) is checked here: 0.1 s.

@@ -22,6 +22,7 @@
 #include <std_msgs/Empty.h>
 #include <std_srvs/Trigger.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -531,6 +532,47 @@ TEST_F(Robustness, CoordinatorCancelDuringDeblurringEndsRichardsonLucyEarly) {
   EXPECT_LT(after_cancel, 0.5 * full) << "RL ran on after the cancel";
   EXPECT_NE(capture_->getResult()->report.message.find("deblurring"), std::string::npos)
       << capture_->getResult()->report.message;
+}
+
+TEST_F(Robustness, CoordinatorCancelDuringTheComparisonKeepsTheRestoredImage) {
+  // ~restored (the PSF used) goes out before the comparison, which a cancel still stops.
+  std::mutex m;
+  std::string phase;
+  std::vector<ros::Time> restored;  // stamps of ~restored received
+  ros::NodeHandle nh;
+  ros::Subscriber sub = nh.subscribe<sensor_msgs::Image>(
+      "coordinator/restored", 4, [&](const sensor_msgs::Image::ConstPtr& msg) {
+        std::lock_guard<std::mutex> l(m);
+        restored.push_back(msg->header.stamp);
+      });
+  ros::WallDuration(1.0).sleep();  // connected (a latched image of an earlier capture may come)
+  CaptureGoal g = capture_goal();
+  g.iterations = 2000;
+  capture_->sendGoal(g, CaptureClient::SimpleDoneCallback(), CaptureClient::SimpleActiveCallback(),
+                     [&](const CaptureFeedbackConstPtr& fb) {
+                       std::lock_guard<std::mutex> l(m);
+                       phase = fb->phase;
+                     });
+  const auto t0 = SteadyClock::now();
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> l(m);
+      if (phase == "comparing") break;
+    }
+    ASSERT_LT(seconds_since(t0), 120.0) << "never reached the comparison (phase " << phase << ")";
+    ASSERT_FALSE(capture_->getState().isDone()) << capture_->getResult()->report.message;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  capture_->cancelGoal();
+  ASSERT_TRUE(capture_->waitForResult(ros::Duration(120)));
+  const CaptureReport& r = capture_->getResult()->report;
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("comparing"), std::string::npos) << r.message;
+  EXPECT_TRUE(std::isfinite(r.phase_ms.exposure_end_to_restored)) << "~restored was published";
+  ros::WallDuration(0.5).sleep();
+  std::lock_guard<std::mutex> l(m);
+  EXPECT_NE(std::find(restored.begin(), restored.end(), r.exposure.start), restored.end())
+      << "no ~restored for the cancelled capture";
 }
 
 // ---- safety beyond ROS ----

@@ -3,14 +3,15 @@
 // only the move's share is subdivided, in proportion to the move's own fraction done (what the
 // stage driver reports), so the fraction never goes back within a capture.
 //   planning 0 | positioning 0.02 | moving, exposing 0.05 .. 0.60 (the move) |
-//   exposing 0.62 (after the move: the image) | estimating 0.70 | deblurring 0.80 | done 1
+//   exposing 0.62 (after the move: the image) | estimating 0.70 | deblurring 0.80 (the PSF used;
+//   ~restored at its end) | comparing 0.90 (the other PSFs' restorations) | done 1
 #pragma once
 
 #include <string>
 
 namespace erfinv_stage {
 
-enum class CapturePhase { Planning, Positioning, Moving, Exposing, Estimating, Deblurring, Done };
+enum class CapturePhase { Planning, Positioning, Moving, Exposing, Estimating, Deblurring, Comparing, Done };
 // The action's phase names: "planning", "positioning", "moving", "exposing", ...
 std::string to_string(CapturePhase phase);
 

@@ -1,7 +1,8 @@
 // One capture as the capture coordinator runs it: plan -> position to x0 -> execute (a move the
 // driver aborted for lateness is planned afresh and tried again, up to lateness_retries times)
-// -> the exposure's image (and the mock's latent view) -> the refined PSF -> deblur -> publish
-// -> save. Each phase is timed into the report's phase_ms (CapturePhaseTimes.msg), all from
+// -> the exposure's image (and the mock's latent view) -> the refined PSF -> deblur with the PSF
+// used -> publish ~restored -> the other PSFs' restorations (the comparison, cancellable) and
+// ~restored_expected -> save. Each phase is timed into the report's phase_ms (CapturePhaseTimes.msg), all from
 // ros::Time::now(): the clock onto which the stage driver maps its CLOCK_MONOTONIC edges, so the
 // exposure end (the driver's stamp) and the coordinator's stamps can be subtracted.
 // The nodelet owns the ROS wiring (action server, subscriptions, publishers) and hands the

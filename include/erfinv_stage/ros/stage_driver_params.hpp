@@ -39,6 +39,7 @@ struct StageDriverParams {
   double joint_state_rate = 50;    // Hz
   std::string joint_name = "carriage";
   double executed_sample_dt = 0.001;     // s
+  double early_exposure_margin = 0.01;   // s past the mock's exposure end: ~exposed_ground_truth
   int lateness_max_points = 2000;        // points of ~lateness per capture (decimated beyond)
   PsfGeometry psf{8.0, 180.0, 0.05};     // the executed PSF (psf/*: the planner's geometry)
   std::array<double, 3> camera_xyz{{0, 0, 0.05}};  // m, carriage -> camera

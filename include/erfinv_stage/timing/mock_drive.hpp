@@ -60,6 +60,7 @@ struct MockDriveCounters {
 
 struct MockExposure {
   std::int64_t start_ns = -1, end_ns = -1;  // camera exposure (trigger edges + latency)
+  std::int64_t rise_ns = -1, fall_ns = -1;  // the trigger edges themselves (actual write times)
 };
 
 class MockDrive : public DriveBackend {

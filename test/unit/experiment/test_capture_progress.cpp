@@ -17,6 +17,7 @@ TEST(CaptureProgress, PhaseNames) {
   EXPECT_EQ(to_string(CapturePhase::Exposing), "exposing");
   EXPECT_EQ(to_string(CapturePhase::Estimating), "estimating");
   EXPECT_EQ(to_string(CapturePhase::Deblurring), "deblurring");
+  EXPECT_EQ(to_string(CapturePhase::Comparing), "comparing");
   EXPECT_EQ(to_string(CapturePhase::Done), "done");
 }
 
@@ -26,7 +27,7 @@ TEST(CaptureProgress, FractionNeverGoesBackThroughACapture) {
                                     capture_progress(CapturePhase::Moving)};
   for (int i = 0; i <= 20; ++i) seen.push_back(move_progress(i / 20.0, i >= 8 && i <= 12));
   for (CapturePhase p : {CapturePhase::Exposing, CapturePhase::Estimating, CapturePhase::Deblurring,
-                         CapturePhase::Done})
+                         CapturePhase::Comparing, CapturePhase::Done})
     seen.push_back(capture_progress(p));
   EXPECT_EQ(seen.front().fraction, 0.0);
   EXPECT_EQ(seen.back().fraction, 1.0);
