@@ -238,8 +238,9 @@ class StageDriverNodelet : public nodelet::Nodelet {
     const CaptureOutcome out = capture_outcome(*c.job, rep, goal, p_, c.t_zero,
                                                mock_ ? mock_->config().faults.trigger_latency : 0.0);
     const ExecuteTrajectoryResult& res = out.result;
-    // The camera's inputs first (ground truth, then the exposure that completes its pair).
-    if (out.ground_truth) ground_truth_pub_.publish(*out.ground_truth);
+    // The camera's inputs first (ground truth, then the exposure that completes its pair). An
+    // exposure sent early whose move then ended void gets no ground truth: no stream for it.
+    if (out.ground_truth && (out.exposed || !c.early_sent)) ground_truth_pub_.publish(*out.ground_truth);
     executed_pub_.publish(res.executed);
     lateness_pub_.publish(to_lateness_msg(rep, res.executed, p_.lateness_max_points, p_.executor.abort_lateness_us));
     if (!res.psf.kernel.empty()) psf_pub_.publish(res.psf);
