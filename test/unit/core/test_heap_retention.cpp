@@ -22,6 +22,7 @@ TEST(HeapRetention, AFreedImageBufferStaysInTheProcess) {
   EXPECT_EQ(held.hblkhd, before.hblkhd) << "the block was mmapped, so its pages go back at free";
   std::free(block);
   const struct mallinfo2 after = mallinfo2();
-  EXPECT_GE(after.fordblks, before.fordblks + bytes) << "the freed block was trimmed";
+  EXPECT_EQ(after.arena, held.arena) << "the heap was trimmed: its pages went back to the kernel";
+  EXPECT_GE(after.fordblks, bytes) << "the freed block is not kept as free heap";
   EXPECT_TRUE(retain_freed_heap_memory());  // idempotent
 }
