@@ -4,6 +4,7 @@
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/core/sampled_segment.hpp"
 
 namespace erfinv_stage {
 
@@ -40,6 +41,10 @@ bool MoveObservation::add_frame(double t_stamp, const cv::Mat& image, double wal
 
 void MoveObservation::set_exposure(double start, double end) { exposure_ = Exposure{start, end}; }
 
+void MoveObservation::set_executed_motion(std::vector<TrajectoryState> samples) {
+  executed_motion_ = Trajectory({std::make_shared<SampledSegment>(std::move(samples))});
+}
+
 void MoveObservation::camera_done(double wall_now) {
   camera_done_ = true;
   last_frame_ = wall_now;
@@ -66,7 +71,8 @@ MoveResult MoveObservation::finish(const std::string& problem) const {
     r.estimate.reason = "the commanded plan could not be rebuilt: " + move_.plan_error;
     return r;
   }
-  r.estimate = sequence_.estimate(move_.plan->move, r.window, options_.geometry, options_.estimate);
+  const Trajectory& model = executed_motion_ ? *executed_motion_ : move_.plan->move;
+  r.estimate = sequence_.estimate(model, r.window, options_.geometry, options_.estimate);
   if (!problem.empty() && r.estimate.ok()) r.estimate.reason = problem;
   const Psf baseline = executed_psf_ ? *executed_psf_
                                      : psf_from_profile(*move_.plan->profile, options_.geometry.capture.px_per_mm,

@@ -8,6 +8,8 @@
 //   stage_driver/exposure     ExposureEvent: the exposure's start/end
 //   camera/exposure           ExposureEvent echo (optional): the camera has sent all its frames
 //   stage_driver/psf          PSF SOURCE_EXECUTED: the baseline a fit must beat (F-test)
+//   stage_driver/executed     StageTrajectory KIND_EXECUTED: the model the fit measures
+//                             deviations from (without it, the plan)
 // Outputs (private ~, latched):
 //   ~measured       StageTrajectory KIND_MEASURED over the exposure window (stamp = commanded's)
 //   ~measured_path  nav_msgs/Path of it (stage_base, metres)
@@ -87,7 +89,18 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     echo_sub_ = nh.subscribe<ExposureEvent>("camera/exposure", 4, guarded_callback<ExposureEvent>(
         "motion estimator: camera/exposure", [this](const auto& m) { on_camera_exposure(m); }));
     executed_psf_sub_ = nh.subscribe<PSF>("stage_driver/psf", 4, guarded_callback<PSF>(
-        "motion estimator: stage_driver/psf", [this](const auto& m) { on_executed_psf(m); }));
+        "motion estimator: stage_driver/psf", [this](const auto& m) {
+          for_capture(m->trajectory_id, "executed PSF", [&](MoveObservation& o) { o.set_executed_psf(from_msg(*m)); });
+        }));
+    executed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/executed", 4, guarded_callback<StageTrajectory>(
+        "motion estimator: stage_driver/executed", [this](const auto& m) {
+          for_capture(m->trajectory_id, "executed motion", [&](MoveObservation& o) {
+            std::vector<TrajectoryState> samples = samples_from_msg(*m);
+            const double offset = plan_time(m->header.stamp);  // 0: the driver stamps both at t = 0
+            for (TrajectoryState& p : samples) p.t += offset;
+            o.set_executed_motion(std::move(samples));
+          });
+        }));
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     updater_->setHardwareID("motion estimator (" + to_string(o_.tracker.method) + ")");
     updater_->add("motion estimator", this, &MotionEstimatorNodelet::diagnose);
@@ -135,13 +148,15 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     capture_->exposure = *msg;
   }
 
-  void on_executed_psf(const PSF::ConstPtr& msg) {
+  // The stage driver's record of the current capture's move (`what`), given to its observation.
+  template <class F>
+  void for_capture(const std::string& id, const char* what, F&& give) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!capture_ || msg->trajectory_id != capture_->commanded.trajectory_id) return;
+    if (!capture_ || id != capture_->commanded.trajectory_id) return;
     try {
-      capture_->observation.set_executed_psf(from_msg(*msg));
+      give(capture_->observation);
     } catch (const std::exception& e) {
-      NODELET_WARN_STREAM("motion estimator: executed PSF of '" << msg->trajectory_id << "' unusable: " << e.what());
+      NODELET_WARN_STREAM("motion estimator: " << what << " of '" << id << "' unusable: " << e.what());
     }
   }
 
@@ -283,7 +298,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
 
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::Subscriber image_sub_;
-  ros::Subscriber commanded_sub_, exposure_sub_, echo_sub_, executed_psf_sub_;
+  ros::Subscriber commanded_sub_, exposure_sub_, echo_sub_, executed_psf_sub_, executed_sub_;
   ros::Publisher measured_pub_, path_pub_, psf_pub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_, poll_timer_;

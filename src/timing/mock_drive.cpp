@@ -93,7 +93,15 @@ void MockDrive::lose_step_locked() {
 }
 
 void MockDrive::write(DriveLine line, bool active, std::int64_t t) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    lock.lock();
+    ++c_.lock_waits;
+    c_.lock_wait_max_ns = std::max<std::int64_t>(
+        c_.lock_wait_max_ns, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 std::chrono::steady_clock::now() - t0).count());
+  }
   const MockFaults& f = config_.faults;
   const DriveConfig& d = config_.drive;
   if (!disconnected_ && f.disconnect_after_edges >= 0 &&
@@ -222,6 +230,9 @@ std::vector<std::string> MockDrive::faults() const {
   if (c_.stall_misses) out.push_back("stalled after " + n(c_.steps_taken) + " steps (" + n(c_.stall_misses) + " steps lost)");
   if (c_.injected_misses) out.push_back(n(c_.injected_misses) + " steps missed (injected)");
   if (disconnected_) out.push_back("drive disconnected after " + n(c_.edges) + " edges");
+  if (c_.lock_wait_max_ns > 50000)
+    out.push_back("the step thread waited for the mock's lock " + n(c_.lock_waits) + " times, max " +
+                  number(c_.lock_wait_max_ns * 1e-3) + " us");
   const MockFaults& f = config_.faults;
   if (f.lag != 0) out.push_back("injected lag " + number(f.lag) + " s");
   if (f.scale_error != 0) out.push_back("injected steps_per_mm scale error " + number(f.scale_error));

@@ -72,6 +72,11 @@ class MoveObservation {
   // The stage driver's executed PSF: the baseline when the fit is not supported (without it,
   // the expected PSF of the plan).
   void set_executed_psf(Psf psf) { executed_psf_ = std::move(psf); }
+  // The stage driver's executed motion (plan time): the model the fit measures deviations from.
+  // Without it the plan is the model, and a stretch of late steps (a stall the executed PSF
+  // shows) looks like a fault the fit then explains with latency, scale or jumps. Throws
+  // InvalidArgument for samples SampledSegment refuses.
+  void set_executed_motion(std::vector<TrajectoryState> samples);
   // The camera's exposure echo: it has sent every frame of the capture.
   void camera_done(double wall_now);
 
@@ -93,6 +98,7 @@ class MoveObservation {
   };
   std::optional<Exposure> exposure_;
   std::optional<Psf> executed_psf_;
+  std::optional<Trajectory> executed_motion_;
   double last_frame_;                // wall time of the last frame (or of the start)
   std::optional<double> ended_;      // wall time the move's end was first seen
   bool passed_exposure_ = false;     // a frame after the exposure end came

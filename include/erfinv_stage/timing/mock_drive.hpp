@@ -52,6 +52,10 @@ struct MockDriveCounters {
   std::uint64_t dir_setup_violations = 0, dir_hold_violations = 0;
   std::uint64_t steps_while_disabled = 0;
   std::uint64_t torque_misses = 0, stall_misses = 0, injected_misses = 0;
+  // Writes that found the state lock held by a reader (status, ground truth), and the longest
+  // wait: time the step thread lost to another thread.
+  std::uint64_t lock_waits = 0;
+  std::int64_t lock_wait_max_ns = 0;
   std::uint64_t rule_violations() const {
     return pulse_width_violations + step_rate_violations + dir_setup_violations +
            dir_hold_violations;

@@ -7,6 +7,7 @@
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/psf.hpp"
+#include "erfinv_stage/core/psf_distance.hpp"
 #include "erfinv_stage/motion/move_observation.hpp"
 
 #include "motion_faults.hpp"
@@ -150,6 +151,62 @@ TEST(MoveObservation, TrackedFramesGiveTheMeasuredPsf) {
   ASSERT_TRUE(r.psf);
   EXPECT_FALSE(r.psf->fallback);
   EXPECT_EQ(r.psf->psf.source, PsfSource::Measured);
+}
+
+// The step thread stalls for 20 ms at x_eps (the machine held it), then plays the late steps at
+// twice the speed: the executed motion, and so what the frames see, is the plan warped in time.
+struct StalledMotion {
+  const Trajectory& plan;
+  double t_stall, stall = 0.02;
+  double x(double t) const {
+    double d = 0;  // how late the carriage is on the plan
+    if (t >= t_stall && t < t_stall + stall) d = t - t_stall;
+    else if (t >= t_stall + stall && t < t_stall + 2 * stall) d = 2 * stall - (t - t_stall);
+    return plan.state(t - d).x;
+  }
+};
+
+// The fit's model is the executed motion when the driver sent it: a stall the executor
+// recorded is no fault, so the fit finds nothing to change and the executed PSF stands. With
+// the plan as its model the stall was a fault to explain with latency, scale or jumps, and the
+// measured PSF could be far from the executed one (a clean-clone CI run: 120 x the planned MSE).
+TEST(MoveObservation, TheExecutedMotionIsTheFitsModelSoAStallIsNoFault) {
+  const CommandedMove move = lab_move();
+  const CapturePlan& plan = *move.plan;
+  const StalledMotion stalled{plan.move, 0.5 * (plan.exposure_start + plan.exposure_end)};
+  std::vector<TrajectoryState> executed;
+  for (double t : test::times(plan.move.t_begin(), plan.move.t_end(), 0.001)) {
+    const double h = 1e-4;
+    executed.push_back({t, stalled.x(t), (stalled.x(t + h) - stalled.x(t - h)) / (2 * h), 0.0});
+  }
+  const Psf executed_psf = psf_from_samples(executed, plan.exposure_start, plan.exposure_end,
+                                            plan.request.x_eps, kPxPerMm, 180.0, PsfSource::Executed);
+  const Psf planned = psf_from_profile(*plan.profile, kPxPerMm, 180.0);
+  ASSERT_GT(psf_l1_distance(executed_psf.kernel, planned.kernel), 0.05) << "the stall must change the PSF";
+
+  double wall = 0;
+  MoveObservation obs(move, options(), wall);
+  obs.set_exposure(plan.exposure_start, plan.exposure_end);
+  obs.set_executed_psf(executed_psf);
+  obs.set_executed_motion(executed);
+  const cv::Mat scene = test::load_scene("noise");
+  const double t0 = plan.exposure_start - 0.25, t1 = plan.exposure_end + 0.25;
+  const double x_ref = stalled.x(t0);
+  for (double t : test::times(t0, t1, 1.0 / 200.0)) {
+    const cv::Mat frame =
+        test::shifted_frame(scene, 240, 180, 200, 200, -kPxPerMm * (stalled.x(t) - x_ref), 0.0);
+    ASSERT_FALSE(frame.empty()) << "view left the scene at t = " << t;
+    wall += 0.001;
+    ASSERT_TRUE(obs.add_frame(t, frame, wall));
+  }
+  const MoveResult r = obs.finish("");
+  ASSERT_TRUE(r.estimate.ok()) << to_string(r.estimate.status) << ": " << r.estimate.reason;
+  // The model explains the frames to the tracker's noise (the plan as the model: 0.016 mm).
+  EXPECT_LT(r.estimate.fit.residual_rms, 0.003) << r.estimate.reason;
+  EXPECT_NEAR(r.estimate.fit.latency, 0.0, 0.001);
+  EXPECT_NEAR(r.estimate.fit.scale, 1.0, 1e-3);
+  ASSERT_TRUE(r.psf);
+  EXPECT_LE(psf_l1_distance(r.psf->psf.kernel, executed_psf.kernel), 0.02) << r.psf->reason;
 }
 
 TEST(MoveObservation, TooFewFramesFallBackToTheExpectedPsf) {
