@@ -121,7 +121,7 @@ void HalServoExecutor::check(const StageJob& job) const {
 }
 
 void HalServoExecutor::clear_history() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   faults_.clear();
   ticks_.clear();
   motion_.clear();
@@ -155,14 +155,14 @@ ExecutionResult HalServoExecutor::wait() {
 
 void HalServoExecutor::request_stop(const std::string& reason) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     if (stop_reason_.empty() || !stop_requested_.load()) stop_reason_ = reason;
   }
   stop_requested_.store(true);
 }
 
 ExecutorProgress HalServoExecutor::progress() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   ExecutorProgress p = progress_;
   p.running = running_.load();
   return p;
@@ -310,7 +310,7 @@ ExecutionResult HalServoExecutor::play(const StageJob& job) {
       }
       ticks.push_back(t);
       {
-        std::lock_guard<std::mutex> lock(mutex_);
+        std::lock_guard<PiMutex> lock(mutex_);
         if (!t.ramp) max_following_error_ = std::max(max_following_error_, std::fabs(t.x - t.x_plan));
         progress_.fraction = static_cast<double>(std::min<std::size_t>(k + 1, plan_ticks)) /
                              static_cast<double>(std::max<std::size_t>(1, plan.size()));
@@ -355,7 +355,7 @@ ExecutionResult HalServoExecutor::play(const StageJob& job) {
   next_tick_ = first_tick + static_cast<std::uint32_t>(stream.size()) + 1;
 
   // The result, on the driver's clock (the tick mapping as best known now).
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   const std::int64_t T_ns = std::llround(T * 1e9);
   r.start_ns = sample_offset_ns_ + s0 * T_ns + s0_late + std::llround(tl.shift * 1e9);
   for (const Raw& m : raw_motion) motion_.push_back({sample_time_ns(m.sample) + m.late_ns, m.x});
@@ -405,24 +405,24 @@ void HalServoExecutor::write_ticks_csv(const std::string& path, const std::vecto
 }
 
 std::vector<MotionSample> HalServoExecutor::executed_motion(const StageJob& job, const ExecutionResult& r) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   if (!motion_.empty()) return motion_;
   // Nothing played: at rest where the job starts.
   return {{r.start_ns, job.move().state(job.move().t_begin()).x}};
 }
 
 std::vector<std::string> HalServoExecutor::faults() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return faults_;
 }
 
 std::vector<HalServoExecutor::Tick> HalServoExecutor::ticks() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return ticks_;
 }
 
 std::vector<std::pair<std::string, std::string>> HalServoExecutor::status() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return {{"hal_component", config_.component},
           {"hal_servo_period_s", number(config_.sampling.period)},
           {"hal_lead_time_s", number(config_.lead_time)},

@@ -32,7 +32,7 @@ void MockDrive::set_faults(const MockFaults& f) {
   require_in_range("hiccup_us", f.hiccup_us, 0.0, 1e7);
   require_non_negative("missed_steps", static_cast<double>(f.missed_steps));
   require_non_negative("missed_steps_after", static_cast<double>(f.missed_steps_after));
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   // The driver sets the faults again at every goal: the hiccups left count down across goals
   // until the hiccup settings themselves change.
   const MockFaults& old = config_.faults;
@@ -48,7 +48,7 @@ void MockDrive::set_faults(const MockFaults& f) {
 }
 
 void MockDrive::prepare(const StepSchedule& schedule) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   // Touch the room now (as the executor does with its record): no page fault while stepping.
   const std::size_t size = motion_.size();
   motion_.resize(size + schedule.size() + 1024);
@@ -56,7 +56,7 @@ void MockDrive::prepare(const StepSchedule& schedule) {
 }
 
 void MockDrive::home() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   truth_.x_origin = config_.home_position;
   true_count_ = 0;
   c_ = MockDriveCounters{};
@@ -67,7 +67,7 @@ void MockDrive::home() {
 }
 
 void MockDrive::clear_history() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   c_ = MockDriveCounters{};
   motion_.clear();
   exposures_.clear();
@@ -93,7 +93,7 @@ void MockDrive::lose_step_locked() {
 }
 
 void MockDrive::write(DriveLine line, bool active, std::int64_t t) {
-  std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+  std::unique_lock<PiMutex> lock(mutex_, std::try_to_lock);
   if (!lock.owns_lock()) {
     const auto t0 = std::chrono::steady_clock::now();
     lock.lock();
@@ -207,18 +207,18 @@ void MockDrive::write(DriveLine line, bool active, std::int64_t t) {
 }
 
 bool MockDrive::ground_truth(std::vector<MotionSample>* motion) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   if (motion) *motion = motion_;
   return true;
 }
 
 std::uint64_t MockDrive::rule_violations() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return c_.rule_violations();
 }
 
 std::vector<std::string> MockDrive::faults() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   std::vector<std::string> out;
   const auto n = [](std::uint64_t v) { return std::to_string(v); };
   if (c_.pulse_width_violations) out.push_back(n(c_.pulse_width_violations) + " STEP pulse-width violations (steps lost)");
@@ -241,23 +241,23 @@ std::vector<std::string> MockDrive::faults() const {
 }
 
 double MockDrive::position() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return truth_.position(true_count_);
 }
 bool MockDrive::enabled() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return level_[static_cast<int>(DriveLine::kEnable)];
 }
 bool MockDrive::disconnected() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return disconnected_;
 }
 MockDriveCounters MockDrive::counters() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return c_;
 }
 std::vector<MockExposure> MockDrive::exposures() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return exposures_;
 }
 

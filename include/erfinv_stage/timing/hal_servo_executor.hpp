@@ -32,6 +32,7 @@
 #include "erfinv_stage/timing/clock.hpp"
 #include "erfinv_stage/timing/drive_config.hpp"
 #include "erfinv_stage/timing/motion_executor.hpp"
+#include "erfinv_stage/timing/pi_mutex.hpp"
 #include "erfinv_stage/timing/realtime.hpp"
 #include "erfinv_stage/timing/servo_samples.hpp"
 
@@ -131,7 +132,7 @@ class HalServoExecutor : public MotionExecutor {
   ExecutionResult result_;
   std::exception_ptr error_;
   std::atomic<bool> running_{false}, stop_requested_{false};
-  mutable std::mutex mutex_;  // everything below
+  mutable PiMutex mutex_;  // everything below
   std::string stop_reason_;
   std::vector<std::string> faults_;
   std::vector<Tick> ticks_;

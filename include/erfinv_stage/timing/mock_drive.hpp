@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "erfinv_stage/timing/drive_backend.hpp"
+#include "erfinv_stage/timing/pi_mutex.hpp"
 
 namespace erfinv_stage {
 
@@ -96,7 +97,7 @@ class MockDrive : public DriveBackend {
   void lose_step_locked();
 
   MockDriveConfig config_;
-  mutable std::mutex mutex_;
+  mutable PiMutex mutex_;
   MockDriveCounters c_;
   bool level_[kDriveLineCount] = {false, false, false, false};
   std::int64_t last_edge_[kDriveLineCount];
