@@ -40,8 +40,11 @@ spin_us: 0.0
 # Edges later than this are counted in the timing statistics, us (> 0).
 lateness_threshold_us: 100.0
 # An edge later than this aborts the move (stop ramp, move invalid), us (>= 0; 0: never).
-# The VM has multi-ms hiccups; the mock's bound is loose so demos run; set it tight on hardware.
-abort_lateness_us: 20000.0
+# Never on the mock: its carriage follows the edges whenever they come, the executed PSF and
+# the motion estimator's model take a late stretch in, and the report gives the lateness. On a
+# stock kernel (PREEMPT_NONE, a VM) a SCHED_FIFO thread alone sees wake-ups tens of ms late
+# under load (erfinv_bench_timing's floor). Set it from the optics on hardware (str4_stage.yaml).
+abort_lateness_us: 0.0
 # Deceleration of stop ramps (cancel, ~stop, abort), mm/s^2 (>= 0; 0: the stage's a_max).
 stop_deceleration: 0.0
 # Time from the goal's acceptance to t0 of the move, s (lines set up, DIR settled).
