@@ -87,7 +87,9 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     exposure_sub_ = nh.subscribe<ExposureEvent>("stage_driver/exposure", 4, guarded_callback<ExposureEvent>(
         "motion estimator: stage_driver/exposure", [this](const auto& m) { on_exposure(m); }));
     echo_sub_ = nh.subscribe<ExposureEvent>("camera/exposure", 4, guarded_callback<ExposureEvent>(
-        "motion estimator: camera/exposure", [this](const auto& m) { on_camera_exposure(m); }));
+        "motion estimator: camera/exposure", [this](const auto& m) {
+          for_capture(m->trajectory_id, "exposure echo", [&](MoveObservation& o) { o.camera_done(wall_now()); });
+        }));
     executed_psf_sub_ = nh.subscribe<PSF>("stage_driver/psf", 4, guarded_callback<PSF>(
         "motion estimator: stage_driver/psf", [this](const auto& m) {
           for_capture(m->trajectory_id, "executed PSF", [&](MoveObservation& o) { o.set_executed_psf(from_msg(*m)); });
@@ -148,7 +150,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     capture_->exposure = *msg;
   }
 
-  // The stage driver's record of the current capture's move (`what`), given to its observation.
+  // A message (`what`) about the current capture, given to its observation; others are ignored.
   template <class F>
   void for_capture(const std::string& id, const char* what, F&& give) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -158,12 +160,6 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     } catch (const std::exception& e) {
       NODELET_WARN_STREAM("motion estimator: " << what << " of '" << id << "' unusable: " << e.what());
     }
-  }
-
-  void on_camera_exposure(const ExposureEvent::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (capture_ && msg->trajectory_id == capture_->commanded.trajectory_id)
-      capture_->observation.camera_done(wall_now());
   }
 
   void on_frame(const sensor_msgs::ImageConstPtr& msg) {
