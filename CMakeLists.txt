@@ -39,6 +39,11 @@ find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# The components link OpenCV's core and imgproc only. imgcodecs (~140 shared libraries, GDAL
+# among them: most of a tool's start-up) is in a plugin that core loads when a file is not plain
+# TIFF (erfinv_stage_opencv_codecs, below); TIFF goes through libtiff directly.
+set(ERFINV_OPENCV_LIBS opencv_core opencv_imgproc)
+find_package(TIFF REQUIRED)
 find_package(VISP REQUIRED COMPONENTS visp_core visp_tt visp_klt visp_vision visp_io)
 find_package(Threads REQUIRED)
 find_package(Qt5 REQUIRED COMPONENTS Widgets Charts)
@@ -100,12 +105,22 @@ function(erfinv_component name)
   target_link_libraries(erfinv_stage_${name} PUBLIC ${C_DEPS})
 endfunction()
 
-erfinv_component(core DEPS Eigen3::Eigen Boost::boost ${OpenCV_LIBS})
+erfinv_component(core DEPS Eigen3::Eigen Boost::boost ${ERFINV_OPENCV_LIBS} TIFF::TIFF
+  ${CMAKE_DL_LIBS})
+# OpenCV's imgcodecs behind core's image I/O (src/core/opencv_codecs.hpp): a plugin in core's
+# folder, dlopen'ed at the first non-TIFF file.
+add_library(erfinv_stage_opencv_codecs MODULE src/core/codecs/opencv_codecs_plugin.cpp)
+target_include_directories(erfinv_stage_opencv_codecs PRIVATE ${PROJECT_SOURCE_DIR}/src/core)
+target_include_directories(erfinv_stage_opencv_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(erfinv_stage_opencv_codecs PRIVATE opencv_imgcodecs opencv_core)
+add_dependencies(erfinv_stage_core erfinv_stage_opencv_codecs)
+target_compile_definitions(erfinv_stage_core PRIVATE
+  ERFINV_OPENCV_CODECS_PLUGIN="$<TARGET_FILE_NAME:erfinv_stage_opencv_codecs>")
 erfinv_component(timing DEPS erfinv_stage_core PkgConfig::GPIOD Threads::Threads ${LINUXCNC_HAL_LIBRARY})
 target_include_directories(erfinv_stage_timing PRIVATE ${LINUXCNC_INCLUDE_DIR}/linuxcnc)
-erfinv_component(deconvolution DEPS erfinv_stage_core ${OpenCV_LIBS} Threads::Threads)
-erfinv_component(imaging DEPS erfinv_stage_core ${OpenCV_LIBS})
-erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${OpenCV_LIBS})
+erfinv_component(deconvolution DEPS erfinv_stage_core ${ERFINV_OPENCV_LIBS} Threads::Threads)
+erfinv_component(imaging DEPS erfinv_stage_core ${ERFINV_OPENCV_LIBS})
+erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${ERFINV_OPENCV_LIBS})
 target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
 # GenICam cameras through Aravis: opening, configuration, stream, stamps (ROS-free).
 erfinv_component(camera DEPS erfinv_stage_core PkgConfig::ARAVIS Threads::Threads)
@@ -186,6 +201,7 @@ foreach(name ${ERFINV_BENCHES})
   foreach(c ${ERFINV_COMPONENTS})
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/${c})
   endforeach()
+  target_link_libraries(${name} opencv_imgcodecs)  # scenes and frames read directly
   if(benchmark_FOUND)
     target_link_libraries(${name} benchmark::benchmark)
   endif()
@@ -213,7 +229,7 @@ if(ERFINV_FUZZ)
     if(name MATCHES "^fuzz_ros_")
       target_link_libraries(${name} erfinv_fuzz_ros)
     else()
-      target_link_libraries(${name} erfinv_stage_timing)
+      target_link_libraries(${name} erfinv_stage_timing opencv_imgcodecs)  # seeds: cv::imencode
     endif()
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
     foreach(c ${ERFINV_COMPONENTS})
@@ -230,7 +246,7 @@ endif()
 # Python modules.) test/checks/install_space.sh installs into build/.install and runs a capture
 # from there. catkin writes the prefix into setup.sh and the CMake config at configure time, so
 # scripts/setup sets it (ERFINV_INSTALL_PREFIX); `cmake --install --prefix` cannot move it.
-install(TARGETS ${ERFINV_ALL_LIBS} erfinv_stage_nodelets erfinv_stage_rviz
+install(TARGETS ${ERFINV_ALL_LIBS} erfinv_stage_nodelets erfinv_stage_rviz erfinv_stage_opencv_codecs
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -253,7 +269,7 @@ if(CATKIN_ENABLE_TESTING)
     if(tsrcs)
       catkin_add_gtest(test_${c} test/unit/gtest_main.cpp ${tsrcs}
         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/test)
-      target_link_libraries(test_${c} erfinv_stage_${c})
+      target_link_libraries(test_${c} erfinv_stage_${c} opencv_imgcodecs)  # fixtures: imread/imwrite
       target_include_directories(test_${c} PRIVATE ${PROJECT_SOURCE_DIR}/src/${c})
       target_compile_definitions(test_${c} PRIVATE
         ERFINV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data" ERFINV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,6 +1,5 @@
 #include "erfinv_stage/core/image_io.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <stdlib.h>
@@ -16,6 +15,8 @@
 #include <vector>
 
 #include "erfinv_stage/core/resource_limits.hpp"
+#include "opencv_codecs.hpp"
+#include "tiff_file.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -47,7 +48,6 @@ std::string depth_name(int depth) {
   }
 }
 
-// cv::imread(IMREAD_UNCHANGED) that fails naming the file; `what` is "image" or "PSF TIFF".
 // The image caps go to OpenCV's decoders, which check a file's header before they allocate
 // (they read these variables once, at the first decode; a value the user set is kept).
 void cap_decoders() {
@@ -62,32 +62,50 @@ void cap_decoders() {
 const std::string kImageCap = "images are capped at " + number(double(limits::kImagePixels)) +
                               " pixels and " + std::to_string(limits::kImageSide) + " per side";
 
+void check_image_size(const std::string& path, const std::string& what, int cols, int rows) {
+  if (std::size_t(cols) * std::size_t(rows) > limits::kImagePixels || cols > limits::kImageSide ||
+      rows > limits::kImageSide)
+    fail(path, what + " of " + std::to_string(cols) + " x " + std::to_string(rows) +
+                   " pixels is too large: " + kImageCap);
+}
+
+// The file as cv::imread(IMREAD_UNCHANGED) gives it, failing with a message naming the file;
+// `what` is "image" or "PSF TIFF". TIFF goes through libtiff (tiff_file), the rest (and the TIFF
+// flavours it leaves) through OpenCV's decoders, loaded only then (opencv_codecs).
 cv::Mat checked_imread(const std::string& path, const std::string& what) {
+  if (has_tiff_signature(path)) {
+    cv::Mat tiff = read_tiff(path, [&](int cols, int rows) { check_image_size(path, what, cols, rows); });
+    if (!tiff.empty()) return tiff;
+  }
   cap_decoders();
   cv::Mat raw;
   try {
-    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+    raw = opencv_codecs::api().imread_unchanged(path);
   } catch (const cv::Exception& e) {
     fail(path, "cannot read " + what + ": " + e.what() + " (" + kImageCap + ")");
+  } catch (const std::runtime_error& e) {
+    fail(path, "cannot read " + what + ": " + e.what());
   }
   if (raw.empty())
     fail(path, "cannot read " + what + " (missing file, unsupported format, or " + kImageCap + ")");
-  if (raw.total() > limits::kImagePixels || raw.cols > limits::kImageSide || raw.rows > limits::kImageSide)
-    fail(path, what + " of " + std::to_string(raw.cols) + " x " + std::to_string(raw.rows) +
-                   " pixels is too large: " + kImageCap);
+  check_image_size(path, what, raw.cols, raw.rows);
   return raw;
 }
 
+// TIFF through libtiff, uncompressed: lossless (float TIFFs round-trip exactly; OpenCV 4.6's
+// default for multi-channel float TIFF is lossy SGILOG) and what PIL and tifffile write: LZW
+// barely shrinks float noise and costs time to encode. The rest through OpenCV's encoders.
 void checked_imwrite(const std::string& path, const cv::Mat& image) {
+  if (is_tiff_path(path)) {
+    write_tiff(path, image);
+    return;
+  }
   bool ok = false;
-  // OpenCV 4.6's default for multi-channel float TIFF is lossy (SGILOG); ask for no
-  // compression, which is lossless (float TIFFs round-trip exactly) and what PIL and tifffile
-  // write: LZW barely shrinks float noise and costs time to encode.
-  std::vector<int> params;
-  if (is_tiff_path(path)) params = {cv::IMWRITE_TIFF_COMPRESSION, 1 /* COMPRESSION_NONE */};
   try {
-    ok = cv::imwrite(path, image, params);
+    ok = opencv_codecs::api().imwrite(path, image, {});
   } catch (const cv::Exception& e) {
+    fail(path, std::string("cannot write image: ") + e.what());
+  } catch (const std::runtime_error& e) {
     fail(path, std::string("cannot write image: ") + e.what());
   }
   if (!ok) fail(path, "cannot write image (unknown extension or unwritable path)");

@@ -1,4 +1,8 @@
-// Image and PSF-kernel files for the tools (OpenCV imgcodecs underneath).
+// Image and PSF-kernel files for the tools. TIFF (what the tools, benchmarks and labs use) is
+// read and written with libtiff; every other format, and the TIFF flavours libtiff's path leaves
+// (palette, tiled, planar, alpha, ...), with OpenCV's imgcodecs, loaded only when such a file is
+// met: a tool on TIFF starts without it. The file's content decides how it is read, its
+// extension how it is written.
 // Images are float32 in [0,1] in memory: 8-bit files are divided by 255, 16-bit by 65535,
 // 32-bit float TIFF is taken unscaled so that it round-trips exactly.
 // Every failure throws std::runtime_error naming the file and what is wrong.
