@@ -118,6 +118,17 @@ done
 for t in erfinv_plan erfinv_deblur erfinv_track erfinv_experiment erfinv_capture; do
   "$prefix/lib/erfinv_stage/$t" --help > "$tmp/help.txt" 2>&1 || fail "$t --help: $(head -3 "$tmp/help.txt")"
 done
+# OpenCV's image codecs are a plugin core loads from its own folder: a PNG round trip through the
+# installed erfinv_deblur must load the prefix's.
+expect_file lib/liberfinv_stage_opencv_codecs.so
+/usr/bin/python3 -c 'import sys, numpy as np; from PIL import Image
+Image.fromarray(np.full((8, 9), 128, np.uint8)).save(sys.argv[1])' "$tmp/in.png" &&
+  printf '0.25,0.5,0.25\n' > "$tmp/psf.csv" &&
+  LD_DEBUG=files LD_DEBUG_OUTPUT="$tmp/ld" "$prefix/lib/erfinv_stage/erfinv_deblur" --input "$tmp/in.png" \
+    --psf "$tmp/psf.csv" --iterations 2 --output "$tmp/out.png" > "$tmp/deblur.txt" 2>&1 ||
+  fail "erfinv_deblur on a PNG from the prefix: $(tail -3 "$tmp/deblur.txt")"
+grep -qh "file=$prefix/lib/liberfinv_stage_opencv_codecs.so " "$tmp"/ld.* ||
+  fail "erfinv_deblur did not load the codecs plugin from the prefix: $(grep -h opencv_codecs "$tmp"/ld.* | head -2)"
 grep -qF "$prefix/lib/erfinv_stage/erfinv_figures.py" < <("$prefix/lib/erfinv_stage/erfinv_experiment" --help) ||
   fail "erfinv_experiment's default figures script is not the installed one"
 echo "1. contents: ${#elves[@]} programs and libraries, their libraries in the prefix ($(since "$phase") s)"
