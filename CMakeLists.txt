@@ -181,8 +181,11 @@ file(GLOB TOOL_SRCS CONFIGURE_DEPENDS tools/*.cpp)
 list(REMOVE_ITEM TOOL_SRCS ${ROS_TOOL_SRCS})
 erfinv_executables(ERFINV_ROS_TOOLS "${ROS_TOOL_SRCS}" erfinv_stage_ros erfinv_stage_monitor_view
   Boost::program_options)
-erfinv_executables(ERFINV_TOOLS "${TOOL_SRCS}" erfinv_stage_experiment erfinv_stage_timing
-  erfinv_stage_motion Boost::program_options)
+# Each tool links only the components it uses: a one-shot tool's start-up is the libraries it
+# loads (erfinv_deblur on TIFF needs neither ViSP nor the drive backends).
+erfinv_executables(ERFINV_TOOLS "${TOOL_SRCS}" erfinv_stage_experiment Boost::program_options)
+target_link_libraries(erfinv_plan erfinv_stage_timing)
+target_link_libraries(erfinv_track erfinv_stage_motion)
 
 # Python tools: copied beside the C++ tools in the devel space (erfinv_experiment runs
 # erfinv_figures.py from its own folder) and installed there.
