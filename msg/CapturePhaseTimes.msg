@@ -14,3 +14,5 @@ float64 publish           # ~restored published
 float64 compare           # after ~restored: RL with the other PSFs (planned, executed), the scores, ~restored_expected
 float64 save              # the goal's save_dir images written (0: no save_dir)
 float64 exposure_end_to_restored  # exposure end -> ~restored published: the latency a lab sees
+float64 exposure_end_to_compare   # exposure end -> the compare phase began; ~restored goes out first,
+                                  # so it is >= exposure_end_to_restored (the same clock, one thread)

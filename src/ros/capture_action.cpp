@@ -46,7 +46,7 @@ CaptureReport empty_report() {
   r.psf_l1_executed_vs_planned = NAN;
   CapturePhaseTimes& ms = r.phase_ms;
   ms.plan = ms.positioning = ms.move = ms.move_after_exposure = ms.image = ms.estimate = ms.deblur =
-      ms.publish = ms.compare = ms.save = ms.exposure_end_to_restored = NAN;
+      ms.publish = ms.compare = ms.save = ms.exposure_end_to_restored = ms.exposure_end_to_compare = NAN;
   return r;
 }
 
@@ -87,7 +87,8 @@ std::vector<std::pair<std::string, double>> named_phase_times(const CapturePhase
           {"publish", ms.publish},
           {"compare", ms.compare},
           {"save", ms.save},
-          {"exposure_end_to_restored", ms.exposure_end_to_restored}};
+          {"exposure_end_to_restored", ms.exposure_end_to_restored},
+          {"exposure_end_to_compare", ms.exposure_end_to_compare}};
 }
 
 }  // namespace erfinv_stage

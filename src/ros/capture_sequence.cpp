@@ -245,6 +245,9 @@ void CaptureSequence::run(const CaptureGoal& goal, const RestoreOptions& default
 
   // The planned (and executed) PSFs' restorations, for the report's comparison; a cancel stops
   // them between RL iterations (restore.cancelled) and fails the capture, ~restored being out.
+  // The phase's start is stamped on the clock of `restored`: the report shows the order.
+  const ros::Time compare_begin = ros::Time::now();
+  ms.exposure_end_to_compare = ms_between(exposure_end, compare_begin);
   ms.compare = 0;
   if (!psfs.empty()) {
     feedback(CapturePhase::Comparing);
@@ -256,7 +259,7 @@ void CaptureSequence::run(const CaptureGoal& goal, const RestoreOptions& default
   }
   record_evaluation(eval, report);
   hooks_.publish_expected(image_msg.header, eval.restorations.front().image);
-  ms.compare = ms_between(restored, ros::Time::now());
+  ms.compare = ms_between(compare_begin, ros::Time::now());
 
   ms.save = 0;
   if (!goal.save_dir.empty()) {

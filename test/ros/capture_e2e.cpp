@@ -11,8 +11,9 @@
 //      at most kAllowedRssGrowthMb (16 MB) between the 3rd and the 20th capture: measured 1.3 -
 //      3.9 MB; keeping one capture's stream (~120 x 150 kB) would add ~300 MB, and four 320 x 240
 //      float images per capture ~20 MB.
-//   6. ~restored (the PSF used) is published before the comparison's ~restored_expected, and the
-//      report's compare phase follows it (order, not speed).
+//   6. ~restored (the PSF used) goes out before the comparison runs: the coordinator's own stamps
+//      (phase_ms.exposure_end_to_compare >= exposure_end_to_restored), not the receipt order of
+//      two topics here, which ROS does not keep; both images come (order, not speed).
 // Images are small (320 x 240 sensor, scene at 1/4) and moves short (x0 50 .. xf 70 mm).
 #include "erfinv_stage/ros/conversions.hpp"
 #include "erfinv_stage/ros/capture_action.hpp"
@@ -122,6 +123,7 @@ TEST_F(CaptureE2E, EveryProfileCapturesAndRestores) {
         << "image " << ms.image << ", estimate " << ms.estimate << ", deblur " << ms.deblur
         << ", publish " << ms.publish;
     EXPECT_LT(ms.exposure_end_to_restored, 1e3 * kCaptureTimeout);
+    EXPECT_GE(ms.exposure_end_to_compare, ms.exposure_end_to_restored) << "~restored goes out first";
     std::ostringstream sources;
     for (const auto& s : r.psf_sources) sources << s << "; ";
     ROS_INFO("%s: t_f %.3f s, MSE blurred %.3g, expected %.3g, refined %.3g (%s)", profile.c_str(),
@@ -131,40 +133,45 @@ TEST_F(CaptureE2E, EveryProfileCapturesAndRestores) {
 }
 
 TEST_F(CaptureE2E, TheRestoredImageGoesOutBeforeTheComparison) {
-  // Receipt order per topic, by the images' stamp (the exposure start, shared by both topics).
+  // The order is the coordinator's own: it stamps ~restored's publication and the compare
+  // phase's start on one clock, in one thread (the report's phase_ms). The order in which this
+  // process receives two topics is not ROS's to keep (separate connections and callback
+  // queues), so of the images it checks only that both came for this capture (by the stamp,
+  // the exposure start; both are latched).
   std::mutex m;
-  long received = 0;
-  std::map<std::string, std::vector<std::pair<ros::Time, long>>> got;
+  std::map<std::string, std::vector<ros::Time>> got;
   image_transport::ImageTransport it(*nh_);
   auto sub = [&](const std::string& topic) {
     return it.subscribe(topic, 4, [&, topic](const sensor_msgs::ImageConstPtr& msg) {
       std::lock_guard<std::mutex> l(m);
-      got[topic].push_back({msg->header.stamp, received++});
+      got[topic].push_back(msg->header.stamp);
     });
   };
   image_transport::Subscriber restored = sub("coordinator/restored");
   image_transport::Subscriber expected = sub("coordinator/restored_expected");
-  ros::WallDuration(1.0).sleep();  // connected (the latched images of earlier captures come first)
   const CaptureReport r = capture(*client_, capture_goal("erfinv"));
   ASSERT_TRUE(r.success) << r.message;
   ASSERT_NE(r.psf_used, "expected") << "nothing to compare";
-  ros::WallDuration(0.5).sleep();
-  const auto order = [&](const std::string& topic) {
-    std::lock_guard<std::mutex> l(m);
-    for (const auto& [stamp, n] : got[topic])
-      if (stamp == r.exposure.start) return n;
-    return -1L;
-  };
-  const long restored_at = order("coordinator/restored"), expected_at = order("coordinator/restored_expected");
-  ASSERT_GE(restored_at, 0) << "no ~restored for this capture";
-  ASSERT_GE(expected_at, 0) << "no ~restored_expected for this capture";
-  EXPECT_LT(restored_at, expected_at) << "~restored must not wait for the comparison";
-  // The report: one RL run before ~restored, the comparison after it.
-  EXPECT_GT(r.phase_ms.compare, 0.0);
-  EXPECT_TRUE(std::isfinite(r.mse_restored_expected));
+  const CapturePhaseTimes& ms = r.phase_ms;
+  EXPECT_GE(ms.exposure_end_to_compare, ms.exposure_end_to_restored)
+      << "~restored must not wait for the comparison";
+  EXPECT_GT(ms.compare, 0.0);
+  EXPECT_TRUE(std::isfinite(r.mse_restored_expected)) << "the comparison ran";
   EXPECT_TRUE(std::isfinite(r.mse_restored_refined));
-  ROS_INFO("exposure end -> restored %.1f ms (deblur %.1f ms), then compare %.1f ms",
-           r.phase_ms.exposure_end_to_restored, r.phase_ms.deblur, r.phase_ms.compare);
+  const auto came = [&](const std::string& topic) {
+    std::lock_guard<std::mutex> l(m);
+    for (const ros::Time& stamp : got[topic])
+      if (stamp == r.exposure.start) return true;
+    return false;
+  };
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(kCaptureTimeout);
+  while (!(came("coordinator/restored") && came("coordinator/restored_expected")) &&
+         ros::WallTime::now() < until)
+    ros::WallDuration(0.01).sleep();
+  EXPECT_TRUE(came("coordinator/restored")) << "no ~restored for this capture";
+  EXPECT_TRUE(came("coordinator/restored_expected")) << "no ~restored_expected for this capture";
+  ROS_INFO("exposure end -> restored %.1f ms (deblur %.1f ms), -> compare %.1f ms, compare %.1f ms",
+           ms.exposure_end_to_restored, ms.deblur, ms.exposure_end_to_compare, ms.compare);
 }
 
 TEST_F(CaptureE2E, CancelMidCaptureLeavesTheStageAtRest) {
@@ -196,35 +203,51 @@ TEST_F(CaptureE2E, CancelMidCaptureLeavesTheStageAtRest) {
   }
   client_->cancelGoal();
   ASSERT_TRUE(client_->waitForResult(ros::Duration(30)));
+  // The coordinator sends the result once the stop returned (the carriage at rest): every
+  // joint state stamped after its receipt here is of the carriage at rest.
+  const ros::Time result_at = ros::Time::now();
   EXPECT_EQ(client_->getState(), State::PREEMPTED);
   const auto result = client_->getResult();
   ASSERT_TRUE(result);
   EXPECT_FALSE(result->report.success);
   EXPECT_NE(result->report.message.find("cancel"), std::string::npos) << result->report.message;
 
-  // At rest: the next joint states say velocity 0, within the travel (config/stage.yaml).
-  ros::WallDuration(0.3).sleep();
-  std::lock_guard<std::mutex> l(joints_mutex);
-  ASSERT_GE(joints.size(), 5u);
-  for (std::size_t i = joints.size() - 5; i < joints.size(); ++i) {
-    EXPECT_EQ(joints[i].velocity.at(0), 0.0);
-    EXPECT_GE(joints[i].position.at(0), 0.0);
-    EXPECT_LE(joints[i].position.at(0), 0.120);
+  // At rest: 5 joint states stamped after the result say velocity 0, within the travel
+  // (config/stage.yaml). By their stamps, not by how long this process waited.
+  std::vector<sensor_msgs::JointState> after;
+  const ros::WallTime rest_until = ros::WallTime::now() + ros::WallDuration(30);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> l(joints_mutex);
+      after.clear();
+      for (const auto& j : joints)
+        if (j.header.stamp > result_at) after.push_back(j);
+    }
+    if (after.size() >= 5) break;
+    ASSERT_LT(ros::WallTime::now(), rest_until) << "only " << after.size() << " joint states after the result";
+    ros::WallDuration(0.01).sleep();
   }
-  const double x = joints.back().position.at(0) * 1e3;
+  for (const auto& j : after) {
+    EXPECT_EQ(j.velocity.at(0), 0.0);
+    EXPECT_GE(j.position.at(0), 0.0);
+    EXPECT_LE(j.position.at(0), 0.120);
+  }
+  const double x = after.back().position.at(0) * 1e3;
   EXPECT_GT(x, 50.0) << "the carriage should have left x0 before the cancel";
   EXPECT_LT(x, 70.0) << "the cancel should have stopped it before xf";
 }
 
 TEST_F(CaptureE2E, GoalWhileBusyIsRejected) {
+  // The second client connects before the first goal goes: its goal then follows the first's
+  // ACTIVE within milliseconds, not a connection set-up, of a capture that lasts seconds.
+  Client second("coordinator/capture", true);
+  ASSERT_TRUE(second.waitForServer(ros::Duration(30)));
   client_->sendGoal(capture_goal("linear", false));
   const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(10);
   while (client_->getState() != State::ACTIVE) {
     ASSERT_LT(ros::WallTime::now(), until) << "first goal never became active";
     ros::WallDuration(0.005).sleep();
   }
-  Client second("coordinator/capture", true);
-  ASSERT_TRUE(second.waitForServer(ros::Duration(10)));
   second.sendGoal(capture_goal("erfinv", false));
   ASSERT_TRUE(second.waitForResult(ros::Duration(10)));
   EXPECT_EQ(second.getState(), State::REJECTED);

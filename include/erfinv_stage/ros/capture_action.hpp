@@ -32,7 +32,8 @@ void record_plan(const StageTrajectory& plan, CaptureReport& report);
 // one named "executed") and refined (the last one: the PSF used).
 void record_evaluation(const CaptureEvaluation& evaluation, CaptureReport& report);
 // The report's phase times (ms) by name, in the order a capture runs them, ending with
-// "exposure_end_to_restored": the one list behind erfinv_capture's table and report.json.
+// "exposure_end_to_restored" and "exposure_end_to_compare" (offsets from the exposure end): the
+// one list behind erfinv_capture's table and report.json.
 std::vector<std::pair<std::string, double>> named_phase_times(const CapturePhaseTimes& ms);
 
 }  // namespace erfinv_stage

@@ -56,14 +56,14 @@ TEST(CaptureAction, Report) {
   EXPECT_FALSE(r.success);
   EXPECT_TRUE(std::isnan(r.mse_blurred) && std::isnan(r.psnr_restored_refined));
   const auto phases = named_phase_times(r.phase_ms);
-  ASSERT_EQ(phases.size(), 11u);  // CapturePhaseTimes.msg: ten phases and the latency
+  ASSERT_EQ(phases.size(), 12u);  // CapturePhaseTimes.msg: ten phases, the latency, the compare start
   for (const auto& [name, ms] : phases) EXPECT_TRUE(std::isnan(ms)) << name << ": unknown until measured";
   EXPECT_EQ(phases.front().first, "plan");
-  EXPECT_EQ(phases.back().first, "exposure_end_to_restored");
+  EXPECT_EQ(phases.back().first, "exposure_end_to_compare");
   CapturePhaseTimes ms;
   ms.plan = 1, ms.positioning = 2, ms.move = 3, ms.move_after_exposure = 4, ms.image = 5;
   ms.estimate = 6, ms.deblur = 7, ms.publish = 8, ms.compare = 9, ms.save = 10;
-  ms.exposure_end_to_restored = 11;
+  ms.exposure_end_to_restored = 11, ms.exposure_end_to_compare = 12;
   double expected = 1;
   for (const auto& [name, v] : named_phase_times(ms)) EXPECT_EQ(v, expected++) << name;
   StageTrajectory plan;
