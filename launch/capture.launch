@@ -47,9 +47,12 @@
   <arg name="record" default="false"/>
   <arg name="manager" default="erfinv_manager"/>
   <arg name="stage_manager" default="stage_manager"/>
+  <!-- as in mock_capture.launch: one malloc arena, so the image manager keeps one heap peak -->
+  <arg name="image_arena_max" default="1" doc="MALLOC_ARENA_MAX of the image manager (0: glibc's default, 8 per core)"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
         required="true">
+    <env if="$(eval int(image_arena_max) > 0)" name="MALLOC_ARENA_MAX" value="$(arg image_arena_max)"/>
     <param name="num_worker_threads" value="8"/>
   </node>
   <!-- The stage driver in a process of its own: its step thread shares no memory-map lock with

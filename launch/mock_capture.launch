@@ -60,11 +60,17 @@
   <arg name="stream_rate" default="200.0"/>
   <arg name="image_timeout" default="60.0" doc="coordinator: exposure / refined PSF within this after the move, s"/>
   <arg name="manager" default="erfinv_manager"/>
+  <!-- glibc malloc arenas of the image manager: with the heap retention of the image nodelets
+       (core/heap_retention.hpp) each arena keeps its own peak resident, so with glibc's default
+       (8 per core) the manager's RSS ratchets up capture after capture; one arena keeps one peak.
+       0: glibc's default. -->
+  <arg name="image_arena_max" default="1" doc="MALLOC_ARENA_MAX of the image manager (0: glibc's default, 8 per core)"/>
   <arg name="stage_manager" default="stage_manager"/>
   <arg name="save_root" default="" doc="coordinator: a goal's save_dir must lie within this (empty: $ROS_HOME/erfinv_captures)"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
         required="true" launch-prefix="$(eval ('taskset -c ' + other_cpus) if other_cpus else '')">
+    <env if="$(eval int(image_arena_max) > 0)" name="MALLOC_ARENA_MAX" value="$(arg image_arena_max)"/>
     <param name="num_worker_threads" value="8"/>
   </node>
   <!-- the stage driver's own process: its services and action need few worker threads -->
