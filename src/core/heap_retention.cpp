@@ -6,6 +6,10 @@
 
 namespace erfinv_stage {
 
+// Each glibc arena keeps its own peak, so a process with many threads should run with few
+// arenas: the launch files start the image manager with MALLOC_ARENA_MAX=1 (its RSS then stays
+// flat over a soak; with glibc's 8 per core it crept up arena by arena). mallopt(M_ARENA_MAX)
+// here would come too late: a nodelet's threads already have their arenas.
 bool retain_freed_heap_memory() {
 #if defined(__GLIBC__)
   // A fixed M_MMAP_THRESHOLD also stops glibc's dynamic adaptation, so the value holds.
