@@ -12,6 +12,9 @@ using namespace erfinv_stage;
 // An image-sized block below the threshold comes from the heap, and stays there when freed:
 // the next buffer of that size is not faulted in again.
 TEST(HeapRetention, AFreedImageBufferStaysInTheProcess) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "under ASan its allocator replaces glibc's: mallopt has nothing to tune";
+#endif
   ASSERT_TRUE(retain_freed_heap_memory());
   const std::size_t bytes = kHeapMmapThreshold - (std::size_t(1) << 20);  // 31 MB
   const struct mallinfo2 before = mallinfo2();
