@@ -33,12 +33,11 @@ CommandedMove lab_move() {
   return m;
 }
 
-// Frames of the stage flying the plan exactly (lag 20 ms: a measurable fault) every 5 ms over
-// the exposure +- 0.25 s, stamped on the plan's time base; wall time advances 1 ms a frame.
-void feed(MoveObservation& obs, const CapturePlan& plan, double& wall, double lag = 0.02) {
+// Frames of a stage moving as m.x(t) every 5 ms over the exposure +- 0.25 s, stamped on the
+// plan's time base; wall time advances 1 ms a frame.
+template <class Motion>
+void feed_motion(MoveObservation& obs, const CapturePlan& plan, double& wall, const Motion& m) {
   const cv::Mat scene = test::load_scene("noise");
-  test::FaultyMotion m(plan.move);
-  m.lag = lag;
   const double t0 = plan.exposure_start - 0.25, t1 = plan.exposure_end + 0.25;
   const double x_ref = m.x(t0);
   for (double t : test::times(t0, t1, 1.0 / 200.0)) {
@@ -48,6 +47,13 @@ void feed(MoveObservation& obs, const CapturePlan& plan, double& wall, double la
     wall += 0.001;
     ASSERT_TRUE(obs.add_frame(t, frame, wall)) << "frame at " << t << " s taken as off the move";
   }
+}
+
+// The stage flying the plan exactly, late by `lag` (20 ms: a measurable fault).
+void feed(MoveObservation& obs, const CapturePlan& plan, double& wall, double lag = 0.02) {
+  test::FaultyMotion m(plan.move);
+  m.lag = lag;
+  feed_motion(obs, plan, wall, m);
 }
 
 TEST(MoveObservation, FramesOutsideTheMoveAreNotRecorded) {
@@ -189,16 +195,7 @@ TEST(MoveObservation, TheExecutedMotionIsTheFitsModelSoAStallIsNoFault) {
   obs.set_exposure(plan.exposure_start, plan.exposure_end);
   obs.set_executed_psf(executed_psf);
   obs.set_executed_motion(executed);
-  const cv::Mat scene = test::load_scene("noise");
-  const double t0 = plan.exposure_start - 0.25, t1 = plan.exposure_end + 0.25;
-  const double x_ref = stalled.x(t0);
-  for (double t : test::times(t0, t1, 1.0 / 200.0)) {
-    const cv::Mat frame =
-        test::shifted_frame(scene, 240, 180, 200, 200, -kPxPerMm * (stalled.x(t) - x_ref), 0.0);
-    ASSERT_FALSE(frame.empty()) << "view left the scene at t = " << t;
-    wall += 0.001;
-    ASSERT_TRUE(obs.add_frame(t, frame, wall));
-  }
+  feed_motion(obs, plan, wall, stalled);
   const MoveResult r = obs.finish("");
   ASSERT_TRUE(r.estimate.ok()) << to_string(r.estimate.status) << ": " << r.estimate.reason;
   // The model explains the frames to the tracker's noise (the plan as the model: 0.016 mm).
