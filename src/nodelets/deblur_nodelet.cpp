@@ -98,7 +98,7 @@ class DeblurNodelet : public nodelet::Nodelet {
         nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
 
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<DeblurConfig>>(reconfigure_mutex_, pnh);
-    DeblurConfig initial;
+    DeblurConfig initial = DeblurConfig::__getDefault__();  // its groups' state too (UBSan: a bool)
     initial.iterations = options_.iterations;
     initial.boundary = to_string(options_.boundary);
     initial.damping = options_.damping;
