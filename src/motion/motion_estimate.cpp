@@ -60,7 +60,8 @@ MotionEstimate fail(MotionEstimate e, MotionStatus s, const std::string& reason)
 
 MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Trajectory& commanded,
                                const ExposureWindow& window, const StreamGeometry& geometry,
-                               const MotionEstimateOptions& options, int reinitialisations) {
+                               const MotionEstimateOptions& options, int reinitialisations,
+                               const Trajectory* plan) {
   MotionEstimate e;
   e.frames = static_cast<int>(frames.size());
   e.reinitialisations = reinitialisations;
@@ -129,7 +130,7 @@ MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Tr
     fit_options.max_jumps = 0;
   }
   try {
-    e.fit = fit_motion(commanded, samples, fit_options);
+    e.fit = fit_motion(commanded, samples, fit_options, plan);
   } catch (const std::exception& ex) {
     return fail(e, MotionStatus::InvalidInput, std::string("motion fit: ") + ex.what());
   }

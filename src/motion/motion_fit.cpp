@@ -104,8 +104,9 @@ double MotionFit::position(const Trajectory& commanded, double time) const {
 namespace {
 
 // One fit with latency and scale free or held (options.fit_scale false: s held at 1).
-MotionFit fit_once(const Trajectory& commanded, const std::vector<TrackedDisplacement>& samples,
-                   const MotionFitOptions& options, double pivot, bool hold_latency) {
+MotionFit fit_once(const Trajectory& commanded, const Trajectory& velocity,
+                   const std::vector<TrackedDisplacement>& samples, const MotionFitOptions& options,
+                   double pivot, bool hold_latency) {
   MotionFit fit;
   fit.pivot = pivot;
   const Problem problem(commanded, samples, options, fit.pivot, hold_latency);
@@ -168,7 +169,8 @@ MotionFit fit_once(const Trajectory& commanded, const std::vector<TrackedDisplac
   }
   fit.residual_rms = std::sqrt(sol.sse / n);
 
-  // Standard errors from the Jacobian in (L, s, k, a_j): d/dL = -s v_c(t - L), d/ds = x_c - x_p.
+  // Standard errors from the Jacobian in (L, s, k, a_j): d/dL = -s v_c(t - L), d/ds = x_c - x_p
+  // (v_c: the plan's when the model is the executed samples, fit_motion).
   const int lat_cols = hold_latency ? 0 : 1;
   const int p = static_cast<int>(sol.coef.size()) + lat_cols;
   fit.latency_stderr = fit.scale_stderr = std::numeric_limits<double>::infinity();
@@ -179,7 +181,7 @@ MotionFit fit_once(const Trajectory& commanded, const std::vector<TrackedDisplac
     for (int i = 0; i < n; ++i) {
       const TrajectoryState c = commanded.state(samples[i].t - latency);
       int col = 0;
-      if (lat_cols) J(i, col++) = -fit.scale * c.v;
+      if (lat_cols) J(i, col++) = -fit.scale * velocity.state(samples[i].t - latency).v;
       if (scale_cols) J(i, col++) = c.x - fit.pivot;
       J(i, col++) = 1.0;
       for (int b : jumps) J(i, col++) = i >= b ? 1.0 : 0.0;
@@ -264,7 +266,7 @@ std::string ModelComparison::summary() const {
 }
 
 MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacement> samples,
-                     const MotionFitOptions& options) {
+                     const MotionFitOptions& options, const Trajectory* plan) {
   require_positive("motion_fit.max_latency", options.max_latency);
   require_positive("motion_fit.latency_grid", options.latency_grid);
   require_at_least("motion_fit.min_samples", options.min_samples, 3);
@@ -289,10 +291,13 @@ MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacemen
                                                : commanded.state(commanded.t_begin()).x;
   // Fit everything; hold what the frames cannot determine at its executed value and refit
   // (holding one parameter can make another determined, so the check runs until nothing changes).
+  if (plan && plan->segments().empty())
+    throw InvalidArgument("plan.segments", 0.0, "a plan given for the latency's velocity must not be empty");
+  const Trajectory& velocity = plan ? *plan : commanded;
   MotionFitOptions o = options;
   bool hold_latency = false;
   std::vector<std::string> held;
-  MotionFit fit = fit_once(commanded, samples, o, pivot, hold_latency);
+  MotionFit fit = fit_once(commanded, velocity, samples, o, pivot, hold_latency);
   for (int round = 0; round < 2; ++round) {
     const bool lat_bad = !hold_latency && !(fit.latency_stderr <= options.max_latency_stderr);
     const bool scale_bad = o.fit_scale && !(fit.scale_stderr <= options.max_scale_stderr);
@@ -308,7 +313,7 @@ MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacemen
       o.fit_scale = false;
       held.push_back("scale");
     }
-    fit = fit_once(commanded, samples, o, pivot, hold_latency);
+    fit = fit_once(commanded, velocity, samples, o, pivot, hold_latency);
   }
   fit.unobservable = held;
   fit.comparison = compare_to_executed(commanded, samples, fit, o, !hold_latency);

@@ -39,7 +39,8 @@ void MotionSequence::add_frame(double t, const cv::Mat& image) {
 
 MotionEstimate MotionSequence::estimate(const Trajectory& commanded, const ExposureWindow& window,
                                         const StreamGeometry& geometry,
-                                        const MotionEstimateOptions& options) const {
+                                        const MotionEstimateOptions& options,
+                                        const Trajectory* plan) const {
   if (!has_reference_ && !frames_.empty()) {
     MotionEstimate e;
     e.frames = static_cast<int>(frames_.size());
@@ -48,7 +49,7 @@ MotionEstimate MotionSequence::estimate(const Trajectory& commanded, const Expos
     e.reason = "no frame could be tracked: " + reference_error_;
     return e;
   }
-  return estimate_motion(frames_, commanded, window, geometry, options, reinitialisations());
+  return estimate_motion(frames_, commanded, window, geometry, options, reinitialisations(), plan);
 }
 
 }  // namespace erfinv_stage

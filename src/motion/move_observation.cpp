@@ -72,7 +72,8 @@ MoveResult MoveObservation::finish(const std::string& problem) const {
     return r;
   }
   const Trajectory& model = executed_motion_ ? *executed_motion_ : move_.plan->move;
-  r.estimate = sequence_.estimate(model, r.window, options_.geometry, options_.estimate);
+  r.estimate = sequence_.estimate(model, r.window, options_.geometry, options_.estimate,
+                                  executed_motion_ ? &move_.plan->move : nullptr);
   if (!problem.empty() && r.estimate.ok()) r.estimate.reason = problem;
   const Psf baseline = executed_psf_ ? *executed_psf_
                                      : psf_from_profile(*move_.plan->profile, options_.geometry.capture.px_per_mm,

@@ -75,11 +75,15 @@ struct Fault {
 // only ~7 % here (0.928 x measured), so that case asserts "no worse" (1.02); see the report.
 // (Known bug: the same 10 steps lost just before the window, 1000 steps, gave a measured PSF
 // 28x worse than the plan's with a second camera.)
+// A pulse train's frames share the capture camera's trigger, so its trigger latency is a lag of
+// both: seen on dwell's approach and exit, but 5 ms moves the PSF by only ~0.02 L1 (the carriage
+// rests through most of the window) and is worth ~5 % (0.955 x measured), so "no worse" (1.02);
+// whether the F-test supports it varies from run to run (p 1e-7 .. 0.03 seen).
 const std::vector<Fault> kFaults = {
     {"lag 20 ms", {{"lag", 0.02}}, true, "", true, "", 0.9},
     {"scale 2 %", {{"scale_error", 0.02}}, true, "", false, "scale", 0.9},
     {"10 missed steps", {{"missed_steps", 10}, {"missed_steps_after", 1600}}, true, "", false, "jumps", 1.02},
-    {"trigger latency 5 ms", {{"trigger_latency", 0.005}}, false, "trigger latency", false, "latency", 0.9},
+    {"trigger latency 5 ms", {{"trigger_latency", 0.005}}, false, "trigger latency", true, "", 1.02},
 };
 
 const std::vector<std::string> kFaultKeys = {"lag", "scale_error", "trigger_latency", "missed_steps",
@@ -161,6 +165,19 @@ class PsfUsed : public ::testing::TestWithParam<std::string> {
     const Psf gt = psf_from_samples(truth.t, truth.x, truth.exposure_start, truth.exposure_end,
                                     truth.spec.x_eps, kPxPerMm, kAngle, PsfSource::Executed);
     return psf_l1_distance(from_msg(executed).kernel, gt.kernel);
+  }
+
+  // L1(the estimator's measured PSF, the ground truth's), as l1_executed_vs_truth.
+  double l1_measured_vs_truth(const std::string& id) {
+    StageTrajectory truth;
+    PSF measured;
+    if (!truth_->get(id, truth, 10.0) || !measured_psf_->get(id, measured, 10.0)) {
+      ADD_FAILURE() << "no ground truth or measured PSF for " << id;
+      return NAN;
+    }
+    const Psf gt = psf_from_samples(truth.t, truth.x, truth.exposure_start, truth.exposure_end,
+                                    truth.spec.x_eps, kPxPerMm, kAngle, PsfSource::Executed);
+    return psf_l1_distance(from_msg(measured).kernel, gt.kernel);
   }
 
   // The estimator's measured motion over the exposure against the mock's ground truth, mm (max
@@ -261,6 +278,12 @@ TEST_P(PsfUsed, FaultsObservableOnesBeatThePlanUnobservableOnesAreNamed) {
     if (observable) {
       if (f.max_ratio < 1) {
         EXPECT_EQ(r.psf_used, "measured") << r.psf_used_reason;
+      }
+      if (r.psf_used == "measured") {  // a fit the model comparison chose is nearer the truth
+        const double l1_measured = l1_measured_vs_truth(r.trajectory_id);
+        ROS_INFO("%s | %-22s | L1 measured-truth %.4f vs executed-truth %.4f", ns_.c_str(),
+                 f.name.c_str(), l1_measured, l1);
+        EXPECT_LT(l1_measured, l1) << r.psf_used_reason;
       }
       EXPECT_LE(r.mse_restored_refined, f.max_ratio * r.mse_restored_expected) << r.psf_used_reason;
     } else {

@@ -72,7 +72,8 @@ struct MotionEstimate {
 // turned into mm with geometry.tracking; the measured PSF is at geometry.capture.
 MotionEstimate estimate_motion(const std::vector<TrackedFrame>& frames, const Trajectory& commanded,
                                const ExposureWindow& window, const StreamGeometry& geometry,
-                               const MotionEstimateOptions& options = {}, int reinitialisations = 0);
+                               const MotionEstimateOptions& options = {}, int reinitialisations = 0,
+                               const Trajectory* plan = nullptr);  // fit_motion's plan
 
 // The PSF to deblur with: the measured one when the estimate is Ok and the model comparison
 // (MotionFit::comparison) supports the fit over the executed motion; else `baseline` (the

@@ -98,9 +98,13 @@ struct MotionFit {
   double jump_total(double t) const;  // J(t)
 };
 
+// `plan`: the commanded plan when `commanded` is the executed motion (its samples). Whether the
+// frames determine a latency is judged on the plan's velocity: the samples' finite-difference
+// velocity carries the steps' timing (+-1 step per sample), which no frame resolves and which
+// made a constant-speed pass look determined (L anywhere in +-max_latency).
 // Throws InvalidArgument for fewer than options.min_samples samples, non-finite samples, a
 // non-positive max_latency or latency_grid.
 MotionFit fit_motion(const Trajectory& commanded, std::vector<TrackedDisplacement> samples,
-                     const MotionFitOptions& options = {});
+                     const MotionFitOptions& options = {}, const Trajectory* plan = nullptr);
 
 }  // namespace erfinv_stage

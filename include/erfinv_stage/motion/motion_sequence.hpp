@@ -29,7 +29,8 @@ class MotionSequence {
   // Textureless when no frame could be the reference; otherwise estimate_motion.
   MotionEstimate estimate(const Trajectory& commanded, const ExposureWindow& window,
                           const StreamGeometry& geometry,
-                          const MotionEstimateOptions& options = {}) const;
+                          const MotionEstimateOptions& options = {},
+                          const Trajectory* plan = nullptr) const;  // fit_motion's plan
 
  private:
   TrackerOptions options_;

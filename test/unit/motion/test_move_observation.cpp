@@ -3,9 +3,13 @@
 // the expected one as fallback, nothing without a plan or an exposure).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/finite_difference.hpp"
+#include "erfinv_stage/core/sampled_segment.hpp"
 #include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/core/psf_distance.hpp"
 #include "erfinv_stage/motion/move_observation.hpp"
@@ -204,6 +208,70 @@ TEST(MoveObservation, TheExecutedMotionIsTheFitsModelSoAStallIsNoFault) {
   EXPECT_NEAR(r.estimate.fit.scale, 1.0, 1e-3);
   ASSERT_TRUE(r.psf);
   EXPECT_LE(psf_l1_distance(r.psf->psf.kernel, executed_psf.kernel), 0.02) << r.psf->reason;
+}
+
+// The executed motion as the stage driver sends it (timing/executed_motion.cpp): the steps
+// (1/160 mm) at their played times, each up to 100 us late, resampled every 1 ms with the
+// velocity by finite differences. That velocity carries the steps' timing to +-1 step per
+// sample (~12 % here), far below what a frame resolves (5 um of position).
+std::vector<TrajectoryState> played_steps(const Trajectory& plan, double steps_per_mm, int seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> late(0.0, 1e-4);
+  const double x0 = plan.state(plan.t_begin()).x, x1 = plan.state(plan.t_end()).x;
+  std::vector<double> step_t, step_x;
+  for (long k = 1; k <= std::lround((x1 - x0) * steps_per_mm); ++k) {
+    const double x = x0 + k / steps_per_mm;
+    double lo = plan.t_begin(), hi = plan.t_end();  // the plan's crossing of x (monotone)
+    for (int i = 0; i < 60; ++i) (plan.state(0.5 * (lo + hi)).x < x ? lo : hi) = 0.5 * (lo + hi);
+    step_t.push_back(std::max(hi + late(rng), step_t.empty() ? hi : step_t.back() + 1e-9));
+    step_x.push_back(x);
+  }
+  std::vector<double> t, x;
+  std::size_t j = 0;
+  for (double ti : test::times(plan.t_begin(), plan.t_end(), 0.001)) {
+    while (j < step_t.size() && step_t[j] <= ti) ++j;
+    t.push_back(ti);
+    x.push_back(j == 0 ? x0 : step_x[j - 1]);
+  }
+  const std::vector<double> v = finite_difference(t, x), a = finite_difference(t, v);
+  std::vector<TrajectoryState> out;
+  for (std::size_t i = 0; i < t.size(); ++i) out.push_back({t[i], x[i], v[i], a[i]});
+  return out;
+}
+
+// Through a constant-speed exposure (linear) a latency only shifts the motion, which the
+// displacement origin absorbs: it is held, whatever the model's sampled velocity suggests. With
+// the executed samples' own velocity the fit took their step jitter for information and put L
+// anywhere in +-100 ms (the mock: 99 ms, the measured motion 1.2 mm off the carriage).
+TEST(MoveObservation, AnExecutedConstantSpeedPassHoldsTheLatency) {
+  CommandedMove move = lab_move();
+  CaptureRequest r = move.plan->request;
+  r.profile.name = "linear";
+  move.plan = plan_capture(r);
+  const CapturePlan& plan = *move.plan;
+  for (int seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE(seed);
+    const std::vector<TrajectoryState> executed = played_steps(plan.move, 160.0, seed);
+    const Trajectory truth({std::make_shared<SampledSegment>(executed)});
+    double wall = 0;
+    MoveObservation obs(move, options(), wall);
+    obs.set_exposure(plan.exposure_start, plan.exposure_end);
+    obs.set_executed_motion(executed);
+    struct Carriage {
+      const Trajectory& m;
+      double x(double t) const { return m.state(t).x; }
+    } carriage{truth};
+    feed_motion(obs, plan, wall, carriage);
+    const MoveResult res = obs.finish("");
+    ASSERT_TRUE(res.estimate.ok()) << to_string(res.estimate.status) << ": " << res.estimate.reason;
+    const auto& held = res.estimate.unobservable;
+    EXPECT_NE(std::find(held.begin(), held.end(), "latency"), held.end())
+        << "latency " << res.estimate.fit.latency << " s +- " << res.estimate.fit.latency_stderr;
+    double worst = 0;
+    for (std::size_t i = 0; i < res.estimate.t.size(); ++i)
+      worst = std::max(worst, std::abs(res.estimate.x[i] - truth.state(res.estimate.t[i]).x));
+    EXPECT_LT(worst, 0.02) << "the measured motion is off the carriage";
+  }
 }
 
 TEST(MoveObservation, TooFewFramesFallBackToTheExpectedPsf) {
