@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "erfinv_stage/core/errors.hpp"
@@ -271,6 +272,46 @@ TEST(MoveObservation, AnExecutedConstantSpeedPassHoldsTheLatency) {
     for (std::size_t i = 0; i < res.estimate.t.size(); ++i)
       worst = std::max(worst, std::abs(res.estimate.x[i] - truth.state(res.estimate.t[i]).x));
     EXPECT_LT(worst, 0.02) << "the measured motion is off the carriage";
+  }
+}
+
+// 10 steps lost just before the exposure (the drive missed them; the executed motion, which
+// is what the driver played, does not know): through the window the carriage is 0.5 px behind.
+// The PSF used must be no further from the truth than the executed one (psf_choice once saw a
+// measured PSF 28x worse than the plan's for this fault with a second camera).
+TEST(MoveObservation, StepsLostJustBeforeTheExposureDoNotMakeThePsfWorse) {
+  CommandedMove move = lab_move();
+  CaptureRequest req = move.plan->request;
+  req.profile.name = "dwell";
+  move.plan = plan_capture(req);
+  const CapturePlan& plan = *move.plan;
+  const auto psf_of = [&](const auto& m) {
+    std::vector<TrajectoryState> s;
+    for (double t : test::times(plan.move.t_begin(), plan.move.t_end(), 0.001)) s.push_back({t, m.x(t), 0.0, 0.0});
+    return psf_from_samples(s, plan.exposure_start, plan.exposure_end, plan.request.x_eps, kPxPerMm,
+                            180.0, PsfSource::Executed);
+  };
+  const test::FaultyMotion played(plan.move);
+  const Psf executed_psf = psf_of(played);
+  for (const double before : {0.01, 0.03, 0.1}) {
+    SCOPED_TRACE(before);
+    test::FaultyMotion carriage(plan.move);
+    carriage.jump_t = plan.exposure_start - before;
+    carriage.jump = -10.0 / 160.0;
+    const Psf truth = psf_of(carriage);
+    double wall = 0;
+    MoveObservation obs(move, options(), wall);
+    obs.set_exposure(plan.exposure_start, plan.exposure_end);
+    obs.set_executed_psf(executed_psf);
+    obs.set_executed_motion(plan.move.sample(0.001));
+    feed_motion(obs, plan, wall, carriage);
+    const MoveResult r = obs.finish("");
+    ASSERT_TRUE(r.psf);
+    const double used = psf_l1_distance(r.psf->psf.kernel, truth.kernel);
+    const double executed = psf_l1_distance(executed_psf.kernel, truth.kernel);
+    std::printf("lost %.2f s before the window: L1 to the truth: used (%s) %.4f, executed %.4f; %s\n", before,
+                to_string(r.psf->psf.source).c_str(), used, executed, r.psf->reason.c_str());
+    EXPECT_LE(used, executed + 0.01) << r.psf->reason;
   }
 }
 
