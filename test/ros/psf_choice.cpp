@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -153,32 +154,22 @@ class PsfUsed : public ::testing::TestWithParam<std::string> {
     return result ? result->report : CaptureReport();
   }
 
-  // L1(executed PSF, PSF of the mock's ground-truth motion over its true exposure).
-  double l1_executed_vs_truth(const std::string& id) {
+  // L1(the PSF `psfs` sent for the capture, the PSF of the mock's ground-truth motion over its
+  // true exposure); NaN (and a failure) when either is missing.
+  double l1_to_truth(ById<PSF>& psfs, const std::string& id, std::uint8_t source) {
     StageTrajectory truth;
-    PSF executed;
-    if (!truth_->get(id, truth, 10.0) || !executed_->get(id, executed, 10.0)) {
-      ADD_FAILURE() << "no ground truth or executed PSF for " << id;
+    PSF psf;
+    if (!truth_->get(id, truth, 10.0) || !psfs.get(id, psf, 10.0)) {
+      ADD_FAILURE() << "no ground truth or PSF (source " << int(source) << ") for " << id;
       return NAN;
     }
-    EXPECT_EQ(executed.source, PSF::SOURCE_EXECUTED);
+    EXPECT_EQ(psf.source, source);
     const Psf gt = psf_from_samples(truth.t, truth.x, truth.exposure_start, truth.exposure_end,
                                     truth.spec.x_eps, kPxPerMm, kAngle, PsfSource::Executed);
-    return psf_l1_distance(from_msg(executed).kernel, gt.kernel);
+    return psf_l1_distance(from_msg(psf).kernel, gt.kernel);
   }
-
-  // L1(the estimator's measured PSF, the ground truth's), as l1_executed_vs_truth.
-  double l1_measured_vs_truth(const std::string& id) {
-    StageTrajectory truth;
-    PSF measured;
-    if (!truth_->get(id, truth, 10.0) || !measured_psf_->get(id, measured, 10.0)) {
-      ADD_FAILURE() << "no ground truth or measured PSF for " << id;
-      return NAN;
-    }
-    const Psf gt = psf_from_samples(truth.t, truth.x, truth.exposure_start, truth.exposure_end,
-                                    truth.spec.x_eps, kPxPerMm, kAngle, PsfSource::Executed);
-    return psf_l1_distance(from_msg(measured).kernel, gt.kernel);
-  }
+  double l1_executed_vs_truth(const std::string& id) { return l1_to_truth(*executed_, id, PSF::SOURCE_EXECUTED); }
+  double l1_measured_vs_truth(const std::string& id) { return l1_to_truth(*measured_psf_, id, PSF::SOURCE_MEASURED); }
 
   // The estimator's measured motion over the exposure against the mock's ground truth, mm (max
   // |difference|), and the px/mm of its PSF. The tracked pixels are turned into mm at the

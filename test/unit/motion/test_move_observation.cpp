@@ -31,9 +31,14 @@ MoveObservationOptions options() {
   return o;
 }
 
-CommandedMove lab_move() {
+CommandedMove lab_move(const std::string& profile = "erfinv") {
   CommandedMove m;
   m.plan = test::lab_plan();
+  if (profile != m.plan->request.profile.name) {
+    CaptureRequest r = m.plan->request;
+    r.profile.name = profile;
+    m.plan = plan_capture(r);
+  }
   m.x_eps = m.plan->request.x_eps;
   return m;
 }
@@ -245,10 +250,7 @@ std::vector<TrajectoryState> played_steps(const Trajectory& plan, double steps_p
 // the executed samples' own velocity the fit took their step jitter for information and put L
 // anywhere in +-100 ms (the mock: 99 ms, the measured motion 1.2 mm off the carriage).
 TEST(MoveObservation, AnExecutedConstantSpeedPassHoldsTheLatency) {
-  CommandedMove move = lab_move();
-  CaptureRequest r = move.plan->request;
-  r.profile.name = "linear";
-  move.plan = plan_capture(r);
+  const CommandedMove move = lab_move("linear");
   const CapturePlan& plan = *move.plan;
   for (int seed = 1; seed <= 3; ++seed) {
     SCOPED_TRACE(seed);
@@ -280,10 +282,7 @@ TEST(MoveObservation, AnExecutedConstantSpeedPassHoldsTheLatency) {
 // The PSF used must be no further from the truth than the executed one (psf_choice once saw a
 // measured PSF 28x worse than the plan's for this fault with a second camera).
 TEST(MoveObservation, StepsLostJustBeforeTheExposureDoNotMakeThePsfWorse) {
-  CommandedMove move = lab_move();
-  CaptureRequest req = move.plan->request;
-  req.profile.name = "dwell";
-  move.plan = plan_capture(req);
+  const CommandedMove move = lab_move("dwell");
   const CapturePlan& plan = *move.plan;
   const auto psf_of = [&](const auto& m) {
     std::vector<TrajectoryState> s;
