@@ -3,10 +3,12 @@
 // end to publishing) and one tracking-stream frame (target <= 5 ms p99 from its exposure end),
 // p50 / p99 over a capture's frames, split by stage, for the default tracking camera
 // (second_camera, config/tracking_camera.yaml: 640x480 at 16 px/mm) and for a 640x480 ROI of the
-// capture camera (pulse_train); with the noise alone beside the per-pixel
-// std::poisson_distribution it replaced.
+// capture camera (pulse_train). Beside the noise, on the same images, its peers: the previous
+// sampler (exact Boost PTRS draws below a mean of 1000, cv::RNG normals, then quantize) and the
+// per-pixel std::poisson_distribution.
 //   erfinv_bench_render [N=10] [threads=0]
 // The last line is JSON. Timings on a loaded machine are upper bounds (give `uptime`).
+#include <boost/random/poisson_distribution.hpp>
 #include <opencv2/core.hpp>
 
 #include <algorithm>
@@ -14,10 +16,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "erfinv_stage/imaging/camera_model.hpp"
 #include "erfinv_stage/imaging/capture_renderer.hpp"
 #include "erfinv_stage/imaging/scene.hpp"
 
@@ -69,9 +73,39 @@ double std_poisson(double mean, std::mt19937_64& rng) {
   return std::poisson_distribution<long long>(mean)(rng);
 }
 
+// The sampler apply_noise used before its counter-based normals (the peer of the stream's
+// noise): per row, cv::RNG normals in bulk, the normal approximation at means >= 1000 and
+// Boost's PTRS draw (std::mt19937_64) below. Sampled mode only.
+cv::Mat previous_noise(const cv::Mat& b, const NoiseModel& m, std::uint64_t seed) {
+  cv::Mat out = b.clone();
+  cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
+    std::vector<float> z1(out.cols), z2(out.cols);
+    for (int r = rows.start; r < rows.end; ++r) {
+      const std::uint64_t row_seed = derive_seed(seed, r);
+      cv::RNG normals(row_seed);
+      normals.fill(cv::Mat(1, out.cols, CV_32F, z1.data()), cv::RNG::NORMAL, 0, 1);
+      normals.fill(cv::Mat(1, out.cols, CV_32F, z2.data()), cv::RNG::NORMAL, 0, 1);
+      std::optional<std::mt19937_64> rng;
+      float* p = out.ptr<float>(r);
+      for (int c = 0; c < out.cols; ++c) {
+        const double mean = m.lambda * p[c];
+        double count = 0;
+        if (mean >= 1000.0) {
+          count = std::max(0.0, std::nearbyint(mean + std::sqrt(mean) * z1[c]));
+        } else if (mean > 0) {
+          if (!rng) rng.emplace(derive_seed(row_seed, 1));
+          count = static_cast<double>(boost::random::poisson_distribution<long long, double>(mean)(*rng));
+        }
+        p[c] = static_cast<float>(count / m.lambda + m.sigma * z2[c]);
+      }
+    }
+  });
+  return out;
+}
+
 struct StreamFigures {
   std::size_t frames;
-  Stats frame, render, noise, quantize;
+  Stats frame, render, noise, noise_quantize, quantize, previous;
 };
 
 // One capture's stream frames, whole (stream_frame) and stage by stage on the same frames.
@@ -79,8 +113,9 @@ StreamFigures time_stream(const CaptureRenderer& capture, const CaptureRenderSet
                           const SampledMotion& motion, const cv::Mat& scene) {
   const std::vector<double> times = capture.stream_times();
   const int n = static_cast<int>(times.size());
-  StreamFigures f{times.size(), {}, {}, {}, {}};
-  f.frame = time_it(n, [&](int k) { cv::Mat m = capture.stream_frame(k, times[k]); });
+  StreamFigures f{times.size(), {}, {}, {}, {}, {}, {}};
+  cv::Mat buffer;  // the nodelet's path: one reused buffer
+  f.frame = time_it(n, [&](int k) { capture.stream_frame(k, times[k], -1.0, buffer); });
   std::vector<cv::Mat> blurred(n), noisy(n);
   if (s.tracking) {
     const TrackingRenderer tracking(scene, s.camera, *s.tracking, capture.x_ref());
@@ -89,16 +124,20 @@ StreamFigures time_stream(const CaptureRenderer& capture, const CaptureRenderSet
     const ExposureRenderer renderer(scene, s.camera, capture.x_ref());
     f.render = time_it(n, [&](int k) { blurred[k] = renderer.render_short(motion, times[k], s.stream_exposure); });
   }
-  f.noise = time_it(n, [&](int k) { noisy[k] = apply_noise(blurred[k], s.stream_noise, k + 1); });
   const int bits = capture.stream_camera().bit_depth;
+  f.noise = time_it(n, [&](int k) { noisy[k] = apply_noise(blurred[k], s.stream_noise, k + 1); });
   f.quantize = time_it(n, [&](int k) { cv::Mat q = quantize(noisy[k], bits); });
+  f.noise_quantize = time_it(n, [&](int k) { apply_noise_quantized(blurred[k], s.stream_noise, k + 1, bits, buffer); });
+  f.previous = time_it(n, [&](int k) { cv::Mat q = quantize(previous_noise(blurred[k], s.stream_noise, k + 1), bits); });
   return f;
 }
 
 void print_stream(const char* name, const StreamFigures& f) {
   std::printf("stream frame %s (%zu frames): p50 %.2f ms, p99 %.2f ms (target 5); stages p50: "
-              "blur+view %.2f, noise %.2f, quantize %.2f ms\n",
-              name, f.frames, f.frame.p50, f.frame.p99, f.render.p50, f.noise.p50, f.quantize.p50);
+              "blur+view %.2f, noise %.2f, quantize %.2f, noise+quantize in one pass %.2f ms "
+              "(previous sampler + quantize: %.2f ms)\n",
+              name, f.frames, f.frame.p50, f.frame.p99, f.render.p50, f.noise.p50, f.quantize.p50,
+              f.noise_quantize.p50, f.previous.p50);
 }
 
 }  // namespace
@@ -132,18 +171,21 @@ int main(int argc, char** argv) {
   const cv::Mat b = full.latent();
   const Stats noise = time_it(n, [&](int i) { cv::Mat e = apply_noise(b, s.noise, i); });
   const Stats noise_std = time_it(n, [&](int i) { cv::Mat e = peer_poisson(b, s.noise.lambda, i, std_poisson); });
+  const Stats noise_previous = time_it(n, [&](int i) { cv::Mat e = previous_noise(b, s.noise, i); });
   std::printf("long exposure 1936x1216 (render + noise + quantize): p50 %.1f ms, max %.1f ms (target 150)\n",
               exposure.p50, exposure.max);
   print_stream("640x480 tracking camera (second_camera)", tf);
   print_stream("640x480 capture-camera ROI (pulse_train)", pf);
-  std::printf("noise 1936x1216: %.1f ms p50 (std::poisson_distribution per pixel: %.1f ms)\n",
-              noise.p50, noise_std.p50);
+  std::printf("noise 1936x1216: %.1f ms p50 (previous sampler: %.1f ms; std::poisson_distribution "
+              "per pixel, shot noise only: %.1f ms)\n", noise.p50, noise_previous.p50, noise_std.p50);
   std::printf("{\"sensor\":\"1936x1216\",\"threads\":%d,\"exposure_p50_ms\":%.2f,"
               "\"stream_640x480_p50_ms\":%.3f,\"stream_640x480_p99_ms\":%.3f,"
-              "\"stream_stages_p50_ms\":{\"blur_view\":%.3f,\"noise\":%.3f,\"quantize\":%.3f},"
+              "\"stream_stages_p50_ms\":{\"blur_view\":%.3f,\"noise\":%.3f,\"quantize\":%.3f,"
+              "\"noise_quantize\":%.3f,\"previous_noise_quantize\":%.3f},"
               "\"pulse_train_640x480_p50_ms\":%.3f,\"pulse_train_640x480_p99_ms\":%.3f,"
-              "\"noise_p50_ms\":%.2f,\"noise_std_poisson_p50_ms\":%.2f}\n",
+              "\"noise_p50_ms\":%.2f,\"noise_previous_p50_ms\":%.2f,\"noise_std_poisson_p50_ms\":%.2f}\n",
               cv::getNumThreads(), exposure.p50, tf.frame.p50, tf.frame.p99, tf.render.p50,
-              tf.noise.p50, tf.quantize.p50, pf.frame.p50, pf.frame.p99, noise.p50, noise_std.p50);
+              tf.noise.p50, tf.quantize.p50, tf.noise_quantize.p50, tf.previous.p50, pf.frame.p50,
+              pf.frame.p99, noise.p50, noise_previous.p50, noise_std.p50);
   return 0;
 }

@@ -5,6 +5,7 @@
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/resource_limits.hpp"
+#include "quantize_row.hpp"
 
 namespace erfinv_stage {
 
@@ -83,14 +84,7 @@ void quantize(const cv::Mat& image, int bit_depth, cv::Mat& out) {
   out.create(image.size(), CV_32FC1);
   // Saturation and clipping (inf included), then the nearest level: one pass, in place allowed.
   cv::parallel_for_(cv::Range(0, image.rows), [&](const cv::Range& rows) {
-    for (int r = rows.start; r < rows.end; ++r) {
-      const float* in = image.ptr<float>(r);
-      float* o = out.ptr<float>(r);
-      for (int c = 0; c < image.cols; ++c) {
-        const double v = std::min(std::max(in[c], 0.0f), 1.0f);
-        o[c] = static_cast<float>(std::nearbyint(v * levels) / levels);
-      }
-    }
+    for (int r = rows.start; r < rows.end; ++r) quantize_row(image.ptr<float>(r), out.ptr<float>(r), image.cols, levels);
   });
 }
 

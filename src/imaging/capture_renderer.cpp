@@ -117,16 +117,16 @@ void CaptureRenderer::stream_frame(std::size_t k, double t, double exposure, cv:
     tracking_->render_short(motion_, t, e, out);
   else
     renderer_.render_short(motion_, t, e, out);
-  apply_noise(out, s_.stream_noise, derive_seed(seed_, k + 1), out);
-  quantize(out, stream_camera().bit_depth, out);
+  apply_noise_quantized(out, s_.stream_noise, derive_seed(seed_, k + 1), stream_camera().bit_depth, out);
 }
 
 cv::Mat CaptureRenderer::exposure() const {
-  const cv::Mat blurred =
+  cv::Mat blurred =
       s_.render_mode == RenderMode::Fast
           ? renderer_.render_fast(motion_, t_begin_, t_end_, span_.x_ref)
           : renderer_.render_reference(motion_, t_begin_, t_end_, s_.reference_max_step_px);
-  return quantize(apply_noise(blurred, s_.noise, derive_seed(seed_, 0)), s_.camera.bit_depth);
+  apply_noise_quantized(blurred, s_.noise, derive_seed(seed_, 0), s_.camera.bit_depth, blurred);
+  return blurred;
 }
 
 cv::Mat CaptureRenderer::latent() const { return renderer_.view(span_.x_ref); }

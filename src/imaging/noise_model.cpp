@@ -1,6 +1,7 @@
 #include "erfinv_stage/imaging/noise_model.hpp"
 
 #include <boost/random/poisson_distribution.hpp>
+#include <opencv2/core/hal/hal.hpp>
 
 #include <algorithm>
 #include <limits>
@@ -10,6 +11,8 @@
 
 #include "erfinv_stage/core/enum_names.hpp"
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/imaging/camera_model.hpp"
+#include "quantize_row.hpp"
 
 namespace erfinv_stage {
 
@@ -30,27 +33,59 @@ void NoiseModel::validate() const {
   if (std::isinf(alpha)) throw InvalidArgument("noise alpha", alpha, "must be finite or NaN (drawn)");
 }
 
-std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) {
-  // SplitMix64 (Steele, Lea, Flood 2014) of the pair.
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (index + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
+namespace {
+// The normal branch's variance correction: the (z^2 - 1) / 6 skewness term adds 1/18 and the
+// rounding 1/12 to the variance, so the linear term's scale is sqrt(mean - 5/36).
+constexpr double kCountVarianceCorrection = 5.0 / 36.0;
+
+// The normal branch of poisson_count, branch-free (callers' loops vectorise it). The rounding is
+// exact below 2^51 electrons.
+inline double normal_count(double mean, double z) {
+  const double s = std::sqrt(std::max(mean - kCountVarianceCorrection, 0.0));
+  return std::max(0.0, round_to_integer(mean + s * z + (z * z - 1.0) * (1.0 / 6.0)));
 }
 
-namespace {
-// poisson_count without the exact branch: 0, or the normal approximation at or above
-// kPoissonNormalMinMean. False when the mean needs the exact draw.
-bool approximate_count(double mean, double z, double* count) {
-  if (!(mean > 0)) return *count = 0.0, true;
-  if (mean >= kPoissonNormalMinMean) return *count = std::max(0.0, std::nearbyint(mean + std::sqrt(mean) * z)), true;
-  return false;
+// Where the normal branch does not hold: below its threshold, NaN, or infinite.
+inline bool needs_exact_count(double mean) { return !(mean >= kPoissonNormalMinMean) || std::isinf(mean); }
+
+constexpr int kBlockPixels = 4096;  // normals drawn per OpenCV call (amortises its set-up)
+
+// Standard normals z1, z2 for every pixel of rows [r0, r1) (cols each): pixel (r, c) takes the
+// 64 bits of derive_seed(derive_seed(seed, r), c), two 32-bit uniforms, through Box-Muller
+// (OpenCV's vectorised log and polarToCart). u1 is in (0, 1]: its smallest value 2^-33 bounds
+// |z| at 6.8 (probability 1e-11 beyond).
+void standard_normals(std::uint64_t seed, int r0, int r1, int cols, float* z1, float* z2) {
+  const int n = (r1 - r0) * cols;
+  std::vector<float> radius(n), angle(n);
+  for (int r = r0; r < r1; ++r) {
+    const std::uint64_t row_seed = derive_seed(seed, static_cast<std::uint64_t>(r));
+    float* u1 = radius.data() + (r - r0) * cols;
+    float* u2 = angle.data() + (r - r0) * cols;
+    for (int c = 0; c < cols; ++c) {
+      const std::uint64_t h = derive_seed(row_seed, static_cast<std::uint64_t>(c));
+      u1[c] = (static_cast<float>(static_cast<std::uint32_t>(h >> 32)) + 0.5f) * 0x1p-32f;
+      u2[c] = static_cast<float>(static_cast<std::uint32_t>(h)) * 0x1p-32f;
+    }
+  }
+  cv::hal::log32f(radius.data(), radius.data(), n);
+  constexpr float kTwoPi = static_cast<float>(2 * M_PI);
+  for (int i = 0; i < n; ++i) {
+    radius[i] = std::sqrt(std::max(-2.0f * radius[i], 0.0f));  // log(1) may round above 0
+    angle[i] *= kTwoPi;
+  }
+  cv::Mat x(1, n, CV_32F, z1), y(1, n, CV_32F, z2);
+  cv::polarToCart(cv::Mat(1, n, CV_32F, radius.data()), cv::Mat(1, n, CV_32F, angle.data()), x, y);
 }
+
+// The exact counts of one row come from std::mt19937_64 seeded with this index of the row's
+// stream (no pixel's: pixels use 0 .. cols - 1).
+constexpr std::uint64_t kExactStreamIndex = ~0ull;
 }  // namespace
 
 double poisson_count(double mean, double z, std::mt19937_64& rng) {
-  double count;
-  if (approximate_count(mean, z, &count)) return count;
+  if (!(mean > 0)) return 0.0;
+  if (std::isinf(mean)) return mean;
+  if (mean >= kPoissonNormalMinMean) return normal_count(mean, z);
   return static_cast<double>(boost::random::poisson_distribution<long long, double>(mean)(rng));
 }
 
@@ -60,7 +95,8 @@ cv::Mat apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint6
   return out;
 }
 
-void apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed, cv::Mat& out) {
+namespace {
+void check_expected(const cv::Mat& expected, const NoiseModel& model) {
   model.validate();
   if (expected.empty()) throw InvalidArgument("expected image size", 0, "must not be empty");
   if (expected.type() != CV_32FC1)
@@ -72,52 +108,77 @@ void apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t
     throw InvalidArgument("expected image value", lo < 0 ? lo : hi,
                           "must be finite and >= 0 (a photo-electron intensity)");
   }
-  if (out.data != expected.data) expected.copyTo(out);  // reuses out's buffer when it fits
-  if (model.is_noiseless()) return;
+}
 
+// Noise (and, for levels > 0, quantization to `levels` steps) of a checked `expected` into
+// `out`, which has its size and type (it may be `expected`).
+void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed, double levels,
+                cv::Mat& out) {
   const double lambda = model.lambda, sigma = model.sigma;
   const bool alpha_mode = model.mode == NoiseMode::AlphaSampling;
   const bool fixed_alpha = alpha_mode && !std::isnan(model.alpha);
-  // Per row: standard normals in bulk from cv::RNG (its vectorised fill is ~5 ns a value,
-  // std::normal_distribution ~30), and std::mt19937_64 for the exact Poisson draws (Boost's
-  // PTRS sampler: ~50 ns a draw against ~230 for std::poisson_distribution, whose set-up per
-  // mean dominates when every pixel has its own mean), seeded only for a row that needs one
-  // (its 2.5 KB state costs ~2 us to seed).
   const bool shot_normals = alpha_mode ? !fixed_alpha : lambda > 0;
   const bool read_normals = !alpha_mode && sigma > 0;
+  const int cols = out.cols;
+  const int block_rows = std::max(1, kBlockPixels / cols);
+  const double stripes = std::max(1.0, std::ceil(double(out.rows) / block_rows));
   cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
-    std::vector<float> z1(shot_normals ? out.cols : 0), z2(read_normals ? out.cols : 0);
-    std::optional<std::mt19937_64> rng;
-    for (int r = rows.start; r < rows.end; ++r) {
-      const std::uint64_t row_seed = derive_seed(seed, static_cast<std::uint64_t>(r));
-      cv::RNG normals(row_seed);
-      if (shot_normals) normals.fill(cv::Mat(1, out.cols, CV_32F, z1.data()), cv::RNG::NORMAL, 0, 1);
-      if (read_normals) normals.fill(cv::Mat(1, out.cols, CV_32F, z2.data()), cv::RNG::NORMAL, 0, 1);
-      rng.reset();
-      float* row = out.ptr<float>(r);
-      for (int c = 0; c < out.cols; ++c) {
-        const double b = row[c];
-        double v;
+    std::vector<float> z1(shot_normals || read_normals ? block_rows * cols : 0), z2(z1.size());
+    std::vector<double> v(cols);
+    for (int r0 = rows.start; r0 < rows.end; r0 += block_rows) {
+      const int r1 = std::min(rows.end, r0 + block_rows);
+      if (!z1.empty()) standard_normals(seed, r0, r1, cols, z1.data(), z2.data());
+      for (int r = r0; r < r1; ++r) {
+        const float* b = expected.ptr<float>(r);
+        const float* zs = z1.data() + (r - r0) * cols;
+        const float* zr = z2.data() + (r - r0) * cols;
         if (alpha_mode) {
-          const double variance = (lambda > 0 ? b / lambda : 0.0) + sigma * sigma;  // eq. 5-7
-          const double alpha = fixed_alpha ? model.alpha : z1[c];
-          v = b + alpha * std::sqrt(variance);
-        } else {
-          v = b;
-          if (lambda > 0) {
-            double count;
-            if (!approximate_count(lambda * b, z1[c], &count)) {
-              if (!rng) rng.emplace(derive_seed(row_seed, 1));
-              count = poisson_count(lambda * b, z1[c], *rng);
-            }
-            v = count / lambda;
+          const double shot = lambda > 0 ? 1.0 / lambda : 0.0, read = sigma * sigma;
+          for (int c = 0; c < cols; ++c) {
+            const double variance = b[c] * shot + read;  // eq. 5-7
+            v[c] = b[c] + (fixed_alpha ? model.alpha : zs[c]) * std::sqrt(variance);
           }
-          if (sigma > 0) v += sigma * z2[c];
+        } else if (lambda > 0) {
+          for (int c = 0; c < cols; ++c) v[c] = normal_count(lambda * b[c], zs[c]);
+          std::optional<std::mt19937_64> rng;  // seeded only for a row that needs it (~2 us)
+          for (int c = 0; c < cols; ++c) {
+            const double mean = lambda * b[c];
+            if (!needs_exact_count(mean)) continue;
+            if (!rng) rng.emplace(derive_seed(derive_seed(seed, static_cast<std::uint64_t>(r)), kExactStreamIndex));
+            v[c] = poisson_count(mean, 0.0, *rng);
+          }
+          for (int c = 0; c < cols; ++c) v[c] /= lambda;
+        } else {
+          for (int c = 0; c < cols; ++c) v[c] = b[c];
         }
-        row[c] = static_cast<float>(v);
+        if (read_normals)
+          for (int c = 0; c < cols; ++c) v[c] += sigma * zr[c];
+        float* o = out.ptr<float>(r);
+        for (int c = 0; c < cols; ++c) o[c] = static_cast<float>(v[c]);
+        if (levels > 0) quantize_row(o, o, cols, levels);
       }
     }
-  });
+  }, stripes);
+}
+}  // namespace
+
+void apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed, cv::Mat& out) {
+  check_expected(expected, model);
+  if (model.is_noiseless()) {
+    if (out.data != expected.data) expected.copyTo(out);
+    return;
+  }
+  out.create(expected.size(), CV_32FC1);  // reuses out's buffer when it fits
+  noise_into(expected, model, seed, 0.0, out);
+}
+
+void apply_noise_quantized(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed,
+                           int bit_depth, cv::Mat& out) {
+  const double levels = max_digital_number(bit_depth);
+  check_expected(expected, model);
+  if (model.is_noiseless()) return quantize(expected, bit_depth, out);
+  out.create(expected.size(), CV_32FC1);
+  noise_into(expected, model, seed, levels, out);
 }
 
 }  // namespace erfinv_stage

@@ -7,8 +7,9 @@
 //   AlphaSampling  the paper's eq. 5, I* = E[B] + alpha sqrt(V[B] + sigma^2), V[B] = B / lambda:
 //                  alpha ~ N(0,1) per pixel (a Gaussian approximation of the same noise), or one
 //                  fixed alpha for the whole image (|alpha| = 1 is the paper's worst case).
-// Deterministic: the same (image, model, seed) gives the same noise, whatever the thread count
-// (every image row has its own generator, seeded from (seed, row)).
+// Deterministic: the same (image, model, seed) gives the same noise, whatever the thread count:
+// pixel (row, col)'s normals come from a counter-based draw of (seed, row, col), and the exact
+// counts of a row from a generator seeded from (seed, row).
 // The result is not clipped: the camera's quantize() saturates it.
 #pragma once
 
@@ -45,15 +46,28 @@ cv::Mat apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint6
 void apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed, cv::Mat& out);
 
 // Photo-electron counts at or above this mean are drawn from the normal approximation of the
-// Poisson law, round(mean + sqrt(mean) z) (clamped at 0), below it exactly: the largest CDF
-// difference is 0.0021 at mean 1000, falling as 1/sqrt(mean) (docs/MATH.md, shot noise sampling).
-constexpr double kPoissonNormalMinMean = 1000.0;
-// One count of Poisson(mean): `z` is the standard normal used above kPoissonNormalMinMean,
-// `rng` draws the exact count below it. 0 for mean <= 0.
+// Poisson law with its skewness (Cornish-Fisher) and a continuity correction,
+// max(0, round(mean + sqrt(mean - 5/36) z + (z^2 - 1) / 6)), below it exactly: at mean 30 its
+// CDF is within 3e-4 of the Poisson CDF, its mean and variance within 1e-4 and 1e-5 relative,
+// its skewness within 0.6 %, all falling with the mean (docs/MATH.md, shot noise sampling).
+constexpr double kPoissonNormalMinMean = 30.0;
+// One count of Poisson(mean): `z` is the standard normal used at or above kPoissonNormalMinMean,
+// `rng` draws the exact count below it. 0 for mean <= 0 (and for NaN); +inf for +inf.
 double poisson_count(double mean, double z, std::mt19937_64& rng);
 
-// A seed for one image of a series (e.g. frame k of a capture): mixes the two with SplitMix64
-// so that neighbouring indices give unrelated streams.
-std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index);
+// apply_noise, then the camera's quantize(.., bit_depth), in one pass: the same bits as
+// quantize(apply_noise(expected, model, seed), bit_depth). `out` may be `expected`.
+void apply_noise_quantized(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed,
+                           int bit_depth, cv::Mat& out);
+
+// A seed for one image of a series (e.g. frame k of a capture), or one pixel's counter-based
+// draw within a row: SplitMix64 (Steele, Lea, Flood 2014) output `index` of the stream seeded
+// with `seed`, so neighbouring indices give unrelated values.
+inline std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (index + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
 
 }  // namespace erfinv_stage

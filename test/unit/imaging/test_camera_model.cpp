@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -76,6 +77,21 @@ TEST(Quantize, ErrorIsAtMostHalfAStepAndValuesAreOnTheGrid) {
     // The number of distinct values is the number of levels the ramp crosses.
     std::set<float> distinct(q.begin<float>(), q.end<float>());
     EXPECT_EQ(distinct.size(), std::min<std::size_t>(levels + 1, ramp.cols)) << bits;
+  }
+}
+
+// The vectorised rounding is std::nearbyint's (ties to even) bit for bit, ties included.
+TEST(Quantize, RoundsAsNearbyint) {
+  cv::Mat img(1, 100000, CV_32FC1);
+  cv::randu(img, -0.1, 1.1);
+  for (int i = 0; i < 4096; ++i) img.at<float>(i) = static_cast<float>((i + 0.5) / 4095.0);  // near ties
+  for (int bits : {8, 12, 16}) {
+    const double levels = max_digital_number(bits);
+    const cv::Mat q = quantize(img, bits);
+    for (int i = 0; i < img.cols; ++i) {
+      const double v = std::min(std::max(img.at<float>(i), 0.0f), 1.0f);
+      ASSERT_EQ(q.at<float>(i), static_cast<float>(std::nearbyint(v * levels) / levels)) << bits << " " << i;
+    }
   }
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/imaging/camera_model.hpp"
 #include "erfinv_stage/imaging/noise_model.hpp"
 
 using namespace erfinv_stage;
@@ -61,9 +62,11 @@ TEST(NoiseModel, ShotNoiseHasMeanBAndVarianceBOverLambda) {
 TEST(NoiseModel, ShotNoiseIsPoissonCountsOverLambda) {
   NoiseModel m;
   m.lambda = 20;
-  cv::Mat out = apply_noise(flat(0.3), m, 3);
-  for (auto it = out.begin<float>(); it != out.end<float>(); ++it)
-    ASSERT_NEAR(*it * 20.0, std::round(*it * 20.0), 1e-4);  // whole photo-electrons
+  for (double b : {0.3, 4.0}) {  // means 6 (exact branch) and 80 (normal branch)
+    cv::Mat out = apply_noise(flat(b), m, 3);
+    for (auto it = out.begin<float>(); it != out.end<float>(); ++it)
+      ASSERT_NEAR(*it * 20.0, std::round(*it * 20.0), 1e-4) << b;  // whole photo-electrons
+  }
 }
 
 TEST(NoiseModel, ReadNoiseHasVarianceSigmaSquared) {
@@ -152,16 +155,20 @@ TEST(NoiseModel, RejectsBadParametersAndImages) {
 
 // The sampler's two branches: the exact draw below kPoissonNormalMinMean (its counts follow the
 // Poisson pmf: a chi-squared goodness-of-fit at mean 5), and at or above it exactly the
-// normal approximation round(mean + sqrt(mean) z), clamped at 0, that docs/MATH.md bounds.
+// normal approximation with skewness, round(mean + sqrt(mean - 5/36) z + (z^2 - 1) / 6),
+// clamped at 0, that docs/MATH.md bounds.
 TEST(NoiseModel, PoissonCountIsExactBelowTheThresholdAndNormalAbove) {
   std::mt19937_64 rng(3);
   EXPECT_EQ(poisson_count(0.0, 1.0, rng), 0.0);
   EXPECT_EQ(poisson_count(-1.0, 1.0, rng), 0.0);
+  EXPECT_EQ(poisson_count(NAN, 1.0, rng), 0.0);
+  EXPECT_EQ(poisson_count(INFINITY, -1.0, rng), INFINITY);  // saturates, not NaN
   for (double mean : {kPoissonNormalMinMean, 2500.0, 1e6})
-    for (double z : {-2.5, -0.3, 0.0, 0.7, 3.0})
-      EXPECT_EQ(poisson_count(mean, z, rng), std::nearbyint(mean + std::sqrt(mean) * z))
+    for (double z : {-2.5, -0.3, 0.0, 0.7, 3.0, 6.5})
+      EXPECT_EQ(poisson_count(mean, z, rng),
+                std::nearbyint(mean + std::sqrt(mean - 5.0 / 36) * z + (z * z - 1) / 6))
           << mean << " " << z;
-  EXPECT_EQ(poisson_count(kPoissonNormalMinMean, -1e3, rng), 0.0);  // clamped
+  EXPECT_EQ(poisson_count(kPoissonNormalMinMean, -8.0, rng), 0.0);  // clamped
   // Below: z is not used (the same z gives different counts) and the counts fit the pmf.
   const double mean = 5.0;
   const int n = 200000;
@@ -182,50 +189,138 @@ TEST(NoiseModel, PoissonCountIsExactBelowTheThresholdAndNormalAbove) {
   EXPECT_LT(chi2, boost::math::quantile(dist, 1 - kLevel)) << "counts do not fit Poisson(5)";
 }
 
+namespace {
+// Chi-squared goodness-of-fit of integer `counts` against the Poisson(mean) pmf over the bins
+// holding >= 20 expected counts plus the two tails, and their mean within its normal bound,
+// each at kLevel.
+void expect_poisson(const std::vector<double>& counts, double mean) {
+  const double n = counts.size();
+  const auto pmf = [&](double k) { return std::exp(-mean + k * std::log(mean) - std::lgamma(k + 1.0)); };
+  // Bins: k < lo (one tail), lo .. hi one each, k > hi (the other tail).
+  int lo = static_cast<int>(mean), hi = lo;
+  while (lo > 0 && n * pmf(lo - 1) >= 20) --lo;
+  while (n * pmf(hi + 1) >= 20) ++hi;
+  std::vector<double> observed(hi - lo + 3, 0.0), expected(hi - lo + 3, 0.0);
+  for (double c : counts) observed[c < lo ? 0 : c > hi ? hi - lo + 2 : static_cast<int>(c) - lo + 1] += 1;
+  double inside = 0;
+  for (int k = lo; k <= hi; ++k) inside += expected[k - lo + 1] = n * pmf(k);
+  double below = 0;
+  for (int k = 0; k < lo; ++k) below += n * pmf(k);
+  expected[0] = below;
+  expected.back() = n - inside - below;
+  double chi2 = 0;
+  int bins = 0;
+  for (std::size_t b = 0; b < observed.size(); ++b) {
+    if (expected[b] < 1e-9) {
+      EXPECT_EQ(observed[b], 0.0) << "mean " << mean << ": counts where the pmf has none";
+      continue;
+    }
+    chi2 += (observed[b] - expected[b]) * (observed[b] - expected[b]) / expected[b];
+    ++bins;
+  }
+  boost::math::chi_squared dist(bins - 1);
+  EXPECT_LT(chi2, boost::math::quantile(dist, 1 - kLevel)) << "counts do not fit Poisson(" << mean << ")";
+  double sum = 0;
+  for (double c : counts) sum += c;
+  const double z = boost::math::quantile(boost::math::normal(), 1 - kLevel / 2);
+  EXPECT_NEAR(sum / n, mean, z * std::sqrt(mean / n)) << "mean " << mean;
+}
+}  // namespace
+
 // The exact draws below kPoissonNormalMinMean must follow the Poisson pmf wherever a mean falls:
-// below 1, small, medium, and just under the threshold (the stream's lambda 2000 puts every
-// pixel below B = 0.5 there). A
-// chi-squared goodness-of-fit over the bins holding >= 20 expected counts plus the two tails, and
-// the sample mean within its normal bound, each at a 1e-6 level, 200000 draws per mean.
+// below 1, small, and just under the threshold. 200000 draws per mean.
 TEST(NoiseModel, ExactBranchFollowsThePoissonPmfAtEveryMean) {
   std::mt19937_64 rng(11);
-  const int n = 200000;
-  for (double mean : {0.3, 5.0, 37.5, 612.4, 999.9}) {
-    std::vector<double> counts(n);
+  for (double mean : {0.3, 5.0, 12.5, 29.9}) {
+    std::vector<double> counts(200000);
     for (double& c : counts) {
       c = poisson_count(mean, 0.0, rng);
       ASSERT_EQ(c, std::round(c));
     }
-    const auto pmf = [&](double k) { return std::exp(-mean + k * std::log(mean) - std::lgamma(k + 1.0)); };
-    // Bins: k < lo (one tail), lo .. hi one each, k > hi (the other tail).
-    int lo = static_cast<int>(mean), hi = lo;
-    while (lo > 0 && n * pmf(lo - 1) >= 20) --lo;
-    while (n * pmf(hi + 1) >= 20) ++hi;
-    std::vector<double> observed(hi - lo + 3, 0.0), expected(hi - lo + 3, 0.0);
-    for (double c : counts) observed[c < lo ? 0 : c > hi ? hi - lo + 2 : static_cast<int>(c) - lo + 1] += 1;
-    double inside = 0;
-    for (int k = lo; k <= hi; ++k) inside += expected[k - lo + 1] = n * pmf(k);
-    double below = 0;
-    for (int k = 0; k < lo; ++k) below += n * pmf(k);
-    expected[0] = below;
-    expected.back() = n - inside - below;
-    double chi2 = 0;
-    int bins = 0;
-    for (std::size_t b = 0; b < observed.size(); ++b) {
-      if (expected[b] < 1e-9) {
-        EXPECT_EQ(observed[b], 0.0) << "mean " << mean << ": counts where the pmf has none";
-        continue;
-      }
-      chi2 += (observed[b] - expected[b]) * (observed[b] - expected[b]) / expected[b];
-      ++bins;
-    }
-    boost::math::chi_squared dist(bins - 1);
-    EXPECT_LT(chi2, boost::math::quantile(dist, 1 - kLevel)) << "counts do not fit Poisson(" << mean << ")";
-    double sum = 0;
-    for (double c : counts) sum += c;
-    const double z = boost::math::quantile(boost::math::normal(), 1 - kLevel / 2);
-    EXPECT_NEAR(sum / n, mean, z * std::sqrt(mean / n)) << "mean " << mean;
+    expect_poisson(counts, mean);
   }
+}
+
+// The normal branch at and above its threshold, fed standard normals, fits the Poisson pmf just
+// as well at 200000 draws (the plain rounded normal, without the skewness term, does not at
+// mean 30: its CDF is off by 0.012 there).
+TEST(NoiseModel, NormalBranchFollowsThePoissonPmfFromTheThreshold) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  for (double mean : {kPoissonNormalMinMean, 45.3, 612.4, 2000.0}) {
+    std::vector<double> counts(200000);
+    for (double& c : counts) {
+      c = poisson_count(mean, normal(rng), rng);
+      ASSERT_EQ(c, std::round(c));
+    }
+    expect_poisson(counts, mean);
+  }
+}
+
+// Through apply_noise on flat images across the branch boundary (means 29 and 31, and above):
+// the mean B, the variance B / lambda, and the Poisson skewness 1 / sqrt(lambda B) of the
+// counts (its sample standard error sqrt(6 / n)), at kLevel.
+TEST(NoiseModel, ShotNoiseMomentsAcrossTheApproximationBoundary) {
+  const double z = boost::math::quantile(boost::math::normal(), 1 - kLevel / 2);
+  for (double mean : {kPoissonNormalMinMean - 1, kPoissonNormalMinMean + 1, 100.0, 1500.0}) {
+    NoiseModel m;
+    m.lambda = 2000;  // the stream's
+    const double b = mean / m.lambda;
+    const cv::Mat out = apply_noise(flat(b), m, 9);
+    expect_mean_and_variance(out, b, b / m.lambda, "shot across the boundary");
+    double m3 = 0, m2 = 0;
+    for (auto it = out.begin<float>(); it != out.end<float>(); ++it) {
+      const double d = *it - b;
+      m2 += d * d, m3 += d * d * d;
+    }
+    const double n = out.total(), skew = (m3 / n) / std::pow(m2 / n, 1.5);
+    EXPECT_NEAR(skew, 1 / std::sqrt(mean), z * std::sqrt(6 / n)) << "skewness at mean " << mean;
+  }
+}
+
+// Counter-based: pixel (row, col)'s noise depends only on (seed, row, col), not on the image's
+// height, the thread count or the row blocks the normals are drawn in.
+TEST(NoiseModel, NoiseOfAPixelDependsOnlyOnSeedRowAndColumn) {
+  NoiseModel m;
+  m.lambda = 2000;
+  m.sigma = 0.004;
+  cv::Mat b(300, 80, CV_32FC1);
+  cv::randu(b, 0.0, 1.0);  // both branches
+  const cv::Mat whole = apply_noise(b, m, 21);
+  EXPECT_EQ(cv::norm(apply_noise(b.rowRange(0, 7), m, 21), whole.rowRange(0, 7), cv::NORM_INF), 0.0);
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const cv::Mat one = apply_noise(b, m, 21);
+  cv::setNumThreads(threads);
+  EXPECT_EQ(cv::norm(one, whole, cv::NORM_INF), 0.0);
+}
+
+// One pass of noise and quantization gives the bits of the two passes, in place or not.
+TEST(NoiseModel, NoiseQuantizedInOnePassIsQuantizeOfNoise) {
+  cv::Mat b(64, 90, CV_32FC1);
+  cv::randu(b, 0.0, 1.05);  // saturating pixels too
+  for (NoiseMode mode : {NoiseMode::Sampled, NoiseMode::AlphaSampling})
+    for (int bits : {8, 12, 16}) {
+      NoiseModel m;
+      m.lambda = 2000;
+      m.sigma = 0.004;
+      m.mode = mode;
+      const cv::Mat expected = quantize(apply_noise(b, m, 4), bits);
+      cv::Mat out;
+      apply_noise_quantized(b, m, 4, bits, out);
+      EXPECT_EQ(cv::norm(out, expected, cv::NORM_INF), 0.0) << bits;
+      cv::Mat in_place = b.clone();
+      apply_noise_quantized(in_place, m, 4, bits, in_place);
+      EXPECT_EQ(cv::norm(in_place, expected, cv::NORM_INF), 0.0) << bits;
+    }
+  NoiseModel none;
+  cv::Mat out;
+  apply_noise_quantized(b, none, 4, 8, out);
+  EXPECT_EQ(cv::norm(out, quantize(b, 8), cv::NORM_INF), 0.0);
+  EXPECT_THROW(apply_noise_quantized(b, none, 4, 10, out), InvalidArgument);
+  NoiseModel bad;
+  bad.lambda = -1;
+  EXPECT_THROW(apply_noise_quantized(b, bad, 4, 8, out), InvalidArgument);
 }
 
 // Noise into a reused buffer (the frame stream's path, in place) is the same draw as into a new one.
