@@ -120,6 +120,11 @@ erfinv_component(timing DEPS erfinv_stage_core PkgConfig::GPIOD Threads::Threads
 target_include_directories(erfinv_stage_timing PRIVATE ${LINUXCNC_INCLUDE_DIR}/linuxcnc)
 erfinv_component(deconvolution DEPS erfinv_stage_core ${ERFINV_OPENCV_LIBS} Threads::Threads)
 erfinv_component(imaging DEPS erfinv_stage_core ${ERFINV_OPENCV_LIBS})
+# The noise and quantization row loops: vectorised (GCC's -O2 cost model leaves loops with a
+# remainder scalar; sqrt needs no errno and a clamp no FP traps to vectorise; neither changes a
+# result) and without FMA contraction, so that every target clone gives the same bits.
+set_source_files_properties(src/imaging/noise_model.cpp src/imaging/camera_model.cpp
+  PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${ERFINV_OPENCV_LIBS})
 target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
 # GenICam cameras through Aravis: opening, configuration, stream, stamps (ROS-free).

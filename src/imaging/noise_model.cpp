@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <optional>
 #include <random>
 #include <vector>
 
@@ -48,33 +47,98 @@ inline double normal_count(double mean, double z) {
 // Where the normal branch does not hold: below its threshold, NaN, or infinite.
 inline bool needs_exact_count(double mean) { return !(mean >= kPoissonNormalMinMean) || std::isinf(mean); }
 
-constexpr int kBlockPixels = 4096;  // normals drawn per OpenCV call (amortises its set-up)
+constexpr int kBlockPixels = 4096;  // normals drawn per log32f call (amortises its set-up)
+
+// The row loops below are compiled for AVX-512 and AVX2 as well (picked at load time) and, with
+// -ffp-contract=off on this file (CMakeLists.txt), give the same bits in every clone.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define ERFINV_ROW_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define ERFINV_ROW_CLONES
+#endif
+
+// Pixel c's Box-Muller inputs from the 64 bits of derive_seed(row_seed, c): the high 32 give
+// u1 in (0, 1] (its smallest value 2^-33 bounds |z| at 6.8, probability 1e-11 beyond), the low
+// 32 a uniform angle phi = q pi/2 + theta, the quadrant q from the top 2 bits and
+// theta in [-pi/4, pi/4) from the other 30; (cos phi, sin phi) come from Cephes' single-
+// precision polynomials for sin and cos on [-pi/4, pi/4] (about 1 ulp; OpenCV's polarToCart
+// cost 3.6 ns a value here, these a fraction of that).
+ERFINV_ROW_CLONES void row_uniforms(std::uint64_t row_seed, int cols, float* u1, float* cos_phi,
+                                    float* sin_phi) {
+  for (int c = 0; c < cols; ++c) {
+    const std::uint64_t h = derive_seed(row_seed, static_cast<std::uint64_t>(c));
+    u1[c] = (static_cast<float>(static_cast<std::uint32_t>(h >> 32)) + 0.5f) * 0x1p-32f;
+    const auto low = static_cast<std::uint32_t>(h);
+    const std::uint32_t q = low >> 30;
+    const float theta = (static_cast<float>(static_cast<std::int32_t>(low & 0x3FFFFFFFu)) * 0x1p-30f - 0.5f) *
+                        static_cast<float>(M_PI / 2);
+    const float t2 = theta * theta;
+    const float sn = theta + theta * t2 * (-1.6666654611e-1f + t2 * (8.3321608736e-3f + t2 * -1.9515295891e-4f));
+    const float cs = 1.0f - 0.5f * t2 + t2 * t2 * (4.166664568298827e-2f + t2 * (-1.388731625493765e-3f + t2 * 2.443315711809948e-5f));
+    // Rotate by q quarter turns.
+    const float x = (q & 1) ? -sn : cs, y = (q & 1) ? cs : sn;
+    cos_phi[c] = (q & 2) ? -x : x;
+    sin_phi[c] = (q & 2) ? -y : y;
+  }
+}
+
+// v = the normal branch's count of each pixel's mean lambda * b. True when some pixel needs the
+// exact draw instead.
+ERFINV_ROW_CLONES bool normal_counts(const float* b, const float* z, double lambda, int cols, double* v) {
+  int exact = 0;
+  for (int c = 0; c < cols; ++c) {
+    const double mean = lambda * b[c];
+    v[c] = normal_count(mean, z[c]);
+    exact |= needs_exact_count(mean);
+  }
+  return exact;
+}
+
+// eq. 5: v = b + alpha sqrt(b / lambda + sigma^2), alpha drawn (z) or fixed (z null).
+ERFINV_ROW_CLONES void alpha_row(const float* b, const float* z, double alpha, double shot, double read,
+                                 int cols, double* v) {
+  if (z)
+    for (int c = 0; c < cols; ++c) v[c] = b[c] + z[c] * std::sqrt(b[c] * shot + read);
+  else
+    for (int c = 0; c < cols; ++c) v[c] = b[c] + alpha * std::sqrt(b[c] * shot + read);
+}
+
+// out = v * scale + sigma * z (z null: no read noise), as float, quantized when levels > 0.
+ERFINV_ROW_CLONES void finish_row(const double* v, double scale, const float* z, double sigma, int cols,
+                                  double levels, float* out) {
+  if (z)
+    for (int c = 0; c < cols; ++c) out[c] = static_cast<float>(v[c] * scale + sigma * z[c]);
+  else
+    for (int c = 0; c < cols; ++c) out[c] = static_cast<float>(v[c] * scale);
+  if (levels > 0) quantize_row(out, out, cols, levels);
+}
+
+// Whether every value is finite and >= 0 (a vectorised cv::checkRange, which is scalar).
+ERFINV_ROW_CLONES bool row_in_range(const float* b, int n) {
+  int bad = 0;
+  for (int c = 0; c < n; ++c) bad |= !(b[c] >= 0.0f && b[c] <= std::numeric_limits<float>::max());
+  return !bad;
+}
+
+// r = sqrt(-2 log u1) times (cos phi, sin phi): the two standard normals.
+ERFINV_ROW_CLONES void box_muller(const float* log_u1, int n, float* z1, float* z2) {
+  for (int i = 0; i < n; ++i) {
+    const float r = std::sqrt(std::max(-2.0f * log_u1[i], 0.0f));  // log(1) may round above 0
+    z1[i] *= r, z2[i] *= r;
+  }
+}
 
 // Standard normals z1, z2 for every pixel of rows [r0, r1) (cols each): pixel (r, c) takes the
-// 64 bits of derive_seed(derive_seed(seed, r), c), two 32-bit uniforms, through Box-Muller
-// (OpenCV's vectorised log and polarToCart). u1 is in (0, 1]: its smallest value 2^-33 bounds
-// |z| at 6.8 (probability 1e-11 beyond).
-void standard_normals(std::uint64_t seed, int r0, int r1, int cols, float* z1, float* z2) {
+// bits of derive_seed(derive_seed(seed, r), c) through Box-Muller (OpenCV's vectorised log).
+// u1 is scratch of the same size.
+void standard_normals(std::uint64_t seed, int r0, int r1, int cols, float* u1, float* z1, float* z2) {
   const int n = (r1 - r0) * cols;
-  std::vector<float> radius(n), angle(n);
   for (int r = r0; r < r1; ++r) {
-    const std::uint64_t row_seed = derive_seed(seed, static_cast<std::uint64_t>(r));
-    float* u1 = radius.data() + (r - r0) * cols;
-    float* u2 = angle.data() + (r - r0) * cols;
-    for (int c = 0; c < cols; ++c) {
-      const std::uint64_t h = derive_seed(row_seed, static_cast<std::uint64_t>(c));
-      u1[c] = (static_cast<float>(static_cast<std::uint32_t>(h >> 32)) + 0.5f) * 0x1p-32f;
-      u2[c] = static_cast<float>(static_cast<std::uint32_t>(h)) * 0x1p-32f;
-    }
+    const std::size_t at = std::size_t(r - r0) * cols;
+    row_uniforms(derive_seed(seed, static_cast<std::uint64_t>(r)), cols, u1 + at, z1 + at, z2 + at);
   }
-  cv::hal::log32f(radius.data(), radius.data(), n);
-  constexpr float kTwoPi = static_cast<float>(2 * M_PI);
-  for (int i = 0; i < n; ++i) {
-    radius[i] = std::sqrt(std::max(-2.0f * radius[i], 0.0f));  // log(1) may round above 0
-    angle[i] *= kTwoPi;
-  }
-  cv::Mat x(1, n, CV_32F, z1), y(1, n, CV_32F, z2);
-  cv::polarToCart(cv::Mat(1, n, CV_32F, radius.data()), cv::Mat(1, n, CV_32F, angle.data()), x, y);
+  cv::hal::log32f(u1, u1, n);
+  box_muller(u1, n, z1, z2);
 }
 
 // The exact counts of one row come from std::mt19937_64 seeded with this index of the row's
@@ -102,8 +166,10 @@ void check_expected(const cv::Mat& expected, const NoiseModel& model) {
   if (expected.type() != CV_32FC1)
     throw InvalidArgument("expected image type", expected.type(),
                           "must be CV_32FC1 (" + number(CV_32FC1) + ")");
+  bool in_range = true;
+  for (int r = 0; r < expected.rows && in_range; ++r) in_range = row_in_range(expected.ptr<float>(r), expected.cols);
   double lo = 0, hi = 0;
-  if (!cv::checkRange(expected, true, nullptr, 0.0, std::numeric_limits<double>::max())) {
+  if (!in_range) {
     cv::minMaxLoc(expected, &lo, &hi);
     throw InvalidArgument("expected image value", lo < 0 ? lo : hi,
                           "must be finite and >= 0 (a photo-electron intensity)");
@@ -123,39 +189,34 @@ void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t 
   const int block_rows = std::max(1, kBlockPixels / cols);
   const double stripes = std::max(1.0, std::ceil(double(out.rows) / block_rows));
   cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
-    std::vector<float> z1(shot_normals || read_normals ? block_rows * cols : 0), z2(z1.size());
+    const std::size_t block = shot_normals || read_normals ? std::size_t(block_rows) * cols : 0;
+    std::vector<float> z1(block), z2(block), u1(block);
     std::vector<double> v(cols);
     for (int r0 = rows.start; r0 < rows.end; r0 += block_rows) {
       const int r1 = std::min(rows.end, r0 + block_rows);
-      if (!z1.empty()) standard_normals(seed, r0, r1, cols, z1.data(), z2.data());
+      if (block) standard_normals(seed, r0, r1, cols, u1.data(), z1.data(), z2.data());
       for (int r = r0; r < r1; ++r) {
         const float* b = expected.ptr<float>(r);
-        const float* zs = z1.data() + (r - r0) * cols;
-        const float* zr = z2.data() + (r - r0) * cols;
+        const float* zs = block ? z1.data() + (r - r0) * cols : nullptr;
+        const float* zr = read_normals ? z2.data() + (r - r0) * cols : nullptr;
+        double scale = 1.0;
         if (alpha_mode) {
-          const double shot = lambda > 0 ? 1.0 / lambda : 0.0, read = sigma * sigma;
-          for (int c = 0; c < cols; ++c) {
-            const double variance = b[c] * shot + read;  // eq. 5-7
-            v[c] = b[c] + (fixed_alpha ? model.alpha : zs[c]) * std::sqrt(variance);
-          }
+          alpha_row(b, fixed_alpha ? nullptr : zs, model.alpha, lambda > 0 ? 1.0 / lambda : 0.0,
+                    sigma * sigma, cols, v.data());  // eq. 5-7
         } else if (lambda > 0) {
-          for (int c = 0; c < cols; ++c) v[c] = normal_count(lambda * b[c], zs[c]);
-          std::optional<std::mt19937_64> rng;  // seeded only for a row that needs it (~2 us)
-          for (int c = 0; c < cols; ++c) {
-            const double mean = lambda * b[c];
-            if (!needs_exact_count(mean)) continue;
-            if (!rng) rng.emplace(derive_seed(derive_seed(seed, static_cast<std::uint64_t>(r)), kExactStreamIndex));
-            v[c] = poisson_count(mean, 0.0, *rng);
+          if (normal_counts(b, zs, lambda, cols, v.data())) {
+            // Seeded only for a row that needs it (its 2.5 KB state costs ~2 us to seed).
+            std::mt19937_64 rng(derive_seed(derive_seed(seed, static_cast<std::uint64_t>(r)), kExactStreamIndex));
+            for (int c = 0; c < cols; ++c) {
+              const double mean = lambda * b[c];
+              if (needs_exact_count(mean)) v[c] = poisson_count(mean, 0.0, rng);
+            }
           }
-          for (int c = 0; c < cols; ++c) v[c] /= lambda;
+          scale = 1.0 / lambda;
         } else {
-          for (int c = 0; c < cols; ++c) v[c] = b[c];
+          std::copy(b, b + cols, v.begin());
         }
-        if (read_normals)
-          for (int c = 0; c < cols; ++c) v[c] += sigma * zr[c];
-        float* o = out.ptr<float>(r);
-        for (int c = 0; c < cols; ++c) o[c] = static_cast<float>(v[c]);
-        if (levels > 0) quantize_row(o, o, cols, levels);
+        finish_row(v.data(), scale, zr, sigma, cols, levels, out.ptr<float>(r));
       }
     }
   }, stripes);

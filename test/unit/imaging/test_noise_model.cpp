@@ -295,6 +295,36 @@ TEST(NoiseModel, NoiseOfAPixelDependsOnlyOnSeedRowAndColumn) {
   EXPECT_EQ(cv::norm(one, whole, cv::NORM_INF), 0.0);
 }
 
+// The normals behind both noises: the read noise (z2) and eq. 5's alpha (z1) of one seed are
+// standard normal (Kolmogorov-Smirnov), uncorrelated with each other and with their neighbours
+// along rows and columns, each at kLevel.
+TEST(NoiseModel, NormalsAreIndependentStandardNormals) {
+  NoiseModel read;  // out = 0 + 1 * z2
+  read.sigma = 1.0;
+  NoiseModel alpha = read;  // out = 0 + z1 sqrt(0 + 1)
+  alpha.mode = NoiseMode::AlphaSampling;
+  const cv::Mat z2 = apply_noise(flat(0.0), read, 17), z1 = apply_noise(flat(0.0), alpha, 17);
+  const double n = z1.total();
+  const double ks_bound = std::sqrt(-std::log(kLevel / 2) / (2 * n));
+  for (const cv::Mat* z : {&z1, &z2}) {
+    std::vector<float> v(z->begin<float>(), z->end<float>());
+    std::sort(v.begin(), v.end());
+    double d = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const double f = boost::math::cdf(boost::math::normal(), v[i]);
+      d = std::max({d, f - i / n, (i + 1) / n - f});
+    }
+    EXPECT_LT(d, ks_bound) << (z == &z1 ? "z1" : "z2") << " is not N(0, 1)";
+  }
+  const double corr_bound = boost::math::quantile(boost::math::normal(), 1 - kLevel / 2) / std::sqrt(n);
+  const auto corr = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.dot(b) / std::sqrt(a.dot(a) * b.dot(b));  // both of mean 0
+  };
+  EXPECT_LT(std::abs(corr(z1, z2)), corr_bound) << "z1 and z2";
+  EXPECT_LT(std::abs(corr(z1.colRange(0, 255), z1.colRange(1, 256))), 1.01 * corr_bound) << "along rows";
+  EXPECT_LT(std::abs(corr(z1.rowRange(0, 255), z1.rowRange(1, 256))), 1.01 * corr_bound) << "along columns";
+}
+
 // One pass of noise and quantization gives the bits of the two passes, in place or not.
 TEST(NoiseModel, NoiseQuantizedInOnePassIsQuantizeOfNoise) {
   cv::Mat b(64, 90, CV_32FC1);
