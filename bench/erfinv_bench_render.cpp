@@ -76,8 +76,8 @@ double std_poisson(double mean, std::mt19937_64& rng) {
 // The sampler apply_noise used before its counter-based normals (the peer of the stream's
 // noise): per row, cv::RNG normals in bulk, the normal approximation at means >= 1000 and
 // Boost's PTRS draw (std::mt19937_64) below. Sampled mode only.
-cv::Mat previous_noise(const cv::Mat& b, const NoiseModel& m, std::uint64_t seed) {
-  cv::Mat out = b.clone();
+void previous_noise(const cv::Mat& b, const NoiseModel& m, std::uint64_t seed, cv::Mat& out) {
+  b.copyTo(out);  // reuses out's buffer when it fits
   cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
     std::vector<float> z1(out.cols), z2(out.cols);
     for (int r = rows.start; r < rows.end; ++r) {
@@ -100,7 +100,6 @@ cv::Mat previous_noise(const cv::Mat& b, const NoiseModel& m, std::uint64_t seed
       }
     }
   });
-  return out;
 }
 
 struct StreamFigures {
@@ -125,10 +124,16 @@ StreamFigures time_stream(const CaptureRenderer& capture, const CaptureRenderSet
     f.render = time_it(n, [&](int k) { blurred[k] = renderer.render_short(motion, times[k], s.stream_exposure); });
   }
   const int bits = capture.stream_camera().bit_depth;
-  f.noise = time_it(n, [&](int k) { noisy[k] = apply_noise(blurred[k], s.stream_noise, k + 1); });
-  f.quantize = time_it(n, [&](int k) { cv::Mat q = quantize(noisy[k], bits); });
+  // Every stage into a buffer already touched, as the stream's reused one (the first touch of
+  // a fresh 1.2 MB image costs more in page faults than the noise itself).
+  for (cv::Mat& m : noisy) m = cv::Mat::zeros(blurred[0].size(), CV_32FC1);
+  f.noise = time_it(n, [&](int k) { apply_noise(blurred[k], s.stream_noise, k + 1, noisy[k]); });
+  f.quantize = time_it(n, [&](int k) { quantize(noisy[k], bits, buffer); });
   f.noise_quantize = time_it(n, [&](int k) { apply_noise_quantized(blurred[k], s.stream_noise, k + 1, bits, buffer); });
-  f.previous = time_it(n, [&](int k) { cv::Mat q = quantize(previous_noise(blurred[k], s.stream_noise, k + 1), bits); });
+  f.previous = time_it(n, [&](int k) {
+    previous_noise(blurred[k], s.stream_noise, k + 1, noisy[k]);
+    quantize(noisy[k], bits, buffer);
+  });
   return f;
 }
 
@@ -171,7 +176,7 @@ int main(int argc, char** argv) {
   const cv::Mat b = full.latent();
   const Stats noise = time_it(n, [&](int i) { cv::Mat e = apply_noise(b, s.noise, i); });
   const Stats noise_std = time_it(n, [&](int i) { cv::Mat e = peer_poisson(b, s.noise.lambda, i, std_poisson); });
-  const Stats noise_previous = time_it(n, [&](int i) { cv::Mat e = previous_noise(b, s.noise, i); });
+  const Stats noise_previous = time_it(n, [&](int i) { cv::Mat e; previous_noise(b, s.noise, i, e); });
   std::printf("long exposure 1936x1216 (render + noise + quantize): p50 %.1f ms, max %.1f ms (target 150)\n",
               exposure.p50, exposure.max);
   print_stream("640x480 tracking camera (second_camera)", tf);
