@@ -123,8 +123,12 @@ erfinv_component(imaging DEPS erfinv_stage_core ${ERFINV_OPENCV_LIBS})
 # The noise and quantization row loops: vectorised (GCC's -O2 cost model leaves loops with a
 # remainder scalar; sqrt needs no errno and a clamp no FP traps to vectorise; neither changes a
 # result) and without FMA contraction, so that every target clone gives the same bits.
+set(ERFINV_ROW_LOOP_OPTIONS -fno-math-errno -fno-trapping-math -ffp-contract=off)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND ERFINV_ROW_LOOP_OPTIONS -fvect-cost-model=dynamic)
+endif()
 set_source_files_properties(src/imaging/noise_model.cpp src/imaging/camera_model.cpp
-  PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+  PROPERTIES COMPILE_OPTIONS "${ERFINV_ROW_LOOP_OPTIONS}")
 erfinv_component(motion DEPS erfinv_stage_core ${VISP_LIBRARIES} ${ERFINV_OPENCV_LIBS})
 target_include_directories(erfinv_stage_motion SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
 # GenICam cameras through Aravis: opening, configuration, stream, stamps (ROS-free).

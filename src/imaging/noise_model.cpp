@@ -190,8 +190,9 @@ void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t 
   const double stripes = std::max(1.0, std::ceil(double(out.rows) / block_rows));
   cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
     const std::size_t block = shot_normals || read_normals ? std::size_t(block_rows) * cols : 0;
-    std::vector<float> z1(block), z2(block), u1(block);
-    std::vector<double> v(cols);
+    thread_local std::vector<float> z1, z2, u1;  // a stream's frames reuse them
+    thread_local std::vector<double> v;
+    z1.resize(block), z2.resize(block), u1.resize(block), v.resize(cols);
     for (int r0 = rows.start; r0 < rows.end; r0 += block_rows) {
       const int r1 = std::min(rows.end, r0 + block_rows);
       if (block) standard_normals(seed, r0, r1, cols, u1.data(), z1.data(), z2.data());
