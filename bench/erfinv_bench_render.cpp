@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <optional>
 #include <random>
 #include <string>
@@ -33,25 +34,34 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// The calling thread's CPU time: with threads = 1 all the work, without the time the machine's
+// other load takes the core away (what a loaded run can say about an idle one).
+double thread_cpu() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
 struct Stats {
-  double p50, p99, max;
+  double p50, p99, max, cpu_p50;  // wall (ms), and the thread's CPU time p50 (ms)
 };
 
-Stats stats(std::vector<double> v) {
+double percentile(std::vector<double>& v, double q) {
   std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))]; };
-  return {at(0.5) * 1e3, at(0.99) * 1e3, v.back() * 1e3};
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
 }
 
 template <class F>
 Stats time_it(int n, F f) {
-  std::vector<double> t;
+  std::vector<double> t, cpu;
   for (int i = 0; i < n; ++i) {
-    const double t0 = now();
+    const double t0 = now(), c0 = thread_cpu();
     f(i);
+    cpu.push_back(thread_cpu() - c0);
     t.push_back(now() - t0);
   }
-  return stats(t);
+  return {percentile(t, 0.5) * 1e3, percentile(t, 0.99) * 1e3, percentile(t, 1.0) * 1e3,
+          percentile(cpu, 0.5) * 1e3};
 }
 
 // Shot noise with a per-pixel sampler of the exact count, as apply_noise did before its normal
@@ -138,10 +148,11 @@ StreamFigures time_stream(const CaptureRenderer& capture, const CaptureRenderSet
 }
 
 void print_stream(const char* name, const StreamFigures& f) {
-  std::printf("stream frame %s (%zu frames): p50 %.2f ms, p99 %.2f ms (target 5); stages p50: "
+  std::printf("stream frame %s (%zu frames): p50 %.2f ms, p99 %.2f ms (target 5), thread CPU p50 "
+              "%.2f ms; stages p50: "
               "blur+view %.2f, noise %.2f, quantize %.2f, noise+quantize in one pass %.2f ms "
               "(previous sampler + quantize: %.2f ms)\n",
-              name, f.frames, f.frame.p50, f.frame.p99, f.render.p50, f.noise.p50, f.quantize.p50,
+              name, f.frames, f.frame.p50, f.frame.p99, f.frame.cpu_p50, f.render.p50, f.noise.p50, f.quantize.p50,
               f.noise_quantize.p50, f.previous.p50);
 }
 
@@ -184,13 +195,13 @@ int main(int argc, char** argv) {
   std::printf("noise 1936x1216: %.1f ms p50 (previous sampler: %.1f ms; std::poisson_distribution "
               "per pixel, shot noise only: %.1f ms)\n", noise.p50, noise_previous.p50, noise_std.p50);
   std::printf("{\"sensor\":\"1936x1216\",\"threads\":%d,\"exposure_p50_ms\":%.2f,"
-              "\"stream_640x480_p50_ms\":%.3f,\"stream_640x480_p99_ms\":%.3f,"
+              "\"stream_640x480_p50_ms\":%.3f,\"stream_640x480_p99_ms\":%.3f,\"stream_640x480_cpu_p50_ms\":%.3f,"
               "\"stream_stages_p50_ms\":{\"blur_view\":%.3f,\"noise\":%.3f,\"quantize\":%.3f,"
               "\"noise_quantize\":%.3f,\"previous_noise_quantize\":%.3f},"
-              "\"pulse_train_640x480_p50_ms\":%.3f,\"pulse_train_640x480_p99_ms\":%.3f,"
+              "\"pulse_train_640x480_p50_ms\":%.3f,\"pulse_train_640x480_p99_ms\":%.3f,\"pulse_train_640x480_cpu_p50_ms\":%.3f,"
               "\"noise_p50_ms\":%.2f,\"noise_previous_p50_ms\":%.2f,\"noise_std_poisson_p50_ms\":%.2f}\n",
-              cv::getNumThreads(), exposure.p50, tf.frame.p50, tf.frame.p99, tf.render.p50,
+              cv::getNumThreads(), exposure.p50, tf.frame.p50, tf.frame.p99, tf.frame.cpu_p50, tf.render.p50,
               tf.noise.p50, tf.quantize.p50, tf.noise_quantize.p50, tf.previous.p50, pf.frame.p50,
-              pf.frame.p99, noise.p50, noise_previous.p50, noise_std.p50);
+              pf.frame.p99, pf.frame.cpu_p50, noise.p50, noise_previous.p50, noise_std.p50);
   return 0;
 }
