@@ -103,13 +103,14 @@ ERFINV_ROW_CLONES void alpha_row(const float* b, const float* z, double alpha, d
     for (int c = 0; c < cols; ++c) v[c] = b[c] + alpha * std::sqrt(b[c] * shot + read);
 }
 
-// out = v * scale + sigma * z (z null: no read noise), as float, quantized when levels > 0.
-ERFINV_ROW_CLONES void finish_row(const double* v, double scale, const float* z, double sigma, int cols,
+// out = v / divisor + sigma * z (z null: no read noise), as float, quantized when levels > 0.
+// A division, not a multiplication by 1 / lambda: that overflows for a subnormal lambda.
+ERFINV_ROW_CLONES void finish_row(const double* v, double divisor, const float* z, double sigma, int cols,
                                   double levels, float* out) {
   if (z)
-    for (int c = 0; c < cols; ++c) out[c] = static_cast<float>(v[c] * scale + sigma * z[c]);
+    for (int c = 0; c < cols; ++c) out[c] = static_cast<float>(v[c] / divisor + sigma * z[c]);
   else
-    for (int c = 0; c < cols; ++c) out[c] = static_cast<float>(v[c] * scale);
+    for (int c = 0; c < cols; ++c) out[c] = static_cast<float>(v[c] / divisor);
   if (levels > 0) quantize_row(out, out, cols, levels);
 }
 
@@ -200,7 +201,7 @@ void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t 
         const float* b = expected.ptr<float>(r);
         const float* zs = block ? z1.data() + (r - r0) * cols : nullptr;
         const float* zr = read_normals ? z2.data() + (r - r0) * cols : nullptr;
-        double scale = 1.0;
+        double divisor = 1.0;
         if (alpha_mode) {
           alpha_row(b, fixed_alpha ? nullptr : zs, model.alpha, lambda > 0 ? 1.0 / lambda : 0.0,
                     sigma * sigma, cols, v.data());  // eq. 5-7
@@ -213,11 +214,11 @@ void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t 
               if (needs_exact_count(mean)) v[c] = poisson_count(mean, 0.0, rng);
             }
           }
-          scale = 1.0 / lambda;
+          divisor = lambda;
         } else {
           std::copy(b, b + cols, v.begin());
         }
-        finish_row(v.data(), scale, zr, sigma, cols, levels, out.ptr<float>(r));
+        finish_row(v.data(), divisor, zr, sigma, cols, levels, out.ptr<float>(r));
       }
     }
   }, stripes);

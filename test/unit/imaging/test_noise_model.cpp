@@ -106,6 +106,12 @@ TEST(NoiseModel, LambdaZeroMeansNoShotNoise) {
   expect_mean_and_variance(apply_noise(flat(0.9), m, 2), 0.9, 1e-4, "read only");
   m.mode = NoiseMode::AlphaSampling;
   expect_mean_and_variance(apply_noise(flat(0.9), m, 2), 0.9, 1e-4, "alpha, read only");
+  // A subnormal lambda (1 / lambda overflows): no photo-electrons, and no NaN.
+  NoiseModel tiny;
+  tiny.lambda = 1e-310;
+  const cv::Mat none = apply_noise(b, tiny, 1);
+  EXPECT_TRUE(cv::checkRange(none));  // cv::norm would not see a NaN
+  EXPECT_EQ(cv::countNonZero(none), 0);
 }
 
 TEST(NoiseModel, SeedsAreDeterministic) {
