@@ -63,13 +63,14 @@ constexpr int kBlockPixels = 4096;  // normals drawn per log32f call (amortises 
 // theta in [-pi/4, pi/4) from the other 30; (cos phi, sin phi) come from Cephes' single-
 // precision polynomials for sin and cos on [-pi/4, pi/4] (about 1 ulp; OpenCV's polarToCart
 // cost 3.6 ns a value here, these a fraction of that).
-ERFINV_ROW_CLONES void row_uniforms(std::uint64_t row_seed, int cols, float* u1, float* cos_phi,
+ERFINV_ROW_CLONES void box_muller_inputs(std::uint64_t row_seed, int cols, float* u1, float* cos_phi,
                                     float* sin_phi) {
   for (int c = 0; c < cols; ++c) {
     const std::uint64_t h = derive_seed(row_seed, static_cast<std::uint64_t>(c));
     u1[c] = (static_cast<float>(static_cast<std::uint32_t>(h >> 32)) + 0.5f) * 0x1p-32f;
     const auto low = static_cast<std::uint32_t>(h);
     const std::uint32_t q = low >> 30;
+    // (A signed conversion: it vectorises, the unsigned one does not before AVX-512.)
     const float theta = (static_cast<float>(static_cast<std::int32_t>(low & 0x3FFFFFFFu)) * 0x1p-30f - 0.5f) *
                         static_cast<float>(M_PI / 2);
     const float t2 = theta * theta;
@@ -136,7 +137,7 @@ void standard_normals(std::uint64_t seed, int r0, int r1, int cols, float* u1, f
   const int n = (r1 - r0) * cols;
   for (int r = r0; r < r1; ++r) {
     const std::size_t at = std::size_t(r - r0) * cols;
-    row_uniforms(derive_seed(seed, static_cast<std::uint64_t>(r)), cols, u1 + at, z1 + at, z2 + at);
+    box_muller_inputs(derive_seed(seed, static_cast<std::uint64_t>(r)), cols, u1 + at, z1 + at, z2 + at);
   }
   cv::hal::log32f(u1, u1, n);
   box_muller(u1, n, z1, z2);
