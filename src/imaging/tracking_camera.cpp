@@ -6,7 +6,6 @@
 #include <cmath>
 
 #include "erfinv_stage/core/errors.hpp"
-#include "axis_aligned_bilinear.hpp"
 
 namespace erfinv_stage {
 
@@ -103,8 +102,6 @@ void TrackingRenderer::resample(const cv::Mat& footprint, cv::Mat& out) const {
     src = &blurred;
   }
   const cv::Rect roi = tracking_.camera.effective_roi();
-  if (map_(0, 1) == 0 && map_(1, 0) == 0 && src->type() == CV_32FC1)
-    return axis_aligned_bilinear(*src, map_, roi.size(), out);
   cv::warpAffine(*src, out, cv::Mat(map_), roi.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                  cv::BORDER_REPLICATE);
 }

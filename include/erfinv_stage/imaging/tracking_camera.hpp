@@ -16,10 +16,9 @@
 //
 // Rendering (TrackingRenderer): the footprint of the tracking sensor on the scene is rendered at
 // the scene's (the capture camera's) resolution by an ExposureRenderer, motion blur included,
-// then resampled once to the tracking sensor by a fixed affine map (bilinear: separable with
-// exact weights when the map has no rotation, as by default, else cv::warpAffine; Gaussian
-// prefilter when the tracking camera is coarser than the scene). The map is the same for every
-// frame, so warpAffine's 1/32 px interpolation grid adds no frame-to-frame motion error; the
+// then resampled once to the tracking sensor by a fixed affine map (cv::warpAffine, bilinear;
+// Gaussian prefilter when the tracking camera is coarser than the scene). The map is the same
+// for every frame, so its 1/32 px interpolation grid adds no frame-to-frame motion error; the
 // motion itself is rendered with exact sub-pixel weights.
 #pragma once
 

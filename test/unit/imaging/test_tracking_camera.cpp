@@ -6,11 +6,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "axis_aligned_bilinear.hpp"
 #include "erfinv_stage/core/errors.hpp"
 
 namespace erfinv_stage {
@@ -115,36 +113,3 @@ TEST(TrackingRenderer, AFootprintOffTheSceneIsRefusedNamingTheTrackingCamera) {
 
 }  // namespace
 }  // namespace erfinv_stage
-
-// The separable resampling of an axis-aligned map: bilinear with exact weights, the border
-// replicated, as a direct double-precision evaluation says, and cv::warpAffine within its 1/32 px
-// weight grid (a smooth image: the difference is the gradient times 1/64 px at most).
-TEST(TrackingRenderer, AxisAlignedResamplingIsWarpAffinesBilinear) {
-  cv::Mat src(37, 53, CV_32FC1);
-  for (int y = 0; y < src.rows; ++y)
-    for (int x = 0; x < src.cols; ++x) src.at<float>(y, x) = static_cast<float>(std::sin(0.3 * x) * std::cos(0.2 * y));
-  for (const cv::Matx23d m : {cv::Matx23d(0.5, 0, 3.3, 0, 0.5, 2.71), cv::Matx23d(1.7, 0, -4.2, 0, 0.8, -1.6),
-                              cv::Matx23d(0.25, 0, 40.1, 0, 0.5, 30.2)}) {  // inside, left/top out, right/bottom out
-    const cv::Size size(90, 70);
-    cv::Mat out;
-    erfinv_stage::axis_aligned_bilinear(src, m, size, out);
-    ASSERT_EQ(out.size(), size);
-    const auto at = [&](int y, int x) {
-      return double(src.at<float>(std::clamp(y, 0, src.rows - 1), std::clamp(x, 0, src.cols - 1)));
-    };
-    double worst = 0;
-    for (int y = 0; y < size.height; ++y)
-      for (int x = 0; x < size.width; ++x) {
-        const double sx = m(0, 0) * x + m(0, 2), sy = m(1, 1) * y + m(1, 2);
-        const int x0 = int(std::floor(sx)), y0 = int(std::floor(sy));
-        const double wx = sx - x0, wy = sy - y0;
-        const double ref = (1 - wy) * ((1 - wx) * at(y0, x0) + wx * at(y0, x0 + 1)) +
-                           wy * ((1 - wx) * at(y0 + 1, x0) + wx * at(y0 + 1, x0 + 1));
-        worst = std::max(worst, std::abs(out.at<float>(y, x) - ref));
-      }
-    EXPECT_LT(worst, 1e-5) << m;
-    cv::Mat warped;
-    cv::warpAffine(src, warped, cv::Mat(m), size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-    EXPECT_LT(cv::norm(out, warped, cv::NORM_INF), (0.3 + 0.2) / 64 + 1e-4) << m;  // gradient <= (0.3, 0.2) / px
-  }
-}
