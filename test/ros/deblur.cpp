@@ -6,7 +6,6 @@
 
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
-#include <dynamic_reconfigure/client.h>
 #include <erfinv_stage/DeblurConfig.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +18,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +26,7 @@
 #include "erfinv_stage/core/profile_factory.hpp"
 #include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/deconvolution/richardson_lucy.hpp"
+#include "reconfigure_client.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -363,13 +364,14 @@ TEST_F(DeblurTest, DropPolicyWarnsAndCountsEveryImage) {
 }
 
 TEST_F(DeblurTest, DynamicReconfigureSetsIterations) {
-  dynamic_reconfigure::Client<DeblurConfig> client("/deblur");
-  DeblurConfig config;
-  ASSERT_TRUE(client.getCurrentConfiguration(config, ros::Duration(10)));
+  const ReconfigureClient<DeblurConfig> client("/deblur");
+  const std::optional<DeblurConfig> current = client.current(ros::Duration(10));
+  ASSERT_TRUE(current);
+  DeblurConfig config = *current;
   EXPECT_EQ(config.iterations, 30);  // from config/deblur.yaml
   const DeblurConfig original = config;
   config.iterations = 5;
-  ASSERT_TRUE(client.setConfiguration(config));
+  ASSERT_TRUE(client.set(config));
 
   const Psf psf = core_psf();
   const cv::Mat observed = blurred_scene(psf.kernel);
@@ -382,7 +384,7 @@ TEST_F(DeblurTest, DynamicReconfigureSetsIterations) {
   EXPECT_LE(max_abs_diff(got, richardson_lucy(observed, psf.kernel, yaml_options(5)).image), 1e-5);
   EXPECT_GT(max_abs_diff(got, richardson_lucy(observed, psf.kernel, yaml_options(30)).image), 1e-4);
   EXPECT_TRUE(wait_for([](Inbox& i) { return i.diag["queue"]["iterations"] == "5"; }));
-  ASSERT_TRUE(client.setConfiguration(original));
+  ASSERT_TRUE(client.set(original));
 }
 
 }  // namespace

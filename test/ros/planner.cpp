@@ -4,7 +4,6 @@
 #include "erfinv_stage/ros/conversions.hpp"
 #include "erfinv_stage/core/profile_factory.hpp"
 
-#include <dynamic_reconfigure/client.h>
 #include <erfinv_stage/PlannerConfig.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Path.h>
@@ -18,11 +17,13 @@
 #include <iostream>
 #include <limits>
 #include <mutex>
+#include <optional>
 
 #include "erfinv_stage/core/capture_planner.hpp"
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/ros/params.hpp"
+#include "reconfigure_client.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -450,13 +451,14 @@ TEST_F(PlannerTest, BadParametersAreReportedAndStopTheNodelet) {
 
 // ---- dynamic_reconfigure changes the defaults a request falls back to ----
 TEST_F(PlannerTest, DynamicReconfigureChangesTheDefaults) {
-  dynamic_reconfigure::Client<PlannerConfig> client("/planner");
-  PlannerConfig config;
-  ASSERT_TRUE(client.getCurrentConfiguration(config, ros::Duration(10)));
+  const ReconfigureClient<PlannerConfig> client("/planner");
+  const std::optional<PlannerConfig> current = client.current(ros::Duration(10));
+  ASSERT_TRUE(current);
+  PlannerConfig config = *current;
   const PlannerConfig original = config;
   config.profile = "linear";
   config.tau = 0.25;
-  ASSERT_TRUE(client.setConfiguration(config));
+  ASSERT_TRUE(client.set(config));
   PlanCapture::Response res = call(PlanCapture::Request());
   ASSERT_TRUE(res.success) << res.message;
   EXPECT_EQ(res.trajectory.spec.profile, "linear");
@@ -465,12 +467,12 @@ TEST_F(PlannerTest, DynamicReconfigureChangesTheDefaults) {
 
   // A profile name that does not exist is refused and the old one kept.
   config.profile = "zigzag";
-  ASSERT_TRUE(client.setConfiguration(config));
+  ASSERT_TRUE(client.set(config));
   res = call(PlanCapture::Request());
   ASSERT_TRUE(res.success) << res.message;
   EXPECT_EQ(res.trajectory.spec.profile, "linear");
 
-  ASSERT_TRUE(client.setConfiguration(original));
+  ASSERT_TRUE(client.set(original));
   res = call(PlanCapture::Request());
   EXPECT_EQ(res.trajectory.spec.profile, original.profile);
 }

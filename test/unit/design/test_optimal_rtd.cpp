@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
@@ -65,6 +66,23 @@ double predicted(const OptimalRtdRequest& r, const std::string& name) {
   return ::testing::AssertionSuccess();
 }
 
+// scripts/test --sanitize builds with ASan + UBSan at -O1, where a design costs many times the
+// CPU (the RL predictor's lane kernels; zero padding, an RL run per evaluation, above all): there
+// a list of cases keeps every stride-th one, the first included, so each test checks the same
+// properties on fewer limit sets (both RL boundaries where its list has both). The normal build
+// runs every case.
+template <class Case>
+std::vector<Case> cases_to_run(const std::vector<Case>& all, std::size_t stride) {
+#if defined(__SANITIZE_ADDRESS__)
+  std::vector<Case> kept;
+  for (std::size_t i = 0; i < all.size(); i += stride) kept.push_back(all[i]);
+  return kept;
+#else
+  (void)stride;
+  return all;
+#endif
+}
+
 // The error a design throws (an empty one, and a test failure, when it throws none).
 InvalidArgument design_error(const OptimalRtdRequest& r) {
   try {
@@ -80,13 +98,13 @@ InvalidArgument design_error(const OptimalRtdRequest& r) {
 
 TEST(OptimalRtd, RespectsEveryLimit) {
   struct Case { double v_e, a_max, v_max, v_min, j_max, gamma; };
-  const Case cases[] = {
+  const std::vector<Case> all = {
       {20, 300, 0, 0, 0, 3},    {25, 300, 0, 0, 0, 3},     {40, 1000, 0, 0, 0, 3},
       {20, 300, 30, 0, 0, 3},   {50, 2000, 60, 0, 1e5, 3}, {25, 300, 0, 5, 0, 3},
       {30, 1000, 0, 8, 0, 3},   {25, 0, 0, 20, 0, 6},      {50, 1000, 0, 20, 0, 6},
       {15, 0, 0, 0, 0, 3},      {100, 5000, 150, 0, 0, 2},
   };
-  for (const Case& c : cases) {
+  for (const Case& c : cases_to_run(all, 3)) {
     SCOPED_TRACE(testing::Message() << "v_e " << c.v_e << " a_max " << c.a_max << " v_max "
                                     << c.v_max << " v_min " << c.v_min << " gamma " << c.gamma);
     OptimalRtdRequest r = request(c.v_e, c.gamma);
@@ -142,11 +160,12 @@ TEST(OptimalRtd, ReproducesDwellWhenNothingBinds) {
 TEST(OptimalRtd, BeatsTheFixedProfilesItCompetesWith) {
   struct Case { double v_e, a_max, v_min, gamma; bool steep; RlBoundary boundary; };
   const auto Z = RlBoundary::Zero, S = RlBoundary::Symmetric;
-  for (const Case& c : {Case{20, 300, 0, 3, false, S}, Case{25, 1000, 0, 3, false, S},
-                        Case{15, 0, 0, 3, false, S}, Case{20, 0, 0, 3, false, S},
-                        Case{50, 5000, 0, 3, false, S}, Case{25, 1000, 5, 3, false, S},
-                        Case{15, 0, 0, 3, true, S}, Case{20, 0, 0, 3, true, Z},
-                        Case{25, 0, 20, 6, true, Z}, Case{50, 0, 20, 8, true, S}}) {
+  const std::vector<Case> all = {
+      {20, 300, 0, 3, false, S}, {25, 1000, 0, 3, false, S}, {15, 0, 0, 3, false, S},
+      {20, 0, 0, 3, false, S},   {50, 5000, 0, 3, false, S}, {25, 1000, 5, 3, false, S},
+      {15, 0, 0, 3, true, S},    {20, 0, 0, 3, true, Z},     {25, 0, 20, 6, true, Z},
+      {50, 0, 20, 8, true, S}};
+  for (const Case& c : cases_to_run(all, 4)) {  // sanitizers: 3 of 10, one with zero padding
     SCOPED_TRACE(testing::Message() << "v_e " << c.v_e << " a_max " << c.a_max << " v_min "
                                     << c.v_min << " gamma " << c.gamma << " steep " << c.steep
                                     << " zero " << (c.boundary == Z));
@@ -212,7 +231,7 @@ OptimalRtdRequest study_request(const StudyCase& c) {
 // 20, gamma 6, zero padding, a window entered at exactly 25 mm/s is 0.07 % worse than linear's
 // 24 mm/s: entering slower is what lets it match linear.
 TEST(OptimalRtd, FreeEntryIsNeverWorseThanAFeasibleFixedCandidate) {
-  for (const StudyCase& c : study_cases()) {
+  for (const StudyCase& c : cases_to_run(study_cases(), 10)) {  // sanitizers: one per boundary
     SCOPED_TRACE(testing::Message() << c.set << ", v_e " << c.v_e << ", gamma " << c.gamma
                                     << ", RL " << (c.boundary == RlBoundary::Zero ? "zero" : "symmetric"));
     const OptimalRtdRequest r = study_request(c);
@@ -248,7 +267,7 @@ TEST(OptimalRtd, FreeEntryRespectsEveryLimit) {
   cases.push_back({{"v_max 60, j_max", 50, 2000, 0, 3, S}, {60, 1e5, 0, 0}});
   cases.push_back({{"v_min 20, a_max 1000, short travel", 50, 1000, 20, 6, S}, {0, 0, 50, 0}});
   cases.push_back({{"a_max 300, t_final_max", 25, 300, 0, 3, S}, {0, 0, 0, 8}});
-  for (const auto& [c, x] : cases) {
+  for (const auto& [c, x] : cases_to_run(cases, 4)) {
     SCOPED_TRACE(testing::Message() << c.set << ", v_e " << c.v_e << ", gamma " << c.gamma);
     OptimalRtdRequest r = study_request(c);
     r.capture.limits.v_max = x.v_max;

@@ -88,7 +88,13 @@ TEST(Recommendation, KeepsMovingUnderVMin) {
 // 25 mm/s may enter slower, so it is never worse than linear (zero padding: a window entered at
 // exactly 25 mm/s was 0.07 % worse) and with symmetric RL it is better.
 TEST(Recommendation, OptimalIsNeverWorseThanLinearUnderVMin) {
+  // scripts/test --sanitize (ASan + UBSan at -O1): symmetric only. Zero padding runs RL at every
+  // evaluation: 150 CPU seconds there. test_optimal_rtd keeps zero-padded designs there.
+#if defined(__SANITIZE_ADDRESS__)
+  for (RlBoundary b : {RlBoundary::Symmetric}) {
+#else
   for (RlBoundary b : {RlBoundary::Zero, RlBoundary::Symmetric}) {
+#endif
     SCOPED_TRACE(b == RlBoundary::Zero ? "zero" : "symmetric");
     RecommendationRequest q = request({25}, 0, 20);
     q.capture.profile.gamma = 6;
