@@ -104,7 +104,10 @@ QScatterSeries* MonitorChart::add_points(const QString& name, const QColor& colo
 }
 
 QAreaSeries* MonitorChart::add_band(const QString& name, const QColor& colour) {
-  auto* band = new QAreaSeries(new QLineSeries, new QLineSeries);
+  // An area series does not own its boundary lines (LSan): they are its QObject children.
+  auto* band = new QAreaSeries;
+  band->setUpperSeries(new QLineSeries(band));
+  band->setLowerSeries(new QLineSeries(band));
   band->setName(name);
   band->setBrush(colour);
   band->setPen(Qt::NoPen);
@@ -114,7 +117,8 @@ QAreaSeries* MonitorChart::add_band(const QString& name, const QColor& colour) {
 }
 
 QAreaSeries* MonitorChart::add_fill(const QString& name, const QColor& colour) {
-  auto* fill = new QAreaSeries(new QLineSeries);
+  auto* fill = new QAreaSeries;  // its upper line its child, as in add_band
+  fill->setUpperSeries(new QLineSeries(fill));
   fill->setName(name);
   fill->setBrush(colour);
   fill->setPen(Qt::NoPen);
