@@ -9,7 +9,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "aravis_features.hpp"
@@ -103,6 +105,26 @@ void copy_pixels(const FrameView& f, std::uint8_t* out) {
   }
 }
 
+// Whether Aravis lost control of the camera, and why. Shared with the "control-lost" handler:
+// Aravis emits it from its heartbeat thread, and an emission under way while the camera is
+// destroyed still runs the handler after the disconnect (ASan under the aravis_camera rostest: a
+// use-after-free of Impl). The handler's reference goes with its closure, which GLib releases
+// only when no emission uses it.
+namespace {
+
+struct LostState {
+  std::atomic<bool> lost{false};
+  std::mutex mutex;  // reason
+  std::string reason;
+
+  void mark(const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!lost.exchange(true)) reason = why;
+  }
+};
+
+}  // namespace
+
 struct AravisCamera::Impl {
   ArvCamera* camera = nullptr;
   ArvDevice* device = nullptr;  // owned by camera
@@ -112,20 +134,20 @@ struct AravisCamera::Impl {
 
   std::thread thread;
   std::atomic<bool> running{false};
-  std::atomic<bool> lost{false};
-  mutable std::mutex mutex;  // lost_reason, counters
-  std::string lost_reason;
+  std::shared_ptr<LostState> lost = std::make_shared<LostState>();
+  mutable std::mutex mutex;  // counters
   StreamCounters counters;
   std::uint64_t last_frame_id = 0;
   FrameCallback on_frame;
 
-  void mark_lost(const std::string& why) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!lost.exchange(true)) lost_reason = why;
-  }
+  void mark_lost(const std::string& why) { lost->mark(why); }
 
-  static void on_control_lost(ArvDevice*, gpointer self) {
-    static_cast<Impl*>(self)->mark_lost("Aravis lost control of the camera (no heartbeat answer)");
+  static void on_control_lost(ArvDevice*, gpointer state) {
+    (*static_cast<std::shared_ptr<LostState>*>(state))
+        ->mark("Aravis lost control of the camera (no heartbeat answer)");
+  }
+  static void release_lost_state(gpointer state, GClosure*) {
+    delete static_cast<std::shared_ptr<LostState>*>(state);
   }
 
   void pop_loop() {
@@ -265,8 +287,9 @@ AravisCamera::AravisCamera(const std::string& id) : impl_(std::make_unique<Impl>
     }
   }
   impl_->device = arv_camera_get_device(impl_->camera);
-  impl_->lost_handler = g_signal_connect(impl_->device, "control-lost",
-                                         G_CALLBACK(&Impl::on_control_lost), impl_.get());
+  impl_->lost_handler = g_signal_connect_data(
+      impl_->device, "control-lost", G_CALLBACK(&Impl::on_control_lost),
+      new std::shared_ptr<LostState>(impl_->lost), &Impl::release_lost_state, GConnectFlags(0));
   CameraDescription& d = impl_->description;
   d.id = open_id;
   d.vendor = or_empty(arv_camera_get_vendor_name(impl_->camera, nullptr));
@@ -387,7 +410,7 @@ void AravisCamera::stop() {
   if (!m.stream) return;
   m.running = false;
   if (m.thread.joinable()) m.thread.join();
-  if (!m.lost) arv_camera_stop_acquisition(m.camera, nullptr);  // a lost camera cannot answer
+  if (!m.lost->lost) arv_camera_stop_acquisition(m.camera, nullptr);  // a lost camera cannot answer
   guint64 completed = 0, failures = 0, underruns = 0;
   arv_stream_get_statistics(m.stream, &completed, &failures, &underruns);
   {
@@ -423,11 +446,11 @@ std::optional<double> AravisCamera::read_health() {
   return std::nullopt;
 }
 
-bool AravisCamera::lost() const { return impl_->lost; }
+bool AravisCamera::lost() const { return impl_->lost->lost; }
 
 std::string AravisCamera::lost_reason() const {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
-  return impl_->lost_reason;
+  std::lock_guard<std::mutex> lock(impl_->lost->mutex);
+  return impl_->lost->reason;
 }
 
 StreamCounters AravisCamera::counters() const {
