@@ -273,6 +273,12 @@ TEST_F(CaptureE2E, TwentyCapturesInARowWithoutFailureOrMemoryGrowth) {
   const double growth_mb = (rss_end - rss_begin) / 1024.0;
   ROS_INFO("manager VmRSS after capture 3: %.1f MB, after 20: %.1f MB (growth %.1f MB)",
            rss_begin / 1024.0, rss_end / 1024.0, growth_mb);
+#if defined(__SANITIZE_ADDRESS__)
+  // scripts/test --sanitize: ASan holds freed blocks in its quarantine (256 MB by default), so
+  // the manager's RSS grows with what it frees (21 MB over these captures once): the captures
+  // are checked there, the memory bound in the normal build.
+  return;
+#endif
   EXPECT_LE(growth_mb, kAllowedRssGrowthMb);
 }
 
