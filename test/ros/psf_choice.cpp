@@ -249,8 +249,9 @@ TEST_P(PsfUsed, NoFaultTheUsedPsfIsNoWorseThanThePlanAndTheExecutedPsfIsTheTruth
     // The measured motion is a fit (its free but unsupported latency and scale, the residual
     // correction; pulse_train bridges the exposure without frames): 0.28 mm off at most in the
     // first run. Pixels read at the wrong camera's scale put it ~10 mm off (2x from the 50 mm pivot).
-    if (ns_ == "second_camera")  // the tracking camera's scale; pulse_train: a poor 12-frame fit was 0.51 mm off once under load
+    if (ns_ == "second_camera") {  // the tracking camera's scale; pulse_train: a poor 12-frame fit was 0.51 mm off once under load
       EXPECT_LE(worst_mm, 0.5) << "the tracked pixels were not turned into mm at the stream camera's scale";
+    }
     EXPECT_DOUBLE_EQ(psf_ppm, kPxPerMm) << "the estimator's PSF must be at the capture camera's scale";
   }
 }
