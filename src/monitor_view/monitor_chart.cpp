@@ -35,7 +35,9 @@ void style_axis(QAbstractAxis* a, const QString& title) {
 
 MonitorChart::MonitorChart(const QString& title, const QString& x_title, const QString& y_title,
                            bool log_y, QWidget* parent)
-    : QChartView(parent), chart_(new QChart), log_y_(log_y) {
+    // The view owns the chart given at construction: a later setChart() only releases the view's
+    // default chart, which then leaks (LSan, 24 KB per chart view).
+    : QChartView(new QChart, parent), chart_(chart()), log_y_(log_y) {
   chart_->setAnimationOptions(QChart::NoAnimation);
   chart_->setBackgroundBrush(monitor_colours::background());
   chart_->setBackgroundRoundness(0);
@@ -64,7 +66,6 @@ MonitorChart::MonitorChart(const QString& title, const QString& x_title, const Q
   style_axis(y_axis_, y_title);
   chart_->addAxis(x_axis_, Qt::AlignBottom);
   chart_->addAxis(y_axis_, Qt::AlignLeft);
-  setChart(chart_);
   // No antialiasing: curves keep their exact colours (the rviz check counts them) and a redraw
   // is cheaper.
   setRenderHint(QPainter::Antialiasing, false);
