@@ -70,6 +70,10 @@ estop:                       # e-stop input: stop ramp, every move refused until
 joint_state_rate: 50.0       # Hz
 joint_name: carriage
 executed_sample_dt: 0.001    # s
+early_exposure_margin: 0.01  # ~exposure and ~psf mid-move this long past the exposure end, s (gpiod; hal: at the end)
+early_motion_margin: 0.06    # ~exposed_executed to this long past the exposure end, s (>= stream margin + 10 ms)
+progress_period: 0.005       # the worker reads the playing move this often, s (0.001 .. 0.1)
+feedback_period: 0.05        # action feedback period, s
 lateness_max_points: 2000    # points of ~lateness per capture (2 .. 1e6; beyond: each run's latest edge)
 sample_tolerance: 1.0e-6     # mm
 camera_x: 0.0                # static tf carriage -> camera, m and rad

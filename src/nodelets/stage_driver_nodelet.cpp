@@ -25,9 +25,8 @@
 //   ~psf                     PSF SOURCE_EXECUTED of ~executed over the actual trigger window; the
 //                            result carries it with its L1 to the plan's (~psf/max_l1 flags it)
 //   ~ground_truth            mock only: the simulated carriage (what the mock camera renders)
-//   ~exposed_ground_truth    mock only: the same up to ~early_exposure_margin past the exposure
-//                            end, published mid-move with ~exposure (capture_outcome.hpp
-//                            early_exposure), so that the mock camera renders the exposure at once
+//   Mid-move (mock, gpiod; ros/capture_stream.hpp): ~exposure, ~psf, ~exposed_executed and, mock
+//   only, ~exposed_ground_truth, ~ground_truth_slice.
 // Mock faults (mock/*) are read again at every goal (rosparam set between captures).
 //   /diagnostics             backend, homing, timing statistics, drive-rule violations, faults
 // Time: CLOCK_MONOTONIC is mapped to ROS time once at the start of each execution; every stamp
@@ -41,10 +40,9 @@
 
 #include <memory>
 #include <mutex>
-#include <optional>
-#include <vector>
 
 #include "erfinv_stage/ros/capture_outcome.hpp"
+#include "erfinv_stage/ros/capture_stream.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
 #include "erfinv_stage/ros/move_to_server.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
@@ -79,8 +77,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     std::shared_ptr<const CaptureJob> job;
     ros::Time t_zero;
     PlanClock clock;
-    bool early_sent = false;   // the mock's exposure went out mid-move (the driver's worker only)
-    bool early_failed = false;  // it could not be built: it goes out at the move's end
+    std::unique_ptr<CaptureStream> stream;  // what goes out mid-move (the driver's worker only)
   };
 
   void onInit() override {
@@ -117,7 +114,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     lateness_pub_ = pnh.advertise<EdgeLateness>("lateness", 2, true);
     psf_pub_ = pnh.advertise<PSF>("psf", 2, true);
     if (mock_) ground_truth_pub_ = pnh.advertise<StageTrajectory>("ground_truth", 2, true);
-    if (mock_) exposed_ground_truth_pub_ = pnh.advertise<StageTrajectory>("exposed_ground_truth", 2, true);
+    stream_topics_ = std::make_unique<CaptureStreamTopics>(pnh, mock_ != nullptr);
     state_ = std::make_unique<StageStatePublisher>(nh, *driver_, p_);
 
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
@@ -163,10 +160,7 @@ class StageDriverNodelet : public nodelet::Nodelet {
     StageDriver::Callbacks cb;
     cb.accepted = [c](StageDriver::Ticket) { c->gh.setAccepted("executing " + c->job->id()); };
     cb.started = [this, c](const PlanClock& clock) { on_started(*c, clock); };
-    cb.progress = [this, c](const ExecutorProgress& pr) {
-      c->gh.publishFeedback(to_msg(pr));
-      publish_early_exposure(*c, pr);
-    };
+    cb.progress = [this, c](const ExecutorProgress& pr) { on_progress(*c, pr); };
     cb.done = [this, c](const JobReport& r) { on_capture_done(*c, r); };
     StageDriver::Submission sub;
     try {
@@ -209,43 +203,39 @@ class StageDriverNodelet : public nodelet::Nodelet {
     commanded.header.stamp = c.t_zero;
     if (commanded.header.frame_id.empty()) commanded.header.frame_id = p_.stage.frames.stage_base;
     commanded_pub_.publish(commanded);
+    c.stream = std::make_unique<CaptureStream>(c.job, c.gh.getGoal()->trajectory, p_, clock, c.t_zero,
+                                               latency(), mock_ != nullptr);
   }
 
-  // Mock: the exposure and the carriage so far, once the move has played early_exposure_margin
-  // past the camera's exposure end (the camera's inputs; the rest follows at the move's end).
-  void publish_early_exposure(Capture& c, const ExecutorProgress& pr) {
-    if (!mock_ || c.early_sent || c.early_failed) return;
-    const double latency = mock_->config().faults.trigger_latency;
-    if (pr.t < c.job->plan().exposure_end + latency + p_.early_exposure_margin) return;
-    std::vector<MotionSample> truth;
-    if (!mock_->ground_truth(&truth)) return;
-    std::optional<EarlyExposure> early;
-    try {
-      early = early_exposure(*c.job, mock_->exposures(), truth, c.clock, c.gh.getGoal()->trajectory,
-                             p_, c.t_zero, latency);
-    } catch (const std::exception& e) {
-      c.early_failed = true;
-      NODELET_WARN_STREAM("'" << c.job->id() << "': no mid-move exposure (at the move's end): " << e.what());
-    }
-    if (!early) return;
-    c.early_sent = true;
-    exposed_ground_truth_pub_.publish(early->ground_truth);
-    exposure_pub_.publish(early->exposure);
+  double latency() const { return mock_ ? mock_->config().faults.trigger_latency : 0.0; }
+
+  // Feedback at feedback_period; the mid-move messages at every progress report.
+  void on_progress(Capture& c, const ExecutorProgress& pr) {
+    if (!c.stream) return;  // on_started failed: nothing to map time with
+    if (c.stream->feedback_due()) c.gh.publishFeedback(to_msg(pr));
+    const CaptureStreamMessages m = c.stream->poll(pr, driver_->executor());
+    if (!m.warning.empty()) NODELET_WARN_STREAM(m.warning);
+    stream_topics_->publish(m, psf_pub_, exposure_pub_);
   }
 
   void on_capture_done(Capture& c, const JobReport& rep) {
     const StageTrajectory& goal = c.gh.getGoal()->trajectory;
-    const CaptureOutcome out = capture_outcome(*c.job, rep, goal, p_, c.t_zero,
-                                               mock_ ? mock_->config().faults.trigger_latency : 0.0);
+    const CaptureOutcome out = capture_outcome(*c.job, rep, goal, p_, c.t_zero, latency());
     const ExecuteTrajectoryResult& res = out.result;
-    // The camera's inputs first (ground truth, then the exposure that completes its pair). An
-    // exposure sent early whose move then ended void gets no ground truth: no stream for it.
-    if (out.ground_truth && (out.exposed || !c.early_sent)) ground_truth_pub_.publish(*out.ground_truth);
+    const bool early_exposure = c.stream && c.stream->exposure_sent();
+    const bool early_psf = c.stream && c.stream->psf_sent();
+    // The camera's inputs first (last slice, ground truth, then the exposure that completes its
+    // pair). An exposure sent early whose move then ended void gets no ground truth: no stream.
+    if (out.ground_truth && (out.exposed || !early_exposure)) {
+      if (c.stream) NODELET_INFO_STREAM("'" << c.job->id() << "': " << stream_topics_->publish_last_slice(*c.stream, driver_->executor()));
+      ground_truth_pub_.publish(*out.ground_truth);
+    }
     executed_pub_.publish(res.executed);
     lateness_pub_.publish(to_lateness_msg(rep, res.executed, p_.lateness_max_points, p_.executor.abort_lateness_us));
-    if (!res.psf.kernel.empty()) psf_pub_.publish(res.psf);
-    else NODELET_WARN_STREAM("no executed PSF for '" << goal.trajectory_id << "': " << out.psf_error);
-    if (out.exposed && !c.early_sent) exposure_pub_.publish(res.exposure);
+    if (res.psf.kernel.empty())
+      NODELET_WARN_STREAM("no executed PSF for '" << goal.trajectory_id << "': " << out.psf_error);
+    else if (!early_psf) psf_pub_.publish(res.psf);
+    if (out.exposed && !early_exposure) exposure_pub_.publish(res.exposure);
     {
       std::lock_guard<std::mutex> lock(goal_mutex_);
       last_psf_l1_ = res.psf_l1_executed_vs_planned;
@@ -292,7 +282,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
   bool last_psf_l1_exceeded_ = false;
 
   ros::Publisher commanded_pub_, exposure_pub_, executed_pub_, executed_path_pub_, lateness_pub_;
-  ros::Publisher psf_pub_, ground_truth_pub_, exposed_ground_truth_pub_;
+  ros::Publisher psf_pub_, ground_truth_pub_;
+  std::unique_ptr<CaptureStreamTopics> stream_topics_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_;
   std::unique_ptr<StageSafety> safety_;

@@ -48,35 +48,4 @@ CaptureOutcome capture_outcome(const CaptureJob& job, const JobReport& rep,
   return out;
 }
 
-std::optional<EarlyExposure> early_exposure(const CaptureJob& job,
-                                            const std::vector<MockExposure>& exposures,
-                                            const std::vector<MotionSample>& truth,
-                                            const PlanClock& clock, const StageTrajectory& goal,
-                                            const StageDriverParams& p, const ros::Time& t_zero,
-                                            double trigger_latency) {
-  if (!job.schedule()->frame_rise.empty() || exposures.empty() || truth.empty()) return std::nullopt;
-  const MockExposure& shot = exposures.front();
-  if (shot.rise_ns < 0 || shot.fall_ns < 0 || truth.back().t_ns < shot.end_ns) return std::nullopt;
-  ExecutedCapture e;
-  e.exposure_start = clock.plan_time(shot.rise_ns);
-  e.exposure_end = clock.plan_time(shot.fall_ns);
-  // A stop drops the trigger before its planned fall: that exposure is void, it waits for the end.
-  if (e.exposure_end < job.schedule()->trigger_fall - 1e-6) return std::nullopt;
-  e.samples = resample_motion(truth, clock, clock.plan_time(truth.front().t_ns), p.executed_sample_dt);
-  e.exposed = true;
-  const CapturePlan& plan = job.plan();
-  e.exposure_start_x = plan.move.state(e.exposure_start).x;
-  e.exposure_end_x = plan.move.state(e.exposure_end).x;
-  e.t_center = plan.t_center;
-  e.t_final = e.samples.back().t;
-  EarlyExposure out;
-  out.exposure = to_exposure_event(e, t_zero, p.stage.frames.camera, goal.trajectory_id);
-  e.exposure_start += trigger_latency;  // when the sensor integrated, as the final ground truth
-  e.exposure_end += trigger_latency;
-  out.ground_truth = to_msg(e, goal);
-  out.ground_truth.header.stamp = t_zero;
-  out.ground_truth.header.frame_id = p.stage.frames.stage_base;
-  return out;
-}
-
 }  // namespace erfinv_stage

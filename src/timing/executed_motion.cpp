@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "erfinv_stage/core/errors.hpp"
-#include "erfinv_stage/core/finite_difference.hpp"
+#include "erfinv_stage/timing/motion_resampler.hpp"
 
 namespace erfinv_stage {
 
@@ -27,31 +27,10 @@ std::vector<TrajectoryState> resample_motion(const std::vector<MotionSample>& mo
   if (motion.empty()) throw InvalidArgument("executed motion samples", 0, "must be >= 1");
   require_positive("executed sample dt", dt);
   require_finite("executed t_end", t_end);
-  const auto time_of = [&](std::size_t j) { return clock.plan_time(motion[j].t_ns); };
-  const double t_first = time_of(0);
-  const double t_last = std::max(time_of(motion.size() - 1), t_end);
-  const std::size_t n_dt = static_cast<std::size_t>(std::floor((t_last - t_first) / dt));
-  std::vector<double> t, x;
-  t.reserve(n_dt + 2);
-  x.reserve(n_dt + 2);
-  std::size_t j = 0;
-  for (std::size_t i = 0; i <= n_dt + 1; ++i) {
-    const double ti = std::min(t_first + static_cast<double>(i) * dt, t_last);
-    if (!t.empty() && ti <= t.back()) break;
-    while (j + 1 < motion.size() && time_of(j + 1) <= ti) ++j;
-    double xi = motion[j].x;
-    if (j + 1 < motion.size()) {
-      const double ta = time_of(j), tb = time_of(j + 1);
-      if (tb > ta) xi += (motion[j + 1].x - motion[j].x) * std::clamp((ti - ta) / (tb - ta), 0.0, 1.0);
-    }
-    t.push_back(ti);
-    x.push_back(xi);
-  }
-  const std::vector<double> v = finite_difference(t, x);
-  const std::vector<double> a = finite_difference(t, v);
-  std::vector<TrajectoryState> out(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) out[i] = {t[i], x[i], v[i], a[i]};
-  return out;
+  MotionResampler r(clock, dt);
+  r.add(motion);
+  r.finish(t_end);
+  return r.states(0, r.ready());
 }
 
 ExecutedCapture executed_capture(const CapturePlan& plan, const std::vector<MotionSample>& motion,

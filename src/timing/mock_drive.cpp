@@ -212,6 +212,14 @@ bool MockDrive::ground_truth(std::vector<MotionSample>* motion) const {
   return true;
 }
 
+bool MockDrive::ground_truth_since(std::size_t from, std::vector<MotionSample>* out,
+                                   std::size_t* recorded) const {
+  std::lock_guard<PiMutex> lock(mutex_);
+  if (out && from < motion_.size()) out->insert(out->end(), motion_.begin() + static_cast<std::ptrdiff_t>(from), motion_.end());
+  *recorded = motion_.size();
+  return true;
+}
+
 std::uint64_t MockDrive::rule_violations() const {
   std::lock_guard<PiMutex> lock(mutex_);
   return c_.rule_violations();

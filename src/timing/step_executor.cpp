@@ -21,6 +21,17 @@ constexpr std::int64_t kSliceNs = 5000000;
 
 std::int64_t ceil_ns(double s) { return static_cast<std::int64_t>(std::ceil(s * 1e9 - 1e-6)); }
 
+// Room for the plan's edges, the idle levels and a stop ramp from top speed: no allocation while
+// playing (the result's record and the played-edge log).
+std::size_t record_capacity(const StepSchedule& s, const ExecutorConfig& config) {
+  const DriveConfig& d = s.drive;
+  std::size_t ramp_reserve = 64;
+  if (config.stop_deceleration > 0)
+    ramp_reserve += static_cast<std::size_t>(std::min(
+        1e6, d.max_speed() * d.max_speed() / (2 * config.stop_deceleration) * d.steps_per_mm * 2));
+  return s.edge_count() + ramp_reserve;
+}
+
 // What the lines last did (actual clock times), for the drive-rule gaps.
 struct LineState {
   std::int64_t step_on = kNever, step_off = kNever, dir = kNever;
@@ -76,6 +87,7 @@ ExecutionResult StepExecutor::run(const StepSchedule& schedule, std::int64_t sta
   ExecutionResult r;
   try {
     validate_step_schedule(schedule);
+    played_.reset(record_capacity(schedule, config_));
     r = play(schedule, start_ns);
   } catch (...) {
     running_.store(false);
@@ -99,6 +111,12 @@ void StepExecutor::start(std::shared_ptr<const StepSchedule> schedule, std::int6
     throw;
   }
   if (thread_.joinable()) thread_.join();
+  try {
+    played_.reset(record_capacity(*schedule, config_));  // here, not on the step thread
+  } catch (...) {
+    running_.store(false);
+    throw;
+  }
   stop_requested_.store(false);
   thread_error_ = nullptr;
   // Progress of the new schedule from the first query on, not the last move's until play() runs.
@@ -144,14 +162,9 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
   r.start_ns = start_ns;
   r.abort_lateness_us = config_.abort_lateness_us;
   const std::vector<LineEdge> edges = s.edges();
-  // Room for the plan and a stop ramp from top speed: no allocation while playing.
-  std::size_t ramp_reserve = 64;
-  if (config_.stop_deceleration > 0)
-    ramp_reserve += static_cast<std::size_t>(std::min(
-        1e6, d.max_speed() * d.max_speed() / (2 * config_.stop_deceleration) * d.steps_per_mm * 2));
   // Touched now (resize, then clear keeps the capacity), within the lead time: a page fault
   // mid-move waits for the process's memory-map lock, which another thread may hold.
-  r.edges.resize(edges.size() + ramp_reserve);
+  r.edges.resize(record_capacity(s, config_));
   r.edges.clear();
   edges_total_.store(static_cast<std::int64_t>(edges.size()));
   edges_done_.store(0);
@@ -176,6 +189,7 @@ ExecutionResult StepExecutor::play(const StepSchedule& s, std::int64_t start_ns)
       return false;
     }
     r.edges.push_back({scheduled, actual, line, active, ramp, step});
+    played_.append(r.edges.back());
     last_late_ns_.store(actual - scheduled);
     switch (line) {
       case DriveLine::kStep:

@@ -13,6 +13,7 @@
 #include <sensor_msgs/JointState.h>
 
 #include <algorithm>
+#include <iostream>
 #include <cmath>
 #include <mutex>
 #include <vector>
@@ -31,6 +32,10 @@ struct Recorder {
   std::vector<ExposureEvent> exposures;
   std::vector<StageTrajectory> commanded, executed;
   std::vector<EdgeLateness> lateness;
+  // The mid-move messages, each with its arrival (wall time)
+  std::vector<std::pair<ros::WallTime, PSF>> psfs;
+  std::vector<std::pair<ros::WallTime, StageTrajectory>> exposed_executed, slices, ground_truth;
+  std::vector<ros::WallTime> exposure_arrivals;
   void clear() {
     std::lock_guard<std::mutex> l(m);
     joints.clear();
@@ -38,6 +43,11 @@ struct Recorder {
     commanded.clear();
     executed.clear();
     lateness.clear();
+    psfs.clear();
+    exposed_executed.clear();
+    slices.clear();
+    ground_truth.clear();
+    exposure_arrivals.clear();
   }
 };
 
@@ -50,6 +60,23 @@ void on_joint(const sensor_msgs::JointState::ConstPtr& m) {
 void on_exposure(const ExposureEvent::ConstPtr& m) {
   std::lock_guard<std::mutex> l(rec.m);
   rec.exposures.push_back(*m);
+  rec.exposure_arrivals.push_back(ros::WallTime::now());
+}
+void on_psf(const PSF::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.psfs.emplace_back(ros::WallTime::now(), *m);
+}
+void on_exposed_executed(const StageTrajectory::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.exposed_executed.emplace_back(ros::WallTime::now(), *m);
+}
+void on_slice(const StageTrajectory::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.slices.emplace_back(ros::WallTime::now(), *m);
+}
+void on_ground_truth(const StageTrajectory::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(rec.m);
+  rec.ground_truth.emplace_back(ros::WallTime::now(), *m);
 }
 void on_commanded(const StageTrajectory::ConstPtr& m) {
   std::lock_guard<std::mutex> l(rec.m);
@@ -103,6 +130,10 @@ class StageDriverTest : public ::testing::Test {
     subs_.push_back(nh_->subscribe("stage_driver/commanded", 10, &on_commanded));
     subs_.push_back(nh_->subscribe("stage_driver/executed", 10, &on_executed));
     subs_.push_back(nh_->subscribe("stage_driver/lateness", 10, &on_lateness));
+    subs_.push_back(nh_->subscribe("stage_driver/psf", 10, &on_psf));
+    subs_.push_back(nh_->subscribe("stage_driver/exposed_executed", 10, &on_exposed_executed));
+    subs_.push_back(nh_->subscribe("stage_driver/ground_truth_slice", 2000, &on_slice));
+    subs_.push_back(nh_->subscribe("stage_driver/ground_truth", 10, &on_ground_truth));
     a_ = new Client("stage_driver/execute", true);
     b_ = new Client("stage_driver/execute", true);
     ASSERT_TRUE(a_->waitForServer(ros::Duration(30)));
@@ -232,6 +263,75 @@ TEST_F(StageDriverTest, PlanExecutesAndStatesMatchThePlan) {
   EXPECT_LE(late.t.back(), plan.move.t_end() + 1e-3);  // the last STEP pulse ends after the move
   EXPECT_NEAR(*std::max_element(late.lateness_us.begin(), late.lateness_us.end()),
               late.timing.max_us, 1e-3 * late.timing.max_us + 1e-3);
+}
+
+// 1b. Mid-move (test/stage_driver.test: the mock): ~exposure, ~psf and ~exposed_executed come
+// before the action's result, once, equal to the result's exposure, PSF and executed motion
+// (its prefix); the ~ground_truth_slice messages join up to ~ground_truth.
+TEST_F(StageDriverTest, MidMoveMessagesComeBeforeTheResultAndEqualTheFinalOnes) {
+  const double x0 = current_position();
+  const CapturePlan plan = plan_capture(request(x0, 20.0));
+  rec.clear();
+  ros::WallTime result_at;
+  a_->sendGoal(goal_for(plan, "rostest-early"),
+               [&](const State&, const ExecuteTrajectoryResultConstPtr&) { result_at = ros::WallTime::now(); });
+  ASSERT_TRUE(a_->waitForResult(ros::Duration(20)));
+  ASSERT_EQ(a_->getState(), State::SUCCEEDED) << a_->getState().getText();
+  const auto res = a_->getResult();
+  ros::Duration(0.5).sleep();
+  std::lock_guard<std::mutex> l(rec.m);
+  // roscpp numbers header.seq per publisher: compare the rest.
+  const auto unnumbered = [](auto m) {
+    m.header.seq = 0;
+    return m;
+  };
+  ASSERT_EQ(rec.exposures.size(), 1u);
+  EXPECT_TRUE(unnumbered(rec.exposures[0]) == unnumbered(res->exposure));
+  EXPECT_LT(rec.exposure_arrivals[0], result_at);
+  ASSERT_EQ(rec.psfs.size(), 1u);
+  EXPECT_TRUE(unnumbered(rec.psfs[0].second) == unnumbered(res->psf));
+  EXPECT_EQ(rec.psfs[0].second.trajectory_id, "rostest-early");
+  EXPECT_LT(rec.psfs[0].first, result_at);
+  ASSERT_EQ(rec.exposed_executed.size(), 1u);
+  const StageTrajectory& ee = rec.exposed_executed[0].second;
+  EXPECT_LT(rec.exposed_executed[0].first, result_at);
+  const StageTrajectory& ex = res->executed;
+  EXPECT_EQ(ee.header.stamp, ex.header.stamp);
+  EXPECT_EQ(ee.header.frame_id, ex.header.frame_id);
+  EXPECT_EQ(ee.kind, StageTrajectory::KIND_EXECUTED);
+  EXPECT_EQ(ee.exposure_start, ex.exposure_start);
+  EXPECT_EQ(ee.exposure_end, ex.exposure_end);
+  EXPECT_EQ(ee.exposure_start_x, ex.exposure_start_x);
+  EXPECT_EQ(ee.exposure_end_x, ex.exposure_end_x);
+  EXPECT_TRUE(ee.spec == ex.spec);
+  ASSERT_LT(ee.t.size(), ex.t.size());
+  EXPECT_GE(ee.t.back(), plan.exposure_end + 0.06);  // config/mock_stage.yaml early_motion_margin
+  for (std::size_t k = 0; k < ee.t.size(); ++k)
+    ASSERT_TRUE(ee.t[k] == ex.t[k] && ee.x[k] == ex.x[k] && ee.v[k] == ex.v[k] && ee.a[k] == ex.a[k]) << k;
+  // Slices: continuous, the first ones before the result, together ~ground_truth.
+  ASSERT_EQ(rec.ground_truth.size(), 1u);
+  const StageTrajectory& gt = rec.ground_truth[0].second;
+  ASSERT_GT(rec.slices.size(), 10u);
+  EXPECT_LT(rec.slices.front().first, result_at);
+  std::vector<double> t, x, v, a;
+  for (std::size_t i = 0; i < rec.slices.size(); ++i) {
+    const StageTrajectory& s = rec.slices[i].second;
+    EXPECT_EQ(s.header.stamp, gt.header.stamp);
+    ASSERT_FALSE(s.t.empty());
+    const std::size_t skip = i == 0 ? 0 : 1;
+    if (i > 0)
+      ASSERT_TRUE(s.t[0] == t.back() && s.x[0] == x.back() && s.v[0] == v.back() && s.a[0] == a.back())
+          << "slice " << i << " does not continue the one before";
+    t.insert(t.end(), s.t.begin() + skip, s.t.end());
+    x.insert(x.end(), s.x.begin() + skip, s.x.end());
+    v.insert(v.end(), s.v.begin() + skip, s.v.end());
+    a.insert(a.end(), s.a.begin() + skip, s.a.end());
+  }
+  EXPECT_TRUE(t == gt.t && x == gt.x && v == gt.v && a == gt.a)
+      << t.size() << " joined samples, " << gt.t.size() << " in ~ground_truth";
+  std::cout << "mid-move: exposure " << (result_at - rec.exposure_arrivals[0]).toSec() * 1e3
+            << " ms before the result, exposed_executed " << (result_at - rec.exposed_executed[0].first).toSec() * 1e3
+            << " ms before; " << rec.slices.size() << " slices" << std::endl;
 }
 
 // 2. A second goal while one runs is rejected; the first completes.

@@ -27,7 +27,7 @@ struct StageDriverParams {
   std::string backend = "mock";    // mock | gpiod | hal
   StageSetup setup;                // what jobs are checked against (limits = stage.limits)
   ExecutorConfig executor;
-  StageDriverConfig driver;        // lead time, position known at start, heartbeat timeout
+  StageDriverConfig driver;        // lead time, progress period, position known, heartbeat
   EStopConfig estop;               // the optional e-stop input line
   MockDriveConfig mock;            // backend mock
   GpiodDriveConfig gpiod;          // backend gpiod
@@ -39,7 +39,10 @@ struct StageDriverParams {
   double joint_state_rate = 50;    // Hz
   std::string joint_name = "carriage";
   double executed_sample_dt = 0.001;     // s
-  double early_exposure_margin = 0.01;   // s past the mock's exposure end: ~exposed_ground_truth
+  double early_exposure_margin = 0.01;   // s past the exposure end: ~exposure, ~psf mid-move
+  double early_motion_margin = 0.06;     // s past the exposure end: ~exposed_executed
+  double truth_slice_period = 0.005;     // s between ~ground_truth_slice messages (mock)
+  double feedback_period = 0.05;         // s between the action's feedback messages
   int lateness_max_points = 2000;        // points of ~lateness per capture (decimated beyond)
   PsfGeometry psf{8.0, 180.0, 0.05};     // the executed PSF (psf/*: the planner's geometry)
   std::array<double, 3> camera_xyz{{0, 0, 0.05}};  // m, carriage -> camera

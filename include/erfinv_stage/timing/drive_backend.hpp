@@ -39,6 +39,13 @@ class DriveBackend {
   // Ground truth of the carriage, where the backend knows it (the mock does; open-loop GPIO
   // does not and returns false).
   virtual bool ground_truth(std::vector<MotionSample>* /*motion*/) const { return false; }
+  // The ground truth from sample `from` on, appended to *out, while a move plays (a reader polls
+  // it without copying the whole); *recorded: the samples recorded so far (below `from`: the
+  // history was cleared since). False where there is none.
+  virtual bool ground_truth_since(std::size_t /*from*/, std::vector<MotionSample>* /*out*/,
+                                  std::size_t* /*recorded*/) const {
+    return false;
+  }
   // Problems the backend saw (rule violations, lost steps, faults), human-readable.
   virtual std::vector<std::string> faults() const { return {}; }
   // Drive-rule violations seen at the drive's inputs (a real drive would lose those steps).

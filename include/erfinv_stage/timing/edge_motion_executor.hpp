@@ -33,6 +33,15 @@ class EdgeMotionExecutor : public MotionExecutor {
   bool ground_truth(std::vector<MotionSample>* motion) const override {
     return backend_.ground_truth(motion);
   }
+  bool played_edges_since(std::size_t from, std::vector<EdgeRecord>* out,
+                          std::size_t* recorded) const override {
+    *recorded = steps_.played_edges_since(from, out);
+    return !steps_.played_edges_overflowed();
+  }
+  bool ground_truth_since(std::size_t from, std::vector<MotionSample>* out,
+                          std::size_t* recorded) const override {
+    return backend_.ground_truth_since(from, out, recorded);
+  }
   std::vector<std::string> faults() const override { return backend_.faults(); }
   std::uint64_t rule_violations() const override { return backend_.rule_violations(); }
 

@@ -76,6 +76,10 @@ class MockDrive : public DriveBackend {
   void prepare(const StepSchedule& schedule) override;
   void write(DriveLine line, bool active, std::int64_t t_ns) override;
   bool ground_truth(std::vector<MotionSample>* motion) const override;
+  // Copies only the new samples, under the lock the step thread takes per edge (held for that
+  // copy only; counted in lock_waits when the step thread found it held).
+  bool ground_truth_since(std::size_t from, std::vector<MotionSample>* out,
+                          std::size_t* recorded) const override;
   std::vector<std::string> faults() const override;
   std::uint64_t rule_violations() const override;
 

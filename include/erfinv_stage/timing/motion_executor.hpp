@@ -59,6 +59,18 @@ class MotionExecutor {
   // A simulated carriage's own motion (the mock's: what the camera sees, faults included), kept
   // apart from what the driver knows. False where there is none.
   virtual bool ground_truth(std::vector<MotionSample>* /*motion*/) const { return false; }
+  // While the job plays (any thread; the playing thread never waits for these):
+  //  - the edges played so far from index `from` on, appended to *out (*recorded: how many so
+  //    far). False where the executor cannot tell (the servo executor), or when it lost some;
+  //  - the simulated carriage's motion from sample `from` on (DriveBackend::ground_truth_since).
+  virtual bool played_edges_since(std::size_t /*from*/, std::vector<EdgeRecord>* /*out*/,
+                                  std::size_t* /*recorded*/) const {
+    return false;
+  }
+  virtual bool ground_truth_since(std::size_t /*from*/, std::vector<MotionSample>* /*out*/,
+                                  std::size_t* /*recorded*/) const {
+    return false;
+  }
   virtual std::vector<std::string> faults() const = 0;
   virtual std::uint64_t rule_violations() const = 0;
   // Backend-specific values for diagnostics (key, value).

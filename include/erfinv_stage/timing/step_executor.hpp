@@ -24,6 +24,7 @@
 
 #include "erfinv_stage/timing/clock.hpp"
 #include "erfinv_stage/timing/drive_backend.hpp"
+#include "erfinv_stage/timing/edge_log.hpp"
 #include "erfinv_stage/timing/lateness_stats.hpp"
 #include "erfinv_stage/timing/realtime.hpp"
 #include "erfinv_stage/timing/step_schedule.hpp"
@@ -36,14 +37,6 @@ struct ExecutorConfig {
   double abort_lateness_us = 0;        // abort the move when an edge is later than this; 0 = never
   double stop_deceleration = 0;        // mm/s^2 for stop ramps; 0 = stop at once (no ramp)
   bool enforce_drive_rules = true;     // push dependent edges after late ones (see above)
-};
-
-struct EdgeRecord {
-  std::int64_t scheduled_ns = 0, actual_ns = 0;
-  DriveLine line = DriveLine::kStep;
-  bool active = false;
-  bool stop_ramp = false;
-  std::int32_t step = -1;
 };
 
 struct ExecutionResult {
@@ -101,6 +94,12 @@ class StepExecutor {
   void request_stop(const std::string& reason);
   ExecutorProgress progress() const;
   const ExecutorConfig& config() const { return config_; }
+  // The edges of the current (or last) play from index `from` on, appended to *out, while it
+  // plays: EdgeLog::copy_since. Safe from any thread; the step thread never waits for it.
+  std::size_t played_edges_since(std::size_t from, std::vector<EdgeRecord>* out) const {
+    return played_.copy_since(from, out);
+  }
+  bool played_edges_overflowed() const { return played_.overflowed(); }
 
  private:
   ExecutionResult play(const StepSchedule& schedule, std::int64_t start_ns);
@@ -122,6 +121,7 @@ class StepExecutor {
   std::atomic<std::int64_t> edges_done_{0}, edges_total_{0};
   std::atomic<std::int64_t> last_late_ns_{0};
   std::atomic<double> velocity_{0}, position_{0}, plan_time_{0};
+  EdgeLog played_;  // the step thread's edges, for readers while it plays
 };
 
 }  // namespace erfinv_stage

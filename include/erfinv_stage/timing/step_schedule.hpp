@@ -95,6 +95,10 @@ struct StepSchedule {
   bool dir_level(int direction) const { return (direction * drive.direction_polarity) > 0; }
   // Every edge (STEP active/inactive, DIR, trigger) in time order.
   std::vector<LineEdge> edges() const;
+  // edges().size(), without building them.
+  std::size_t edge_count() const {
+    return 2 * t.size() + dir_changes.size() + (has_trigger ? 2 : 0) + 2 * frame_rise.size();
+  }
 };
 
 // The schedule of `move` on a grid x_origin + n * step_mm, starting at motor count
