@@ -46,6 +46,8 @@ struct CaptureStreamMessages {
   std::string warning;  // the stream gave up now (a message could not be built): why
 };
 
+class CaptureStream;
+
 // The mid-move topics of the stage driver (private): ~exposed_executed and, mock only,
 // ~exposed_ground_truth and ~ground_truth_slice; ~exposure and ~psf are the driver's own.
 class CaptureStreamTopics {

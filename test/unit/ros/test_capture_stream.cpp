@@ -95,6 +95,7 @@ struct Capture {
   ros::Time t_zero{1000, 0};
 
   Capture() {
+    params.truth_slice_period = 0;  // a slice at every poll (the polls here come faster than 5 ms)
     StageSetup setup;
     setup.limits = request().limits;
     setup.drive = drive();
