@@ -331,7 +331,8 @@ TEST_F(StageDriverTest, MidMoveMessagesComeBeforeTheResultAndEqualTheFinalOnes) 
       << t.size() << " joined samples, " << gt.t.size() << " in ~ground_truth";
   std::cout << "mid-move: exposure " << (result_at - rec.exposure_arrivals[0]).toSec() * 1e3
             << " ms before the result, exposed_executed " << (result_at - rec.exposed_executed[0].first).toSec() * 1e3
-            << " ms before; " << rec.slices.size() << " slices" << std::endl;
+            << " ms before; " << rec.slices.size() << " slices; lateness p99 " << res->timing.p99_us
+            << " us, max " << res->timing.max_us << " us over " << res->timing.edges << " edges" << std::endl;
 }
 
 // 2. A second goal while one runs is rejected; the first completes.
