@@ -8,15 +8,20 @@
 //                           of t = 0 of the samples): the whole move
 //   stage_driver/exposed_motion  the same up to just past the exposure end, sent mid-move
 //                           (optional; the mock stage's ~exposed_ground_truth)
-// A worker thread (never the callback thread) renders and publishes (ros/mock_capture_jobs.hpp):
-// the long exposure as soon as the event and a motion (the early one, or the whole) are there,
-// the stream and the echo once the whole move's motion is, in this order (public handle,
+//   stage_driver/motion_slice  the motion in slices while the move runs (optional; the mock
+//                           stage's ~ground_truth_slice, ros/mock_stream_slices.hpp)
+// Two worker threads (never the callback thread) render and publish: one the long exposure as
+// soon as the event and a motion (the early one, or the whole) are there
+// (ros/mock_capture_jobs.hpp), the other the stream: second_camera, stream_span window, each
+// frame as soon as the slices reach its exposure end; else (no or broken slices, pulse_train,
+// span move) the frames not yet out once the whole move's motion is (public handle,
 // image_transport names):
 //   camera/image_raw + camera/camera_info  the long exposure over [start, end] with the noise model,
 //                        quantized to ~bit_depth, stamped at the exposure start, frame ~frame_id;
-//   camera/latent        the sharp view (32FC1, noiseless, unquantized) at the exposure centre
-//                        x_eps (from the executed message's spec; the position at the exposure's
-//                        mid time when x_eps is not inside the window's motion), same stamp;
+//   camera/latent        the sharp view (32FC1, noiseless, unquantized) at the plan's x_eps (the
+//                        motion's spec), same stamp. The scene is fixed in the world for the
+//                        capture, its centre seen from x_eps: known before the move, so the
+//                        frames before the exposure, the exposure and the latent view agree;
 //   short frames (~stream_mode, imaging/stream_mode.hpp):
 //     second_camera: tracking_camera/image_raw + camera_info, frame ~tracking_camera/frame_id:
 //                        the tracking camera (its own intrinsics and mount, ~tracking_camera/*,
@@ -26,11 +31,10 @@
 //     pulse_train:   stream/image_raw + camera_info, the capture camera: one frame per frame
 //                        pulse of the event, stamped at the pulse centre;
 //     none:          no stream;
-//   camera/exposure      the ExposureEvent echoed (trajectory id, same stamp). Published last: it
-//                        says that the capture's images are all out.
-// The exposure goes first: the restoration waits for it, the frames' stamps say when they were
-// taken. Stream subscribers must queue a whole capture's frames (they come in a burst after the move):
-// ~stream_rate * span frames, e.g. 120 for the default window. Each capture's log line and the
+//   camera/exposure      the ExposureEvent echoed (trajectory id, same stamp). Published last,
+//                        once the exposure and the stream's last frame are out.
+// Stream subscribers must queue a whole capture's frames (without slices they come in a burst
+// after the move): ~stream_rate * span frames, e.g. 120 for the default window. Each capture's log line and the
 // diagnostics give how late the frames were published after their own exposure end (p50 / p99 /
 // max) and how many were over 5 ms.
 // Image formation (imaging/capture_renderer.hpp, exposure_renderer.hpp): B = K (x) L with K the PSF of the executed
@@ -55,6 +59,7 @@
 
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
@@ -64,15 +69,23 @@
 #include "erfinv_stage/ros/mock_camera_params.hpp"
 #include "erfinv_stage/ros/mock_capture_inputs.hpp"
 #include "erfinv_stage/ros/mock_capture_jobs.hpp"
+#include "erfinv_stage/ros/mock_stream_renderer.hpp"
+#include "erfinv_stage/ros/mock_stream_slices.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
 #include "erfinv_stage/ros/work_queue.hpp"
-#include "erfinv_stage/timing/lateness_stats.hpp"
 
 namespace erfinv_stage {
 
+// One job of the stream worker: frames due from slices, or the capture's whole motion.
+struct MockStreamJob {
+  std::optional<StreamBatch> batch;
+  std::optional<MockCaptureJob> whole;  // the event and the whole move's motion
+  StreamRest rest;                      // what the slices left for the whole motion
+};
+
 class MockCameraNodelet : public nodelet::Nodelet {
  public:
-  ~MockCameraNodelet() override { jobs_.stop(); }
+  ~MockCameraNodelet() override { stream_jobs_.stop(), exposure_jobs_.stop(); }
 
  private:
   void onInit() override {
@@ -85,6 +98,12 @@ class MockCameraNodelet : public nodelet::Nodelet {
       NODELET_FATAL_STREAM("mock camera cannot start: " << e.what());
       throw;
     }
+    slices_.emplace(p_.settings, p_.stream_mode);
+    stream_.emplace(p_);
+    publish_frame_ = [this](const cv::Mat& frame, const std_msgs::Header& header) {
+      publish_camera(stream_pub_, frame, header, stream_info_,
+                     p_.settings.tracking ? p_.tracking_encoding : p_.encoding);
+    };
     // Fixed camera infos: full-sensor intrinsics, the ROI in roi (REP 104).
     info_ = to_camera_info(p_.settings.camera);
     it_ = std::make_unique<image_transport::ImageTransport>(nh);
@@ -107,13 +126,17 @@ class MockCameraNodelet : public nodelet::Nodelet {
     updater_->add("mock camera", this, &MockCameraNodelet::diagnose);
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
 
-    jobs_.start({}, [this](MockCaptureJob& job) { render_and_publish(job); });
+    exposure_jobs_.start({}, [this](MockCaptureJob& job) { render_exposure(job.exposure, *job.exposure_motion); });
+    stream_jobs_.start({}, [this](MockStreamJob& job) { render_stream(job); });
     exposure_sub_ = nh.subscribe<ExposureEvent>("stage_driver/exposure", 16, guarded_callback<ExposureEvent>(
         "mock camera: stage_driver/exposure", [this](const auto& m) { on_exposure(m); }));
     executed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/executed", 4, guarded_callback<StageTrajectory>(
         "mock camera: stage_driver/executed", [this](const auto& m) { on_executed(m); }));
     exposed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/exposed_motion", 4, guarded_callback<StageTrajectory>(
         "mock camera: stage_driver/exposed_motion", [this](const auto& m) { on_exposed_motion(m); }));
+    if (p_.settings.tracking && p_.settings.stream_span == StreamSpan::Window)  // else unused
+      slice_sub_ = nh.subscribe<StageTrajectory>("stage_driver/motion_slice", 64, guarded_callback<StageTrajectory>(
+          "mock camera: stage_driver/motion_slice", [this](const auto& m) { on_slice(m); }));
     const CameraModel& cam = p_.settings.camera;
     const cv::Rect roi = cam.effective_roi();
     std::ostringstream stream;
@@ -129,23 +152,37 @@ class MockCameraNodelet : public nodelet::Nodelet {
                         << p_.scene.rows << ", stream " << to_string(p_.stream_mode) << stream.str());
   }
 
-  // ---- exposure events and motions, keyed by trajectory id ----
+  // ---- exposure events and motions, keyed by trajectory id (callers hold mutex_) ----
+  void dispatch(std::optional<MockCaptureJob> job) {
+    if (!job) return;
+    if (job->exposure_motion) exposure_jobs_.push({job->exposure, job->exposure_motion, nullptr});
+    if (job->stream_motion)
+      stream_jobs_.push({std::nullopt, MockCaptureJob{job->exposure, nullptr, job->stream_motion},
+                         slices_->close(*job->stream_motion)});
+  }
   void on_exposure(const ExposureEvent::ConstPtr& msg) {
     validate_exposure_msg(*msg);  // a bad one is dropped (guarded), never paired
     std::lock_guard<std::mutex> lock(mutex_);
-    if (auto job = pending_.add_exposure(*msg)) jobs_.push(std::move(*job));
+    dispatch(pending_.add_exposure(*msg));
   }
-
   void on_executed(const StageTrajectory::ConstPtr& msg) {
     validate_trajectory_msg(*msg);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (auto job = pending_.add_motion(*msg)) jobs_.push(std::move(*job));
+    dispatch(pending_.add_motion(*msg));
   }
-
   void on_exposed_motion(const StageTrajectory::ConstPtr& msg) {
     validate_trajectory_msg(*msg);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (auto job = pending_.add_exposed_motion(*msg)) jobs_.push(std::move(*job));
+    dispatch(pending_.add_exposed_motion(*msg));
+  }
+  void on_slice(const StageTrajectory::ConstPtr& msg) {
+    validate_trajectory_msg(*msg);
+    std::string stopped;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto batch = slices_->add_slice(*msg, &stopped)) stream_jobs_.push({std::move(batch), std::nullopt, {}});
+    if (!stopped.empty())
+      NODELET_WARN_STREAM("mock camera: '" << msg->trajectory_id << "': motion slices not used ("
+                          << stopped << "): the rest of the stream comes after the move");
   }
 
   static void publish_camera(image_transport::CameraPublisher& pub, const cv::Mat& image,
@@ -162,88 +199,80 @@ class MockCameraNodelet : public nodelet::Nodelet {
     last_error_ = what;
   }
 
-  void render_and_publish(const MockCaptureJob& job) {
-    const ExposureEvent& ev = job.exposure;
-    try {
-      if (job.exposure_motion) render_exposure(ev, *job.exposure_motion);
-      if (job.stream_motion) render_stream(ev, *job.stream_motion);
-    } catch (const std::exception& e) {
-      NODELET_ERROR_STREAM("mock camera: capture '" << ev.trajectory_id
-                           << "' not rendered: " << e.what());
-      failed(e.what());
-    }
-  }
-
-  // Nothing is published for an exposure that leaves the samples or the scene.
-  CaptureRenderer renderer(const ExposureEvent& ev, const StageTrajectory& tr, MockCaptureInputs& in) const {
-    in = mock_capture_inputs(ev, tr);
-    return CaptureRenderer(p_.scene, p_.settings, SampledMotion(tr.t, tr.x), in.t_begin, in.t_end,
-                           tr.spec.x_eps, ev.trajectory_id);
-  }
-
-  // The long exposure and the latent view.
+  // The long exposure and the latent view (nothing for an exposure off the samples or the scene).
   void render_exposure(const ExposureEvent& ev, const StageTrajectory& tr) {
     const auto t_start = std::chrono::steady_clock::now();
-    MockCaptureInputs in;
-    const CaptureRenderer capture = renderer(ev, tr, in);
-    std_msgs::Header header;
-    header.frame_id = p_.frame_id;
-    header.stamp = ev.start;
-    publish_camera(camera_pub_, capture.exposure(), header, info_, p_.encoding);
-    latent_pub_.publish(
-        float_to_image(capture.latent(), header, sensor_msgs::image_encodings::TYPE_32FC1));
-    const auto [x_lo, x_hi] = capture.exposure_range();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' exposure "
-                        << capture.t_end() - capture.t_begin() << " s over x [" << x_lo << ", "
-                        << x_hi << "] mm rendered in " << seconds << " s");
-    std::lock_guard<std::mutex> lock(status_mutex_);
-    ++captures_;
-    last_render_s_ = seconds;
-    last_id_ = ev.trajectory_id;
+    try {
+      const MockCaptureInputs in = mock_capture_inputs(ev, tr);
+      const CaptureRenderer capture(p_.scene, p_.settings, SampledMotion(tr.t, tr.x), in.t_begin,
+                                    in.t_end, tr.spec.x_eps, ev.trajectory_id);
+      std_msgs::Header header;
+      header.frame_id = p_.frame_id;
+      header.stamp = ev.start;
+      publish_camera(camera_pub_, capture.exposure(), header, info_, p_.encoding);
+      latent_pub_.publish(
+          float_to_image(capture.latent(), header, sensor_msgs::image_encodings::TYPE_32FC1));
+      const auto [x_lo, x_hi] = capture.exposure_range();
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' exposure "
+                          << capture.t_end() - capture.t_begin() << " s over x [" << x_lo << ", "
+                          << x_hi << "] mm rendered in " << seconds << " s");
+      std::lock_guard<std::mutex> lock(status_mutex_);
+      ++captures_;
+      last_render_s_ = seconds;
+      last_id_ = ev.trajectory_id;
+    } catch (const std::exception& e) {
+      NODELET_ERROR_STREAM("mock camera: capture '" << ev.trajectory_id << "' not rendered: " << e.what());
+      failed(e.what());
+      return;  // no echo: the capture has no exposure
+    }
+    std::optional<ExposureEvent> echo;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      echo = echo_.exposure_out(ev);
+    }
+    if (echo) publish_echo(*echo);
   }
 
-  // The short-exposure stream over the whole move's motion, then the echo: all is out.
-  void render_stream(const ExposureEvent& ev, const StageTrajectory& tr) {
-    const auto t_start = std::chrono::steady_clock::now();
-    MockCaptureInputs in;
-    const CaptureRenderer capture = renderer(ev, tr, in);
-    std_msgs::Header header;
-    header.frame_id = p_.settings.tracking ? p_.tracking_frame_id : p_.frame_id;
-    const std::string& stream_encoding = p_.settings.tracking ? p_.tracking_encoding : p_.encoding;
-    std::size_t frames = 0;
-    std::vector<std::int64_t> late_ns;  // per stream frame: published - its exposure end
-    try {
-      const std::vector<StreamFrameTime> times = stream_frame_times(
-          p_.stream_mode, capture, in.pulses, in.trigger_latency, p_.settings.stream_exposure);
-      cv::Mat frame;  // one buffer for the whole stream
-      for (std::size_t k = 0; k < times.size() && ros::ok(); ++k, ++frames) {
-        header.stamp = ros_time_at(tr.header.stamp, times[k].stamp, "stream frame time");
-        capture.stream_frame(k, times[k].centre, times[k].exposure, frame);
-        publish_camera(stream_pub_, frame, header, stream_info_, stream_encoding);
-        const ros::Time end = ros_time_at(tr.header.stamp, times[k].centre + times[k].exposure / 2,
-                                          "stream frame exposure end");
-        late_ns.push_back((ros::Time::now() - end).toNSec());
-      }
-    } catch (const InvalidArgument& e) {
-      NODELET_ERROR_STREAM("mock camera: no frame stream for '" << ev.trajectory_id
-                           << "' (stream_mode " << to_string(p_.stream_mode) << "): " << e.what());
-      failed(std::string("stream: ") + e.what());
-    }
-    ExposureEvent echo = ev;
+  void publish_echo(ExposureEvent echo) {
     echo.header.frame_id = p_.frame_id;
-    echo.header.stamp = ev.start;
+    echo.header.stamp = echo.start;
     exposure_pub_.publish(echo);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    const LatenessStats late = lateness_stats(late_ns, kStreamTargetUs);
-    NODELET_INFO_STREAM("mock camera: '" << ev.trajectory_id << "' " << frames
-                        << " stream frames (published - exposure end: p50 " << late.p50_us * 1e-3
-                        << ", p99 " << late.p99_us * 1e-3 << ", max " << late.max_us * 1e-3 << " ms, "
-                        << late.over_threshold << " over " << kStreamTargetUs * 1e-3
-                        << " ms) rendered in " << seconds << " s");
-    std::lock_guard<std::mutex> lock(status_mutex_);
-    stream_frames_ += frames;
-    stream_late_ = late;
+  }
+
+  // The stream worker: frames from slices, or the whole motion's (the rest, or all as before).
+  void render_stream(MockStreamJob& job) {
+    const std::string id = job.batch ? job.batch->trajectory_id : job.whole->exposure.trajectory_id;
+    bool complete = true;
+    try {
+      if (job.batch || job.rest.from_slices) {
+        if (!job.rest.mismatch.empty())
+          NODELET_WARN_STREAM("mock camera: '" << id << "': " << job.rest.mismatch << " (frames already out stay)");
+        complete = stream_->publish(job.batch ? *job.batch : job.rest.batch, publish_frame_);
+      } else {
+        stream_->publish_whole(job.whole->exposure, *job.whole->stream_motion, publish_frame_);
+      }
+    } catch (const std::exception& e) {
+      NODELET_ERROR_STREAM("mock camera: no more stream frames for '" << id << "' (stream_mode "
+                           << to_string(p_.stream_mode) << "): " << e.what());
+      failed(std::string("stream: ") + e.what());
+      std::lock_guard<std::mutex> lock(mutex_);
+      slices_->abandon(id);
+    }
+    if (!complete) return;
+    const MockStreamRenderer::Summary done = stream_->finish(id);
+    NODELET_INFO_STREAM("mock camera: '" << id << "' " << done.line);
+    std::optional<ExposureEvent> echo;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      echo = echo_.stream_out(id);
+    }
+    {
+      std::lock_guard<std::mutex> lock(status_mutex_);
+      stream_frames_ += done.frames;
+      stream_late_ = done.late;
+    }
+    if (echo) publish_echo(*echo);
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
@@ -252,7 +281,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       pending_exposures = pending_.exposures_waiting();
       pending_executed = pending_.motions_waiting();
-      queued = jobs_.stats().waiting;
+      queued = exposure_jobs_.stats().waiting + stream_jobs_.stats().waiting;
     }
     std::lock_guard<std::mutex> lock(status_mutex_);
     if (last_error_.empty())
@@ -266,7 +295,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     stat.add("last render time (s)", last_render_s_);
     stat.add("last stream: published - exposure end p99 (ms)", stream_late_.p99_us * 1e-3);
     stat.add("last stream: frames over 5 ms", stream_late_.over_threshold);
-    stat.add("queued captures", queued);
+    stat.add("queued jobs", queued);
     stat.add("exposure events waiting for motion", pending_exposures);
     stat.add("executed motions waiting for an exposure", pending_executed);
   }
@@ -279,20 +308,25 @@ class MockCameraNodelet : public nodelet::Nodelet {
   image_transport::CameraPublisher camera_pub_, stream_pub_;
   image_transport::Publisher latent_pub_;
   ros::Publisher exposure_pub_;
-  ros::Subscriber exposure_sub_, executed_sub_, exposed_sub_;
+  ros::Subscriber exposure_sub_, executed_sub_, exposed_sub_, slice_sub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_;
 
-  std::mutex mutex_;  // pending_
+  std::mutex mutex_;  // pending_, slices_, echo_
   MockCaptureJobs pending_;  // the last 8 unfinished captures
+  std::optional<MockStreamSlices> slices_;
+  MockCaptureEcho echo_;
 
   std::mutex status_mutex_;
   std::size_t captures_ = 0, failures_ = 0, stream_frames_ = 0;
   double last_render_s_ = 0;
-  static constexpr double kStreamTargetUs = 5000;  // a frame's publishing deadline after its exposure end
   LatenessStats stream_late_;
   std::string last_id_, last_error_;
-  WorkQueue<MockCaptureJob> jobs_;  // last: its worker uses the members above
+  std::optional<MockStreamRenderer> stream_;  // the stream worker's
+  MockStreamRenderer::Publish publish_frame_;
+  // Last: their workers use the members above. Two, so the long exposure never holds up a frame.
+  WorkQueue<MockCaptureJob> exposure_jobs_;
+  WorkQueue<MockStreamJob> stream_jobs_;
 };
 
 }  // namespace erfinv_stage

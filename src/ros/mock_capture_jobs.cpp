@@ -71,4 +71,35 @@ std::size_t MockCaptureJobs::motions_waiting() const {
   }));
 }
 
+MockCaptureEcho::Entry& MockCaptureEcho::entry(const std::string& id) {
+  if (!entries_.count(id)) {
+    order_.push_back(id);
+    while (order_.size() > capacity_) {
+      entries_.erase(order_.front());
+      order_.pop_front();
+    }
+  }
+  return entries_[id];
+}
+
+std::optional<ExposureEvent> MockCaptureEcho::due(const std::string& id) {
+  auto it = entries_.find(id);
+  if (it == entries_.end() || !it->second.event || !it->second.stream) return std::nullopt;
+  std::optional<ExposureEvent> ev = std::move(it->second.event);
+  entries_.erase(it);
+  order_.erase(std::find(order_.begin(), order_.end(), id));
+  return ev;
+}
+
+std::optional<ExposureEvent> MockCaptureEcho::exposure_out(const ExposureEvent& event) {
+  const std::string& id = event.trajectory_id;
+  entry(id).event = event;
+  return due(id);
+}
+
+std::optional<ExposureEvent> MockCaptureEcho::stream_out(const std::string& trajectory_id) {
+  entry(trajectory_id).stream = true;
+  return due(trajectory_id);
+}
+
 }  // namespace erfinv_stage

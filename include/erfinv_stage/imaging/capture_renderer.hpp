@@ -8,8 +8,12 @@
 //   the long exposure          over [t_begin, t_end], rendered fast (B = K (x) L) or by direct
 //                              integration, with the noise model, quantized to bit_depth;
 //   the latent view            the sharp view at x_ref, noiseless and unquantized.
-// x_ref, the view the exposure is centred on, is the plan's x_eps when the carriage passes it
-// during the exposure, else the position at the exposure's mid time. Every noise draw depends
+// x_ref, the view the scene, the exposure's PSF and the latent view are centred on, is the
+// plan's x_eps, always: it is known from the plan before the move, so the stream frames before
+// the exposure are rendered in the same world as the exposure (CaptureScene), and it is the
+// centre every PSF of the stack uses (executed, measured: psf_from_samples at x_eps). A carriage
+// that misses x_eps during the exposure (a fault) gives an off-centre PSF, as the executed and
+// measured PSFs have, and the latent view is still the view at x_eps. Every noise draw depends
 // only on the seed and the capture id (frame k of the stream: derive_seed(capture seed, k + 1),
 // the exposure: index 0), so a capture renders the same way every time.
 #pragma once
@@ -22,47 +26,16 @@
 #include <utility>
 #include <vector>
 
-#include "erfinv_stage/imaging/camera_model.hpp"
-#include "erfinv_stage/imaging/exposure_renderer.hpp"
-#include "erfinv_stage/imaging/noise_model.hpp"
+#include "erfinv_stage/imaging/capture_render_settings.hpp"
+#include "erfinv_stage/imaging/capture_scene.hpp"
 #include "erfinv_stage/imaging/sampled_motion.hpp"
-#include "erfinv_stage/imaging/tracking_camera.hpp"
 
 namespace erfinv_stage {
-
-enum class RenderMode { Fast, Reference };
-std::string to_string(RenderMode mode);
-RenderMode render_mode_from_string(const std::string& name);  // "fast" | "reference"
-enum class StreamSpan { Window, Move };
-std::string to_string(StreamSpan span);
-StreamSpan stream_span_from_string(const std::string& name);  // "window" | "move"
-
-struct CaptureRenderSettings {
-  CameraModel camera;
-  // true: each capture sees the scene centre at its x_ref; false: the scene is fixed in the
-  // world, its centre seen from carriage position scene_center_x (mm).
-  bool center_scene_on_exposure = true;
-  double scene_center_x = 60.0;
-  NoiseModel noise{10000.0, 0.002};        // the long exposure
-  NoiseModel stream_noise{2000.0, 0.004};  // each stream frame
-  std::uint64_t seed = 1;
-  RenderMode render_mode = RenderMode::Fast;
-  double reference_max_step_px = 0.02;
-  bool stream_enabled = true;
-  double stream_rate = 200.0;      // Hz
-  double stream_exposure = 0.001;  // s, <= 1 / stream_rate
-  StreamSpan stream_span = StreamSpan::Window;
-  double stream_margin = 0.05;     // s
-  // The stream's own camera (second_camera); none: the capture camera's frames (pulse_train).
-  std::optional<TrackingCamera> tracking;
-  // Throws InvalidArgument naming the setting and the bound.
-  void validate() const;
-};
 
 class CaptureRenderer {
  public:
   // `motion`: the executed samples; [t_begin, t_end]: the exposure on their time base;
-  // `x_eps`: the plan's exposure centre (mm); `capture_id`: the trajectory id (seeds the noise).
+  // `x_eps`: the plan's exposure centre (mm), x_ref; `capture_id`: the trajectory id (seeds the noise).
   // Throws InvalidArgument when the exposure is empty, leaves the sampled motion, or its view
   // leaves the scene (saying by how much); nothing of such a capture should be published.
   CaptureRenderer(const cv::Mat& scene, const CaptureRenderSettings& settings,
@@ -71,9 +44,13 @@ class CaptureRenderer {
 
   double t_begin() const { return t_begin_; }
   double t_end() const { return t_end_; }
-  double x_ref() const { return span_.x_ref; }
+  double x_ref() const { return scene_.x_ref(); }
+  // The views, the seed and the stream frames, for any motion (the stream rendered mid-move).
+  const CaptureScene& scene() const { return scene_; }
   std::pair<double, double> exposure_range() const { return {span_.x_lo, span_.x_hi}; }  // mm
 
+  // The stream's frame grid over this motion and exposure (stream_grid).
+  StreamGrid stream_grid() const;
   // Times of the stream frames (s, on the motion's time base), in order; empty when the stream
   // is disabled. Throws InvalidArgument when the stream's views leave the scene (the exposure
   // itself may still be rendered).
@@ -95,17 +72,15 @@ class CaptureRenderer {
 
  private:
   struct Span {
-    double x_lo, x_hi, x_ref;  // carriage range over the exposure, and the centre view
+    double x_lo, x_hi;  // carriage range over the exposure
   };
-  static Span exposure_span(const SampledMotion& motion, double t_begin, double t_end, double x_eps);
+  static Span exposure_span(const SampledMotion& motion, double t_begin, double t_end);
 
   CaptureRenderSettings s_;
   SampledMotion motion_;
   double t_begin_, t_end_;
   Span span_;
-  ExposureRenderer renderer_;
-  std::optional<TrackingRenderer> tracking_;
-  std::uint64_t seed_;
+  CaptureScene scene_;
 };
 
 }  // namespace erfinv_stage

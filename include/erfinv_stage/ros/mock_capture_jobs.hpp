@@ -4,7 +4,8 @@
 // move's end). The long exposure is rendered as soon as the event and either motion are there,
 // from the first motion that came; the stream and the exposure echo need the whole move. So a
 // capture gives one job (everything, when the whole motion came first) or two (the exposure,
-// then the stream), in that order. Only the last `capacity` unfinished captures are kept; a
+// then the stream), in that order; the nodelet renders the exposure and the stream on separate
+// workers. Only the last `capacity` unfinished captures are kept; a
 // late early motion of a capture already rendered is dropped. Not thread-safe: the caller holds
 // its lock. ROS-free apart from the message types.
 #pragma once
@@ -51,6 +52,28 @@ class MockCaptureJobs {
   std::map<std::string, Entry> entries_;
   std::deque<std::string> order_;     // unfinished ids, oldest first
   std::deque<std::string> finished_;  // the last `capacity_` finished ids
+};
+
+// When the camera/exposure echo is due: once the capture's long exposure (with its event) and
+// its stream's last frame are both out, whichever comes last (the stream is rendered on its own
+// worker, mid-move from slices or after the move). Each returns the event to echo, once. Only the
+// last `capacity` captures are kept. Not thread-safe.
+class MockCaptureEcho {
+ public:
+  explicit MockCaptureEcho(std::size_t capacity = 8) : capacity_(capacity ? capacity : 1) {}
+  std::optional<ExposureEvent> exposure_out(const ExposureEvent& event);
+  std::optional<ExposureEvent> stream_out(const std::string& trajectory_id);
+
+ private:
+  struct Entry {
+    std::optional<ExposureEvent> event;
+    bool stream = false;
+  };
+  Entry& entry(const std::string& id);
+  std::optional<ExposureEvent> due(const std::string& id);
+  std::size_t capacity_;
+  std::map<std::string, Entry> entries_;
+  std::deque<std::string> order_;
 };
 
 }  // namespace erfinv_stage

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "erfinv_stage/core/errors.hpp"
+#include "erfinv_stage/core/psf.hpp"
 #include "erfinv_stage/imaging/scene.hpp"
 
 namespace erfinv_stage {
@@ -59,14 +60,43 @@ TEST(CaptureRenderer, StreamTimesFollowRateSpanAndMargin) {
   EXPECT_TRUE(CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_times().empty());
 }
 
-TEST(CaptureRenderer, CentredOnXepsWhenTheExposurePassesIt) {
+TEST(CaptureRenderer, CentredOnThePlansXepsAlways) {
   const CaptureRenderer on(scene(), settings(), pass(), 0.2, 0.3, 60.0, "id");
   EXPECT_DOUBLE_EQ(on.x_ref(), 60.0);
   EXPECT_NEAR(on.exposure_range().first, 58.0, 1e-9);
   EXPECT_NEAR(on.exposure_range().second, 62.0, 1e-9);
-  // x_eps outside what the exposure sees: the position at the exposure's mid time.
-  const CaptureRenderer off(scene(), settings(), pass(), 0.2, 0.3, 65.0, "id");
-  EXPECT_NEAR(off.x_ref(), 60.0, 1e-9);
+  // x_eps outside what the exposure sees (a fault): still x_eps, known before the move, so the
+  // stream before the exposure and the exposure see one world. The PSF is then off-centre (all
+  // mass at +3 .. +7 mm from x_eps), the exposure is K (x) view(x_eps) and the latent view(x_eps).
+  const CaptureRenderSettings s = settings();
+  const CaptureRenderer off(scene(), s, pass(), 0.2, 0.3, 55.0, "id");
+  EXPECT_DOUBLE_EQ(off.x_ref(), 55.0);
+  const ExposureRenderer renderer(scene(), s.camera, 55.0);
+  EXPECT_EQ(cv::norm(off.latent(), renderer.view(55.0), cv::NORM_INF), 0.0);
+  const Psf k = renderer.psf(pass(), 0.2, 0.3, 55.0);
+  const cv::Mat expected = quantize(apply_noise(renderer.render_fast(pass(), 0.2, 0.3, 55.0), s.noise,
+                                                derive_seed(off.scene().seed(), 0)), s.camera.bit_depth);
+  EXPECT_EQ(cv::norm(off.exposure(), expected, cv::NORM_INF), 0.0);
+  EXPECT_GT(k.kernel.cols, 2 * 3 * 8) << "the kernel reaches the off-centre motion";
+  // The stream frames are those of the same scene: centred on 55, not on the mid position 60.
+  const ExposureRenderer mid(scene(), s.camera, 60.0);
+  const cv::Mat f = off.stream_frame(0, 0.25, 0.0);
+  EXPECT_GT(cv::norm(quantize(mid.view(60.0), s.camera.bit_depth), f, cv::NORM_INF), 0.05);
+}
+
+// The stream grid: the same frames from the whole motion and from a motion cut short, and clipped.
+TEST(CaptureRenderer, StreamGridIsKnownBeforeTheMoveEnds) {
+  CaptureRenderSettings s = settings();
+  const StreamGrid whole = CaptureRenderer(scene(), s, pass(), 0.2, 0.3, 60.0, "id").stream_grid();
+  const StreamGrid open = stream_grid(s, 0.0, INFINITY, 0.2, 0.3);
+  EXPECT_EQ(whole.count, 21u);
+  EXPECT_EQ(open.count, whole.count);
+  EXPECT_EQ(open.first, whole.first);
+  EXPECT_EQ(open.clipped(0.3).count, 16u);   // 0.15 .. 0.30
+  EXPECT_EQ(open.clipped(10.0).count, 21u);  // never grows
+  EXPECT_EQ(open.clipped(0.1).count, 0u);
+  s.stream_enabled = false;
+  EXPECT_EQ(stream_grid(s, 0.0, 0.5, 0.2, 0.3).count, 0u);
 }
 
 TEST(CaptureRenderer, ExposureIsRenderFastWithNoiseAndQuantization) {
