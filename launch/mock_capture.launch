@@ -130,6 +130,7 @@
     <remap from="stage_driver/executed" to="stage_driver/ground_truth"/>
     <!-- and its motion up to just past the exposure, mid-move: the exposure is rendered at once -->
     <remap from="stage_driver/exposed_motion" to="stage_driver/exposed_ground_truth"/>
+    <remap from="stage_driver/motion_slice" to="stage_driver/ground_truth_slice"/>
   </node>
 
   <node if="$(arg refine)" pkg="nodelet" type="nodelet" name="motion_estimator" output="screen" required="true"

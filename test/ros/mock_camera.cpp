@@ -11,7 +11,15 @@
 //      driver sends its simulated carriage up to just past the exposure mid-move
 //      (~exposed_ground_truth: its samples end before the move does, its exposure window is the
 //      final one's, it comes before ~executed), and the camera renders the exposure from it.
-// In both, the long exposure is published before the first stream frame (order, not time).
+//   3. Synthetic slices at real pace: the move's motion sent as stage_driver/motion_slice (the
+//      launch remaps it to ~ground_truth_slice as mock_capture.launch does) every 5 ms as the
+//      move's clock passes, the event and the early motion at the exposure end + 10 ms, the
+//      whole motion at the move's end: every stream frame once, in order, bit-identical to the
+//      burst rendering of the same motion (CaptureRenderer, in this process), published before
+//      the whole motion came; how late each came after its exposure end is printed (p50, p99),
+//      not asserted.
+//      Slices of 5 ms (the stage's default period) and of 1 ms: a frame waits for the slice that
+//      reaches its exposure end, up to one slice period.
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/client/simple_action_client.h>
@@ -20,13 +28,20 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <string>
 #include <vector>
 
 #include "erfinv_stage/core/capture_planner.hpp"
+#include "erfinv_stage/imaging/capture_renderer.hpp"
+#include "erfinv_stage/ros/image_conversions.hpp"
+#include "erfinv_stage/ros/mock_camera_params.hpp"
+#include "erfinv_stage/ros/ros_time.hpp"
+#include "erfinv_stage/timing/lateness_stats.hpp"
 #include "short_capture.hpp"
 
 using namespace erfinv_stage;
@@ -38,6 +53,7 @@ constexpr double kStampTolerance = 1e-6;  // s: the camera copies the trigger st
 struct Received {
   std::mutex m;
   std::vector<sensor_msgs::Image> images, stream, latent;
+  std::vector<ros::Time> stream_received;  // ROS time at each stream frame's receipt
   std::vector<sensor_msgs::CameraInfo> infos, stream_infos;
   std::vector<ExposureEvent> exposures, driver_exposures;
   std::vector<StageTrajectory> driver_executed, driver_commanded, driver_exposed, driver_truth;
@@ -45,7 +61,7 @@ struct Received {
   long received = 0;
   void clear() {
     std::lock_guard<std::mutex> lock(m);
-    images.clear(), stream.clear(), latent.clear(), infos.clear(), stream_infos.clear();
+    images.clear(), stream.clear(), stream_received.clear(), latent.clear(), infos.clear(), stream_infos.clear();
     exposures.clear(), driver_exposures.clear(), driver_executed.clear(), driver_commanded.clear();
     driver_exposed.clear(), driver_truth.clear(), order.clear();
   }
@@ -108,10 +124,9 @@ void check_capture(const StageTrajectory& executed, const ExposureEvent& ev) {
   EXPECT_EQ(rec.latent[0].encoding, "32FC1");
   EXPECT_EQ(rec.latent[0].header.stamp, img.header.stamp);
 
-  // The exposure is out before the stream: the restoration waits for it, the stream has stamps.
+  // (The echo is published after the exposure and the last frame, MockCaptureEcho; across
+  // topics the order of receipt is not defined over TCP, so it is not checked here.)
   ASSERT_FALSE(rec.stream.empty());
-  EXPECT_LT(rec.first("camera/image_raw"), rec.first("tracking_camera/image_raw"))
-      << "the long exposure must be published before the first stream frame";
 
   // The stream: frames every 1/rate over the window +- margin (within the move).
   const double rate = param("stream_rate"), margin = param("stream_margin");
@@ -148,7 +163,15 @@ class MockCameraTest : public ::testing::Test {
     ros::NodeHandle nh;
     subscribe(nh, "camera/image_raw", rec.images, 10);
     subscribe(nh, "camera/camera_info", rec.infos, 10);
-    subscribe(nh, "tracking_camera/image_raw", rec.stream, 5000);
+    subs.push_back(nh.subscribe<sensor_msgs::Image>(
+        "tracking_camera/image_raw", 5000,
+        boost::function<void(const sensor_msgs::Image::ConstPtr&)>([](const sensor_msgs::Image::ConstPtr& m) {
+          const ros::Time now = ros::Time::now();
+          std::lock_guard<std::mutex> lock(rec.m);
+          rec.stream.push_back(*m);
+          rec.stream_received.push_back(now);
+          rec.order["tracking_camera/image_raw"].push_back(rec.received++);
+        })));
     subscribe(nh, "tracking_camera/camera_info", rec.stream_infos, 5000);
     subscribe(nh, "camera/latent", rec.latent, 10);
     subscribe(nh, "camera/exposure", rec.exposures, 10);
@@ -249,6 +272,101 @@ TEST_F(MockCameraTest, CaptureOnTheMockStageDriver) {
   // tens of ms, so only a gross mismatch (wrong clock mapping) is checked here: 0.1 s.
   EXPECT_NEAR((ev.start - commanded.header.stamp).toSec(), plan.exposure_start, 0.1);
   check_capture(executed, ev);
+}
+
+// Sleeps until ROS time `t`.
+void sleep_until(const ros::Time& t) {
+  const double left = (t - ros::Time::now()).toSec();
+  if (left > 0) ros::WallDuration(left).sleep();
+}
+
+void slices_at_real_pace(std::size_t samples_per_slice) {
+  ros::NodeHandle nh;
+  ros::Publisher exposure_pub = nh.advertise<ExposureEvent>("stage_driver/exposure", 10);
+  ros::Publisher executed_pub = nh.advertise<StageTrajectory>("stage_driver/executed", 10);
+  ros::Publisher exposed_pub = nh.advertise<StageTrajectory>("stage_driver/exposed_ground_truth", 10);
+  ros::Publisher slice_pub = nh.advertise<StageTrajectory>("stage_driver/ground_truth_slice", 400);
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(20.0);
+  while (ros::ok() && ros::WallTime::now() < give_up &&
+         (exposure_pub.getNumSubscribers() < 2 || executed_pub.getNumSubscribers() < 2 ||
+          slice_pub.getNumSubscribers() < 1 || exposed_pub.getNumSubscribers() < 2))
+    ros::WallDuration(0.05).sleep();
+  ASSERT_GE(slice_pub.getNumSubscribers(), 1u) << "mock camera not subscribed to the slices";
+  rec.clear();
+
+  const CapturePlan plan = plan_capture(short_capture());
+  StageTrajectory whole = to_msg(plan, 0.001, "mock-camera-slices-" + std::to_string(samples_per_slice));
+  whole.kind = StageTrajectory::KIND_EXECUTED;
+  whole.header.stamp = ros::Time::now() + ros::Duration(0.3);  // t = 0 of the move
+  ExposureEvent ev;
+  ev.trajectory_id = whole.trajectory_id;
+  ev.start = whole.header.stamp + ros::Duration(whole.exposure_start);
+  ev.end = whole.header.stamp + ros::Duration(whole.exposure_end);
+  ev.mid = whole.header.stamp + ros::Duration(plan.t_center);
+  ev.header.stamp = ev.start;
+  ev.x_start = plan.move.state(plan.exposure_start).x;
+  ev.x_end = plan.move.state(plan.exposure_end).x;
+  StageTrajectory exposed = whole;  // up to 60 ms past the exposure, as the stage sends it
+  const auto cut = static_cast<std::size_t>(std::lower_bound(whole.t.begin(), whole.t.end(),
+                                                             whole.exposure_end + 0.06) - whole.t.begin());
+  exposed.t.resize(cut), exposed.x.resize(cut), exposed.v.resize(cut), exposed.a.resize(cut);
+
+  // Slices of n samples (n ms), each sent when the move's clock passes its last sample.
+  bool event_sent = false;
+  for (std::size_t i0 = 0; i0 + 1 < whole.t.size(); i0 += samples_per_slice) {
+    const std::size_t i1 = std::min(i0 + samples_per_slice, whole.t.size() - 1);
+    StageTrajectory slice = whole;
+    slice.t.assign(whole.t.begin() + i0, whole.t.begin() + i1 + 1);
+    slice.x.assign(whole.x.begin() + i0, whole.x.begin() + i1 + 1);
+    slice.v.assign(whole.v.begin() + i0, whole.v.begin() + i1 + 1);
+    slice.a.assign(whole.a.begin() + i0, whole.a.begin() + i1 + 1);
+    sleep_until(whole.header.stamp + ros::Duration(slice.t.back()));
+    slice_pub.publish(slice);
+    if (!event_sent && slice.t.back() >= whole.exposure_end + 0.01) {
+      exposure_pub.publish(ev);
+      exposed_pub.publish(exposed);
+      event_sent = true;
+    }
+  }
+  std::size_t before_whole = 0;
+  {
+    std::lock_guard<std::mutex> lock(rec.m);
+    before_whole = rec.stream.size();
+  }
+  executed_pub.publish(whole);
+  wait_for_capture(30.0);
+  check_capture(whole, ev);
+
+  // The burst over the same motion, rendered here with the camera's own parameters.
+  const MockCameraParams p = load_mock_camera_params(ros::NodeHandle("/mock_camera"));
+  const CaptureRenderer burst(p.scene, p.settings, SampledMotion(whole.t, whole.x), whole.exposure_start,
+                              whole.exposure_end, whole.spec.x_eps, whole.trajectory_id);
+  const std::vector<double> times = burst.stream_times();
+  std::lock_guard<std::mutex> lock(rec.m);
+  ASSERT_EQ(rec.stream.size(), times.size());
+  std::vector<std::int64_t> late_ns;
+  cv::Mat frame;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const sensor_msgs::Image& got = rec.stream[k];
+    EXPECT_EQ(got.header.stamp, ros_time_at(whole.header.stamp, times[k], "t")) << "frame " << k;
+    burst.stream_frame(k, times[k], -1, frame);
+    const sensor_msgs::ImagePtr want = float_to_image(frame, got.header, p.tracking_encoding);
+    EXPECT_TRUE(want->data == got.data) << "frame " << k << " differs from the burst's";
+    const ros::Time end = ros_time_at(whole.header.stamp, times[k] + p.settings.stream_exposure / 2, "end");
+    late_ns.push_back((rec.stream_received[k] - end).toNSec());
+  }
+  const LatenessStats late = lateness_stats(late_ns, 5000);
+  std::printf("[ INFO ] %zu stream frames from %zu ms slices at real pace (%zu in before the move's end), "
+              "received here - exposure end: p50 %.2f ms, p99 %.2f ms, max %.2f ms, %llu over 5 ms\n",
+              times.size(), samples_per_slice, before_whole, late.p50_us * 1e-3, late.p99_us * 1e-3, late.max_us * 1e-3,
+              static_cast<unsigned long long>(late.over_threshold));
+}
+
+TEST_F(MockCameraTest, SlicesAtRealPaceGiveEveryFrameOnceEqualToTheBurst) {
+  for (const std::size_t n : {5u, 1u}) {
+    SCOPED_TRACE("slices of " + std::to_string(n) + " samples");
+    slices_at_real_pace(n);
+  }
 }
 
 }  // namespace
