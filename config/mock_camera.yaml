@@ -79,8 +79,10 @@ stream_mode: second_camera
 # Frames at stream_rate Hz (0.1 .. 10000), each a stream_exposure-long exposure (0 .. 1/rate s;
 # 0 = sharp) centred on, and stamped with, its own time. stream_span: window = the exposure
 # window +- stream_margin seconds (clipped to the move); move = the whole executed move.
-# Frames come in a burst once the move has ended: subscribers must queue them all (publisher
-# queue: stream_queue_size).
+# second_camera with span window: each frame is published as soon as the stage's motion slices
+# (stage_driver/motion_slice) reach its exposure end, while the move runs. Otherwise, or with
+# no or broken slices, the frames come in a burst once the move has ended. Subscribers must be
+# able to queue them all (publisher queue: stream_queue_size).
 stream_enabled: true
 stream_rate: 200.0
 stream_exposure: 0.001

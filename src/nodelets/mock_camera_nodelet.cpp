@@ -33,17 +33,15 @@
 //     none:          no stream;
 //   camera/exposure      the ExposureEvent echoed (trajectory id, same stamp). Published last,
 //                        once the exposure and the stream's last frame are out.
-// Stream subscribers must queue a whole capture's frames (without slices they come in a burst
-// after the move): ~stream_rate * span frames, e.g. 120 for the default window. Each capture's log line and the
-// diagnostics give how late the frames were published after their own exposure end (p50 / p99 /
-// max) and how many were over 5 ms.
-// Image formation (imaging/capture_renderer.hpp, exposure_renderer.hpp): B = K (x) L with K the PSF of the executed
-// motion at px_per_mm = focal_length_px / working_distance_mm and ~motion_angle_deg (default
-// 180: a camera moving +x sees the scene move to -columns; the deblur must use the same angle).
-// A capture whose exposure would leave the scene is refused with an error saying by how much (a
-// stream span that leaves it: no stream, the exposure is still published). Parameters:
-// config/mock_camera.yaml and config/tracking_camera.yaml (ros/mock_camera_params.hpp, the
-// README's nodelet table), checked at start-up (a bad value stops the nodelet naming it).
+// Stream subscribers must queue a capture's frames (a burst without slices): ~stream_rate * span,
+// e.g. 120 for the default window. The log and diagnostics give each capture's published -
+// exposure end per frame (p50 / p99 / max, count over 5 ms). Image formation:
+// imaging/capture_renderer.hpp (B = K (x) L at px_per_mm = focal_length_px / working_distance_mm
+// and ~motion_angle_deg; the deblur must use the same angle). An exposure that would leave the
+// scene is refused saying by how much; a stream frame that would: no more frames of it (after
+// the move: none), the exposure is still published. Parameters: config/mock_camera.yaml,
+// config/tracking_camera.yaml (ros/mock_camera_params.hpp, the README's nodelet table), checked
+// at start-up (a bad value stops the nodelet naming it).
 #include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/ros/conversions.hpp"
 
@@ -60,7 +58,6 @@
 #include <chrono>
 #include <mutex>
 #include <optional>
-#include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/imaging/capture_renderer.hpp"
@@ -75,13 +72,6 @@
 #include "erfinv_stage/ros/work_queue.hpp"
 
 namespace erfinv_stage {
-
-// One job of the stream worker: frames due from slices, or the capture's whole motion.
-struct MockStreamJob {
-  std::optional<StreamBatch> batch;
-  std::optional<MockCaptureJob> whole;  // the event and the whole move's motion
-  StreamRest rest;                      // what the slices left for the whole motion
-};
 
 class MockCameraNodelet : public nodelet::Nodelet {
  public:
@@ -137,19 +127,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     if (p_.settings.tracking && p_.settings.stream_span == StreamSpan::Window)  // else unused
       slice_sub_ = nh.subscribe<StageTrajectory>("stage_driver/motion_slice", 64, guarded_callback<StageTrajectory>(
           "mock camera: stage_driver/motion_slice", [this](const auto& m) { on_slice(m); }));
-    const CameraModel& cam = p_.settings.camera;
-    const cv::Rect roi = cam.effective_roi();
-    std::ostringstream stream;
-    if (p_.settings.tracking) {
-      const TrackingCamera& t = *p_.settings.tracking;
-      stream << " (tracking camera " << t.camera.effective_roi().width << "x"
-             << t.camera.effective_roi().height << ", " << t.camera.px_per_mm() << " px/mm, offset "
-             << t.offset_along_mm << " / " << t.offset_across_mm << " mm)";
-    }
-    NODELET_INFO_STREAM("mock camera ready: " << roi.width << "x" << roi.height << " " << p_.encoding
-                        << " (" << cam.bit_depth << " bit), " << cam.px_per_mm() << " px/mm, motion "
-                        << cam.motion_angle_deg << " deg, scene " << p_.scene.cols << "x"
-                        << p_.scene.rows << ", stream " << to_string(p_.stream_mode) << stream.str());
+    NODELET_INFO_STREAM("mock camera ready: " << describe(p_));
   }
 
   // ---- exposure events and motions, keyed by trajectory id (callers hold mutex_) ----
@@ -235,8 +213,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
   }
 
   void publish_echo(ExposureEvent echo) {
-    echo.header.frame_id = p_.frame_id;
-    echo.header.stamp = echo.start;
+    echo.header.frame_id = p_.frame_id, echo.header.stamp = echo.start;
     exposure_pub_.publish(echo);
   }
 

@@ -4,6 +4,7 @@
 #include <tf2/LinearMath/Quaternion.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/imaging/scene.hpp"
@@ -105,6 +106,22 @@ geometry_msgs::TransformStamped tracking_camera_transform(const MockCameraParams
   tf.transform.rotation.z = q.z();
   tf.transform.rotation.w = q.w();
   return tf;
+}
+
+std::string describe(const MockCameraParams& p) {
+  const CameraModel& cam = p.settings.camera;
+  const cv::Rect roi = cam.effective_roi();
+  std::ostringstream out;
+  out << roi.width << "x" << roi.height << " " << p.encoding << " (" << cam.bit_depth << " bit), "
+      << cam.px_per_mm() << " px/mm, motion " << cam.motion_angle_deg << " deg, scene " << p.scene.cols
+      << "x" << p.scene.rows << ", stream " << to_string(p.stream_mode);
+  if (p.settings.tracking) {
+    const TrackingCamera& t = *p.settings.tracking;
+    out << " (tracking camera " << t.camera.effective_roi().width << "x" << t.camera.effective_roi().height
+        << ", " << t.camera.px_per_mm() << " px/mm, offset " << t.offset_along_mm << " / "
+        << t.offset_across_mm << " mm)";
+  }
+  return out.str();
 }
 
 }  // namespace erfinv_stage

@@ -28,6 +28,8 @@ struct MockCameraParams {
 };
 
 MockCameraParams load_mock_camera_params(const ros::NodeHandle& pnh);
+// One line for the start-up log: sensor, encoding, scale, motion angle, scene, stream.
+std::string describe(const MockCameraParams& p);
 
 // The tracking camera's mount as a static tf, parent frame_id -> tracking_frame_id (header stamp
 // left to the caller), assuming the capture camera frame's axes are the carriage's (x along the

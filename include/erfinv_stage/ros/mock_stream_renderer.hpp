@@ -25,10 +25,18 @@
 
 #include "erfinv_stage/imaging/capture_scene.hpp"
 #include "erfinv_stage/ros/mock_camera_params.hpp"
+#include "erfinv_stage/ros/mock_capture_jobs.hpp"
 #include "erfinv_stage/ros/mock_stream_slices.hpp"
 #include "erfinv_stage/timing/lateness_stats.hpp"
 
 namespace erfinv_stage {
+
+// One job of the stream worker: frames due from slices, or the capture's whole motion.
+struct MockStreamJob {
+  std::optional<StreamBatch> batch;
+  std::optional<MockCaptureJob> whole;  // the event and the whole move's motion
+  StreamRest rest;                      // what the slices left for the whole motion
+};
 
 class MockStreamRenderer {
  public:
