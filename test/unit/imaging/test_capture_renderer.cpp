@@ -78,10 +78,9 @@ TEST(CaptureRenderer, CentredOnThePlansXepsAlways) {
                                                 derive_seed(off.scene().seed(), 0)), s.camera.bit_depth);
   EXPECT_EQ(cv::norm(off.exposure(), expected, cv::NORM_INF), 0.0);
   EXPECT_GT(k.kernel.cols, 2 * 3 * 8) << "the kernel reaches the off-centre motion";
-  // The stream frames are those of the same scene: centred on 55, not on the mid position 60.
-  const ExposureRenderer mid(scene(), s.camera, 60.0);
-  const cv::Mat f = off.stream_frame(0, 0.25, 0.0);
-  EXPECT_GT(cv::norm(quantize(mid.view(60.0), s.camera.bit_depth), f, cv::NORM_INF), 0.05);
+  // The stream frames are those of the same scene: centred on 55, not on the mid position 60
+  // (same id, same noise: only the scene's place differs).
+  EXPECT_GT(cv::norm(on.stream_frame(0, 0.25, 0.0), off.stream_frame(0, 0.25, 0.0), cv::NORM_INF), 0.05);
 }
 
 // The stream grid: the same frames from the whole motion and from a motion cut short, and clipped.
