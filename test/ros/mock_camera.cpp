@@ -33,6 +33,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,14 +57,14 @@ struct Received {
   std::vector<ros::Time> stream_received;  // ROS time at each stream frame's receipt
   std::vector<sensor_msgs::CameraInfo> infos, stream_infos;
   std::vector<ExposureEvent> exposures, driver_exposures;
-  std::vector<StageTrajectory> driver_executed, driver_commanded, driver_exposed, driver_truth;
+  std::vector<StageTrajectory> driver_executed, driver_commanded, driver_exposed, driver_truth, driver_slices;
   std::map<std::string, std::vector<long>> order;  // topic -> receipt numbers of its messages
   long received = 0;
   void clear() {
     std::lock_guard<std::mutex> lock(m);
     images.clear(), stream.clear(), stream_received.clear(), latent.clear(), infos.clear(), stream_infos.clear();
     exposures.clear(), driver_exposures.clear(), driver_executed.clear(), driver_commanded.clear();
-    driver_exposed.clear(), driver_truth.clear(), order.clear();
+    driver_exposed.clear(), driver_truth.clear(), driver_slices.clear(), order.clear();
   }
   long first(const std::string& topic) {
     const auto it = order.find(topic);
@@ -102,8 +103,10 @@ void wait_for_capture(double timeout) {
   ros::WallDuration(1.0).sleep();
 }
 
-// Everything the camera published for one capture (executed motion + its trigger).
-void check_capture(const StageTrajectory& executed, const ExposureEvent& ev) {
+// Everything the camera published for one capture (executed motion + its trigger). With motion
+// slices the stream's window is theirs (the planned trigger window + latency), else the event's.
+void check_capture(const StageTrajectory& executed, const ExposureEvent& ev,
+                   const StageTrajectory* first_slice = nullptr) {
   std::lock_guard<std::mutex> lock(rec.m);
   ASSERT_EQ(rec.exposures.size(), 1u) << "no capture rendered (or more than one)";
   EXPECT_EQ(rec.exposures[0].trajectory_id, ev.trajectory_id);
@@ -130,8 +133,8 @@ void check_capture(const StageTrajectory& executed, const ExposureEvent& ev) {
 
   // The stream: frames every 1/rate over the window +- margin (within the move).
   const double rate = param("stream_rate"), margin = param("stream_margin");
-  const double t_begin = (ev.start - executed.header.stamp).toSec();
-  const double t_end = (ev.end - executed.header.stamp).toSec();
+  const double t_begin = first_slice ? first_slice->exposure_start : (ev.start - executed.header.stamp).toSec();
+  const double t_end = first_slice ? first_slice->exposure_end : (ev.end - executed.header.stamp).toSec();
   const double a = std::max(executed.t.front(), t_begin - margin);
   const double b = std::min(executed.t.back(), t_end + margin);
   const auto expected = static_cast<std::size_t>(std::floor((b - a) * rate + 1e-9)) + 1;
@@ -180,6 +183,7 @@ class MockCameraTest : public ::testing::Test {
     subscribe(nh, "stage_driver/commanded", rec.driver_commanded, 10);
     subscribe(nh, "stage_driver/exposed_ground_truth", rec.driver_exposed, 10);
     subscribe(nh, "stage_driver/ground_truth", rec.driver_truth, 10);
+    subscribe(nh, "stage_driver/ground_truth_slice", rec.driver_slices, 2000);
     // Wait for the camera to be connected.
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(20.0);
     while (ros::ok() && ros::WallTime::now() < give_up &&
@@ -271,7 +275,12 @@ TEST_F(MockCameraTest, CaptureOnTheMockStageDriver) {
   // The trigger's own lateness is the driver's business; on the loaded 2-core VM it reaches
   // tens of ms, so only a gross mismatch (wrong clock mapping) is checked here: 0.1 s.
   EXPECT_NEAR((ev.start - commanded.header.stamp).toSec(), plan.exposure_start, 0.1);
-  check_capture(executed, ev);
+  std::optional<StageTrajectory> first_slice;  // the stage's slices, once it sends them
+  {
+    std::lock_guard<std::mutex> lock(rec.m);
+    if (!rec.driver_slices.empty()) first_slice = rec.driver_slices.front();
+  }
+  check_capture(executed, ev, first_slice ? &*first_slice : nullptr);
 }
 
 // Sleeps until ROS time `t`.
