@@ -165,21 +165,21 @@ int main(int argc, char** argv) {
   }
   const int n = argc > 1 ? std::max(1, std::atoi(argv[1])) : 10;
   if (argc > 2) cv::setNumThreads(std::atoi(argv[2]));
-  // 60 mm/s through the 0.1 s exposure: 6 mm, 48 px of blur at 8 px/mm.
+  // 60 mm/s through the 0.1 s exposure: 6 mm, 48 px of blur at 8 px/mm, centred on x_eps = 80 mm.
   std::vector<double> t, x;
   for (int i = 0; i <= 1000; ++i) t.push_back(i * 1e-3), x.push_back(50.0 + 60.0 * i * 1e-3);
   const SampledMotion motion(t, x);
   CaptureRenderSettings s;  // the XiC, 12 bit, the nodelet's default noise
   const cv::Mat scene = generate_scene("texture", cv::Size(1936 + 400, 1216 + 200), 1);
-  const CaptureRenderer full(scene, s, motion, 0.45, 0.55, 53.0, "bench");
+  const CaptureRenderer full(scene, s, motion, 0.45, 0.55, 80.0, "bench");
   // second_camera (the default): the tracking camera of config/tracking_camera.yaml.
   CaptureRenderSettings st = s;
   st.tracking = TrackingCamera{};
-  const CaptureRenderer tracking(scene, st, motion, 0.45, 0.55, 53.0, "bench");
+  const CaptureRenderer tracking(scene, st, motion, 0.45, 0.55, 80.0, "bench");
   // pulse_train: a 640x480 ROI of the capture camera.
   CaptureRenderSettings sp = s;
   sp.camera.roi = cv::Rect((1936 - 640) / 2, (1216 - 480) / 2, 640, 480);
-  const CaptureRenderer pulse(scene, sp, motion, 0.45, 0.55, 53.0, "bench");
+  const CaptureRenderer pulse(scene, sp, motion, 0.45, 0.55, 80.0, "bench");
 
   const Stats exposure = time_it(n, [&](int) { cv::Mat e = full.exposure(); });
   const StreamFigures tf = time_stream(tracking, st, motion, scene);
