@@ -6,7 +6,7 @@
 # stage when it runs out.
 plan_timeout: 5.0          # planner/plan and stage_driver/execute must be up within this
 move_timeout_margin: 10.0  # the move must end within t_f + this
-image_timeout: 10.0        # the exposure must arrive within this after the move ends
+image_timeout: 10.0        # the exposure must arrive within this after the exposure event (mid-move, or the move's end)
 psf_timeout: 10.0          # the refined PSF (motion_estimator/psf) within this after the image
 
 # A move the stage driver aborts for lateness (an edge later than its abort_lateness_us: load on

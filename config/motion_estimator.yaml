@@ -65,6 +65,12 @@ residual_smoothing: 3       # frames averaged in that correction
 output_dt: 0.0005           # s: sample spacing of ~measured
 
 # ---- timing of the estimate ----
+# Early (while the move runs): once the exposure, the executed PSF, the executed motion covering
+# the stream window (stage_driver/exposed_executed or ~executed) and the camera's echo (or a
+# frame past the window) are in. Otherwise (no early messages) after the move's end, as below.
+stream_margin: 0.05         # s (0 .. 10): the stream window ends this long after the exposure
+                            # end (the mock camera's stream_margin; a continuous camera: how much
+                            # of the stream past the exposure the estimate waits for)
 settle_time: 0.3            # s without new frames (after the exposure end) before estimating
 max_wait: 5.0               # s without frames after the move ended: estimate with what there is
 frame_id: stage_base        # frame of ~measured_path

@@ -7,12 +7,16 @@
 #include "erfinv_stage/core/sampled_segment.hpp"
 
 namespace erfinv_stage {
+namespace {
+constexpr double kContinuationDt = 0.001;  // s: the plan's samples beyond a played-so-far model
+}  // namespace
 
 void MoveObservationOptions::validate() const {
   MotionSequence check(tracker);  // throws InvalidArgument for bad tracker options
   geometry.validate();
   require_in_range("frame_time_offset", frame_time_offset, -1.0, 1.0);
   require_in_range("settle_time", settle_time, 0.01, 60.0);
+  require_in_range("stream_margin", stream_margin, 0.0, 10.0);
   require_in_range("max_wait", max_wait, 0.1, 600.0);
 }
 
@@ -35,14 +39,30 @@ bool MoveObservation::add_frame(double t_stamp, const cv::Mat& image, double wal
   }
   sequence_.add_frame(t, image);  // an unreadable (empty) image is tracked as lost
   last_frame_ = wall_now;
+  last_stamp_ = std::max(last_stamp_, t_stamp);
   if (exposure_ && t_stamp > exposure_->end) passed_exposure_ = true;
   return true;
 }
 
 void MoveObservation::set_exposure(double start, double end) { exposure_ = Exposure{start, end}; }
 
-void MoveObservation::set_executed_motion(std::vector<TrajectoryState> samples) {
+bool MoveObservation::set_executed_motion(std::vector<TrajectoryState> samples, bool played_so_far) {
+  if (executed_motion_) return false;
+  const SampledSegment played(samples);  // throws for samples it refuses, before anything changes
+  double end = HUGE_VAL;
+  if (played_so_far) {
+    end = played.t_end();
+    if (move_.plan && move_.plan->move.t_end() > end) {
+      // Beyond the last played sample: the plan, continued from where the carriage was.
+      const Trajectory& plan = move_.plan->move;
+      const double dx = samples.back().x - plan.state(end).x;
+      for (const TrajectoryState& p : plan.sample(kContinuationDt))
+        if (p.t > end) samples.push_back({p.t, p.x + dx, p.v, p.a});
+    }
+  }
   executed_motion_ = Trajectory({std::make_shared<SampledSegment>(std::move(samples))});
+  model_end_ = end;
+  return true;
 }
 
 void MoveObservation::camera_done(double wall_now) {
@@ -51,6 +71,12 @@ void MoveObservation::camera_done(double wall_now) {
 }
 
 MoveObservation::Due MoveObservation::due(double plan_now, double wall_now) {
+  // Early: everything the estimate uses is in, whether the move has ended or not.
+  if (exposure_ && executed_psf_ && executed_motion_) {
+    const double window_end = exposure_->end + options_.stream_margin;
+    if (model_end_ >= window_end && (camera_done_ || last_stamp_ > window_end))
+      return {true, "", true};
+  }
   if (plan_now < move_.t_final) return {};
   if (!ended_) ended_ = wall_now;
   // Quiet: no frame for a while, counted from the move's end at the earliest.

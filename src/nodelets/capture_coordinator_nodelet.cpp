@@ -6,6 +6,11 @@
 //           stage_driver/move_to     erfinv_stage/MoveTo: a positioning move to the plan's x0 first
 //                                    when the carriage is not there (feedback phase "positioning")
 //           stage_driver/execute     erfinv_stage/ExecuteTrajectory (cancel -> stage to rest)
+//           stage_driver/exposure    the exposure event (trajectory id): sent mid-move, it starts
+//                                    the image wait, the estimate and the deblur while the move
+//                                    still runs (without it: the execute result's exposure)
+//           stage_driver/psf         the executed PSF (trajectory id), mid-move or at the end
+//                                    (without it by the move's end: the execute result's)
 //           joint_states             where the carriage is (joint ~joint_name)
 //           camera/image_raw         the long exposure (stamp: exposure start)
 //           camera/latent            the sharp view (mock camera only; optional: without it the
@@ -15,7 +20,7 @@
 //                                    ERROR during it (camera lost) fails it with that reason
 //           motion_estimator/psf     the refined PSF (when the goal asks for refinement): measured
 //                                    when its F-test beats the executed motion, else the executed
-// The baseline is the stage driver's executed PSF (in its execute result); the planned one is
+// The baseline is the stage driver's executed PSF (stage_driver/psf, else its execute result); the planned one is
 // restored too, for comparison, after ~restored (the PSF used) is out (feedback phase
 // "comparing"). The report says which PSF was used (psf_used) and why.
 //   publishes ~restored, ~restored_expected (32FC1, the exposure's header), ~report (latched)
@@ -26,7 +31,9 @@
 // A move the driver aborted for lateness (an edge later than its abort_lateness_us) is planned
 // afresh, positioned and tried again up to ~lateness_retries times; the report counts the
 // attempts and gives each retry's figures. The report's phase_ms times every phase (ROS time,
-// the clock of the driver's exposure stamps) and exposure end -> ~restored published.
+// the clock of the driver's exposure stamps) and exposure end -> ~restored published. The
+// move's result is awaited before the goal's result; a move that fails after ~restored went out
+// still fails (or, aborted for lateness, retries) the capture (ros/capture_sequence.hpp).
 // This nodelet translates (parameters, topics, the action); ros/capture_sequence.hpp runs it.
 #include "erfinv_stage/core/heap_retention.hpp"
 #include "erfinv_stage/ros/capture_sequence.hpp"
@@ -107,6 +114,10 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
         [this](const diagnostic_msgs::DiagnosticStatus::ConstPtr& m) { sequence_->on_camera_status(*m); });
     psf_sub_ = nh.subscribe<PSF>("motion_estimator/psf", 4,
                                  [this](const PSF::ConstPtr& m) { sequence_->on_psf(m); });
+    exposure_sub_ = nh.subscribe<ExposureEvent>(
+        "stage_driver/exposure", 4, [this](const ExposureEvent::ConstPtr& m) { sequence_->on_exposure(m); });
+    executed_psf_sub_ = nh.subscribe<PSF>("stage_driver/psf", 4,
+                                          [this](const PSF::ConstPtr& m) { sequence_->on_executed_psf(m); });
 
     // A bad goal is rejected before it runs (bounds of restore.hpp, save_dir within save_root).
     server_.set_validator([this](const CaptureGoal& goal) {
@@ -160,7 +171,7 @@ class CaptureCoordinatorNodelet : public nodelet::Nodelet {
   ros::Publisher report_pub_;
   std::unique_ptr<CaptureSequence> sequence_;  // the subscriptions below feed it
   image_transport::Subscriber image_sub_, latent_sub_;
-  ros::Subscriber camera_status_sub_, psf_sub_;
+  ros::Subscriber camera_status_sub_, psf_sub_, exposure_sub_, executed_psf_sub_;
   SingleGoalServer<CaptureAction> server_;  // last: destroyed first, it waits for a running capture
 };
 

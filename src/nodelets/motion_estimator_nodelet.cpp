@@ -8,8 +8,10 @@
 //   stage_driver/exposure     ExposureEvent: the exposure's start/end
 //   camera/exposure           ExposureEvent echo (optional): the camera has sent all its frames
 //   stage_driver/psf          PSF SOURCE_EXECUTED: the baseline a fit must beat (F-test)
-//   stage_driver/executed     StageTrajectory KIND_EXECUTED: the model the fit measures
-//                             deviations from (without it, the plan)
+//   stage_driver/exposed_executed  StageTrajectory KIND_EXECUTED up to just past the exposure,
+//                             sent mid-move, and
+//   stage_driver/executed     the whole move's: the first that comes is the model the fit
+//                             measures deviations from (without either, the plan)
 // Outputs (private ~, latched):
 //   ~measured       StageTrajectory KIND_MEASURED over the exposure window (stamp = commanded's)
 //   ~measured_path  nav_msgs/Path of it (stage_base, metres)
@@ -19,9 +21,11 @@
 //                   names the parameters held at the executed value
 //   /diagnostics    residual RMS, latency, scale, position jumps, frames tracked / lost
 // Per exposure: frames with stamps on the commanded move are tracked as they arrive; the
-// estimate runs once the move has ended and the stream has gone quiet for ~settle_time after
-// passing the exposure end (or the camera's exposure echo came), or has been quiet for ~max_wait
-// (motion/move_observation.hpp). The tracked pixels become mm at the stream camera's geometry
+// estimate runs as soon as the exposure, the executed PSF, a model covering the stream window
+// (exposure end + ~stream_margin) and the camera's echo (or a frame past the window) are in,
+// mid-move; without those early messages once the move has ended and the stream has gone quiet
+// for ~settle_time after passing the exposure end (or the echo came), or has been quiet for
+// ~max_wait (motion/move_observation.hpp). The tracked pixels become mm at the stream camera's geometry
 // (~stream_mode second_camera: the tracking camera's, ~tracking_camera/*; pulse_train: the
 // capture camera's), the PSFs are drawn at the capture camera's (~px_per_mm, ~motion_angle_deg).
 // Parameters: config/motion_estimator.yaml (+ config/tracking_camera.yaml), the README's nodelet
@@ -42,10 +46,12 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/motion/move_observation.hpp"
 #include "erfinv_stage/ros/guarded.hpp"
+#include "erfinv_stage/ros/motion_estimate_diagnostics.hpp"
 #include "erfinv_stage/ros/motion_estimator_params.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
 
@@ -94,15 +100,13 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
         "motion estimator: stage_driver/psf", [this](const auto& m) {
           for_capture(m->trajectory_id, "executed PSF", [&](MoveObservation& o) { o.set_executed_psf(from_msg(*m)); });
         }));
-    executed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/executed", 4, guarded_callback<StageTrajectory>(
-        "motion estimator: stage_driver/executed", [this](const auto& m) {
-          for_capture(m->trajectory_id, "executed motion", [&](MoveObservation& o) {
-            std::vector<TrajectoryState> samples = samples_from_msg(*m);
-            const double offset = plan_time(m->header.stamp);  // 0: the driver stamps both at t = 0
-            for (TrajectoryState& p : samples) p.t += offset;
-            o.set_executed_motion(std::move(samples));
-          });
-        }));
+    // The motion played up to just past the exposure (mid-move) and the whole move's: the
+    // first that comes is the fit's model.
+    for (const bool played_so_far : {true, false}) {
+      const std::string topic = played_so_far ? "stage_driver/exposed_executed" : "stage_driver/executed";
+      executed_subs_.push_back(nh.subscribe<StageTrajectory>(topic, 4, guarded_callback<StageTrajectory>(
+          "motion estimator: " + topic, [this, played_so_far](const auto& m) { on_executed(m, played_so_far); })));
+    }
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     updater_->setHardwareID("motion estimator (" + to_string(o_.tracker.method) + ")");
     updater_->add("motion estimator", this, &MotionEstimatorNodelet::diagnose);
@@ -150,6 +154,17 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     capture_->exposure = *msg;
   }
 
+  void on_executed(const StageTrajectory::ConstPtr& m, bool played_so_far) {
+    for_capture(m->trajectory_id, "executed motion", [&](MoveObservation& o) {
+      std::vector<TrajectoryState> samples = samples_from_msg(*m);
+      const double offset = plan_time(m->header.stamp);  // 0: the driver stamps both at t = 0
+      for (TrajectoryState& p : samples) p.t += offset;
+      if (o.set_executed_motion(std::move(samples), played_so_far))
+        NODELET_DEBUG_STREAM("motion estimator: '" << m->trajectory_id << "': model "
+                             << (played_so_far ? "exposed_executed" : "executed"));
+    });
+  }
+
   // A message (`what`) about the current capture, given to its observation; others are ignored.
   template <class F>
   void for_capture(const std::string& id, const char* what, F&& give) {
@@ -183,7 +198,9 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     if (!capture_) return;
     const MoveObservation::Due due =
         capture_->observation.due(plan_time(ros::Time::now()), wall_now());
-    if (due.now) finish_locked(due.problem);
+    if (!due.now) return;
+    if (due.early) ++early_;  // all was in, mid-move or not
+    finish_locked(due.problem);
   }
 
   // Estimates, publishes and forgets the current capture.
@@ -246,6 +263,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
     st.add("method", to_string(o_.tracker.method));
     st.add("estimates", estimates_);
     st.add("fallbacks", fallbacks_);
+    st.add("estimates by the early rule (all in mid-move)", early_);
     st.add("moves without exposure", skipped_);
     if (capture_) {
       st.add("tracking", capture_->commanded.trajectory_id);
@@ -255,34 +273,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
       st.summary(diagnostic_msgs::DiagnosticStatus::OK, "waiting for a capture");
       return;
     }
-    const MotionEstimate& e = *last_;
-    st.add("status", to_string(e.status));
-    st.add("frames", e.frames);
-    st.add("frames tracked", e.frames_tracked);
-    st.add("frames lost (lost tracking)", e.frames_lost);
-    st.add("frames in the exposure window", e.frames_in_window);
-    st.add("template re-initialisations", e.reinitialisations);
-    st.add("cross-track RMS (px)", e.cross_track_rms_px);
-    if (e.fitted) {
-      st.add("latency (ms)", e.fit.latency * 1e3);
-      st.add("latency std err (ms)", e.fit.latency_stderr * 1e3);
-      st.add("scale", e.fit.scale);
-      st.add("scale std err", e.fit.scale_stderr);
-      st.add("position jumps", e.fit.jumps.size());
-      double total = 0;
-      for (const PositionJump& j : e.fit.jumps) total += j.size;
-      st.add("position jumps total (mm)", total);
-      st.add("residual RMS (mm)", e.fit.residual_rms);
-      std::string held;
-      for (const std::string& u : e.unobservable) held += (held.empty() ? "" : ", ") + u;
-      st.add("unobservable (held at executed)", held);
-      st.add("model comparison vs executed", e.fit.comparison.summary());
-      st.add("fit supported", e.fit.comparison.supports_fit);
-      st.add("samples used", e.fit.samples_used);
-    }
-    if (!e.ok()) st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "refinement could not run: " + e.reason);
-    else if (e.fit.comparison.supports_fit) st.summary(diagnostic_msgs::DiagnosticStatus::OK, "measured PSF");
-    else st.summary(diagnostic_msgs::DiagnosticStatus::OK, "consistent with executed motion");
+    add_motion_estimate_diagnostics(st, *last_);
   }
 
   MoveObservationOptions o_;
@@ -290,11 +281,12 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
   std::mutex mutex_;
   std::unique_ptr<Capture> capture_;
   std::optional<MotionEstimate> last_;
-  int estimates_ = 0, fallbacks_ = 0, skipped_ = 0;
+  int estimates_ = 0, fallbacks_ = 0, skipped_ = 0, early_ = 0;
 
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::Subscriber image_sub_;
-  ros::Subscriber commanded_sub_, exposure_sub_, echo_sub_, executed_psf_sub_, executed_sub_;
+  ros::Subscriber commanded_sub_, exposure_sub_, echo_sub_, executed_psf_sub_;
+  std::vector<ros::Subscriber> executed_subs_;
   ros::Publisher measured_pub_, path_pub_, psf_pub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_, poll_timer_;

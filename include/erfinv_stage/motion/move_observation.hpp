@@ -4,13 +4,20 @@
 //   plan time  s on the commanded plan's time base (t = 0 at the commanded message's stamp): the
 //              frames' stamps, the exposure, "now" (ROS time, possibly simulated);
 //   wall time  s on any monotonic clock: how long the stream has been quiet.
-// The estimate is due once the move has ended (plan time) and the stream has been quiet for
-// settle_time after a frame past the exposure end (or after the camera's exposure echo), or has
-// been quiet for max_wait whatever came.
+// The estimate is due
+//   early, while the move still runs, once the exposure, a model of the executed motion covering
+//   the stream window (the exposure end + stream_margin), the executed PSF and either the
+//   camera's exposure echo or a frame stamped past the window end are in (the stage driver's
+//   mid-move messages: stage_driver/exposed_executed, ~psf);
+//   else (no early messages: old bags, backends that send them at the end) once the move has
+//   ended (plan time) and the stream has been quiet for settle_time after a frame past the
+//   exposure end (or after the camera's exposure echo), or has been quiet for max_wait whatever
+//   came.
 #pragma once
 
 #include <opencv2/core.hpp>
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +37,7 @@ struct MoveObservationOptions {
   StreamGeometry geometry;  // tracking: the stream's camera; capture: the PSF's
   double frame_time_offset = 0;  // s added to each frame's stamp (e.g. half its exposure)
   double settle_time = 0.3;      // s without frames before the estimate
+  double stream_margin = 0.05;   // s: the stream window ends this long after the exposure end
   double max_wait = 10.0;        // s without frames after the move's end: estimate with what is there
   // Throws InvalidArgument naming the option and the bound (the tracker options included).
   void validate() const;
@@ -74,15 +82,23 @@ class MoveObservation {
   void set_executed_psf(Psf psf) { executed_psf_ = std::move(psf); }
   // The stage driver's executed motion (plan time): the model the fit measures deviations from.
   // Without it the plan is the model, and a stretch of late steps (a stall the executed PSF
-  // shows) looks like a fault the fit then explains with latency, scale or jumps. Throws
-  // InvalidArgument for samples SampledSegment refuses.
-  void set_executed_motion(std::vector<TrajectoryState> samples);
+  // shows) looks like a fault the fit then explains with latency, scale or jumps. The first
+  // that comes is the model; a later one is ignored (returns false). `played_so_far`: the
+  // motion up to its last sample only (stage_driver/exposed_executed, sent mid-move); beyond
+  // it the model is the plan continued from that last sample, so that frames (and the fit's
+  // latency search) past it are not held at a standing carriage. Throws InvalidArgument for
+  // samples SampledSegment refuses.
+  bool set_executed_motion(std::vector<TrajectoryState> samples, bool played_so_far = false);
+  bool has_model() const { return executed_motion_.has_value(); }
+  // Plan time up to which the model is the executed motion (+inf: the whole move's).
+  double model_end() const { return model_end_; }
   // The camera's exposure echo: it has sent every frame of the capture.
   void camera_done(double wall_now);
 
   struct Due {
     bool now = false;
     std::string problem;  // what to report with the estimate ("" when all came)
+    bool early = false;   // by the early rule (all in), not by the move end and a quiet stream
   };
   Due due(double plan_now, double wall_now);
 
@@ -99,6 +115,8 @@ class MoveObservation {
   std::optional<Exposure> exposure_;
   std::optional<Psf> executed_psf_;
   std::optional<Trajectory> executed_motion_;
+  double model_end_ = 0;             // plan time; see model_end()
+  double last_stamp_ = -HUGE_VAL;    // plan time, the newest frame's stamp
   double last_frame_;                // wall time of the last frame (or of the start)
   std::optional<double> ended_;      // wall time the move's end was first seen
   bool passed_exposure_ = false;     // a frame after the exposure end came

@@ -1,5 +1,5 @@
-// MoveObservation: which frames belong to a commanded move, when the estimate is due (move end,
-// settle after the exposure or the camera's echo, max_wait), and what it gives (the measured PSF,
+// MoveObservation: which frames belong to a commanded move, when the estimate is due (early:
+// all in mid-move; else move end, settle after the exposure or the camera's echo, max_wait), and what it gives (the measured PSF,
 // the expected one as fallback, nothing without a plan or an exposure).
 #include <gtest/gtest.h>
 
@@ -119,6 +119,115 @@ TEST(MoveObservation, WithoutAFramePastTheExposureItWaitsForTheEchoOrMaxWait) {
     EXPECT_FALSE(obs.due(tf, 0.7).now);
     EXPECT_TRUE(obs.due(tf, 0.81).now);
   }
+}
+
+// The stage driver's exposed motion: the plan's samples up to `until` (plan time), as
+// stage_driver/exposed_executed sends them mid-move.
+std::vector<TrajectoryState> played_until(const CapturePlan& plan, double until) {
+  std::vector<TrajectoryState> s;
+  for (const TrajectoryState& p : plan.move.sample(0.001))
+    if (p.t <= until) s.push_back(p);
+  return s;
+}
+
+// Everything the estimate uses but the last piece: the exposure, the executed PSF, a model
+// covering the window (exposure end + stream_margin 0.05 s) and the camera's echo.
+struct EarlyInputs {
+  bool exposure = true, psf = true, model = true, echo = true;
+  double model_until = 0.06;  // s after the exposure end
+};
+MoveObservation early_observation(const CommandedMove& move, const EarlyInputs& in) {
+  const CapturePlan& plan = *move.plan;
+  MoveObservation obs(move, options(), 100.0);
+  if (in.exposure) obs.set_exposure(plan.exposure_start, plan.exposure_end);
+  if (in.psf) obs.set_executed_psf(psf_from_profile(*plan.profile, kPxPerMm, 180.0, PsfSource::Executed));
+  if (in.model) {
+    EXPECT_TRUE(obs.set_executed_motion(played_until(plan, plan.exposure_end + in.model_until), true));
+  }
+  obs.add_frame(plan.exposure_end + 0.04, cv::Mat(), 100.0);  // inside the window
+  if (in.echo) obs.camera_done(100.0);
+  return obs;
+}
+
+TEST(MoveObservation, EarlyDueOnceEverythingIsInWithoutTheMoveEndOrSettling) {
+  const CommandedMove move = lab_move();
+  const double mid = move.plan->exposure_end + 0.1;  // plan time: the move still runs
+  ASSERT_LT(mid, move.plan->t_final - 0.5);
+  MoveObservation all = early_observation(move, {});
+  EXPECT_NEAR(all.model_end(), move.plan->exposure_end + 0.06, 0.001);  // its last sample
+  const MoveObservation::Due due = all.due(mid, 100.0);  // no quiet time at all
+  EXPECT_TRUE(due.now) << "all is in: the estimate must not wait for the move's end";
+  EXPECT_TRUE(due.early);
+  EXPECT_EQ(due.problem, "");
+  // Each input missing: not due before the move's end (the old rule then).
+  for (int missing = 0; missing < 4; ++missing) {
+    SCOPED_TRACE(missing);
+    EarlyInputs in;
+    (missing == 0 ? in.exposure : missing == 1 ? in.psf : missing == 2 ? in.model : in.echo) = false;
+    MoveObservation obs = early_observation(move, in);
+    EXPECT_FALSE(obs.due(mid, 100.0).now);
+    EXPECT_FALSE(obs.due(mid, 150.0).now) << "never due before the move's end without it";
+  }
+  // A model ending inside the stream window does not cover it.
+  EarlyInputs short_model;
+  short_model.model_until = 0.04;
+  MoveObservation obs = early_observation(move, short_model);
+  EXPECT_FALSE(obs.due(mid, 100.0).now);
+  // ... and then the old rule holds: the move's end and settle_time after the echo.
+  const double tf = move.plan->t_final;
+  EXPECT_FALSE(obs.due(tf, 100.2).now);
+  const MoveObservation::Due late = obs.due(tf, 100.6);
+  EXPECT_TRUE(late.now);
+  EXPECT_FALSE(late.early);
+}
+
+TEST(MoveObservation, EarlyDueOnAFramePastTheStreamWindowWithoutTheEcho) {
+  const CommandedMove move = lab_move();
+  const CapturePlan& plan = *move.plan;
+  EarlyInputs in;
+  in.echo = false;
+  MoveObservation obs = early_observation(move, in);
+  const double mid = plan.exposure_end + 0.1;
+  obs.add_frame(plan.exposure_end + 0.049, cv::Mat(), 100.0);  // still inside the window
+  EXPECT_FALSE(obs.due(mid, 100.0).now);
+  obs.add_frame(plan.exposure_end + 0.051, cv::Mat(), 100.0);  // past it: the window is out
+  const MoveObservation::Due due = obs.due(mid, 100.0);
+  EXPECT_TRUE(due.now);
+  EXPECT_TRUE(due.early);
+}
+
+TEST(MoveObservation, TheWholeExecutedMotionCoversTheWindowAndTheFirstModelStays) {
+  const CommandedMove move = lab_move();
+  const CapturePlan& plan = *move.plan;
+  MoveObservation obs(move, options(), 0.0);
+  obs.set_exposure(plan.exposure_start, plan.exposure_end);
+  obs.set_executed_psf(psf_from_profile(*plan.profile, kPxPerMm, 180.0, PsfSource::Executed));
+  EXPECT_FALSE(obs.has_model());
+  ASSERT_TRUE(obs.set_executed_motion(plan.move.sample(0.001)));  // stage_driver/executed first
+  EXPECT_TRUE(std::isinf(obs.model_end()));
+  EXPECT_FALSE(obs.set_executed_motion(played_until(plan, plan.exposure_end + 0.06), true))
+      << "the first model that comes is the model";
+  EXPECT_TRUE(std::isinf(obs.model_end()));
+  obs.camera_done(0.0);
+  EXPECT_TRUE(obs.due(plan.t_final, 0.0).now) << "all is in (after the move's end too)";
+}
+
+// The exposed motion ends 0.06 s after the exposure; frames (and the fit's latency search) go
+// beyond it: there the model is the plan continued from its last sample, so the 20 ms lag is
+// measured as with the whole executed motion (a model held at its last sample: a standing
+// carriage, which no latency explains).
+TEST(MoveObservation, APlayedSoFarModelIsContinuedWithThePlan) {
+  const CommandedMove move = lab_move();
+  const CapturePlan& plan = *move.plan;
+  double wall = 0;
+  MoveObservation obs(move, options(), wall);
+  obs.set_exposure(plan.exposure_start, plan.exposure_end);
+  ASSERT_TRUE(obs.set_executed_motion(played_until(plan, plan.exposure_end + 0.06), true));
+  feed(obs, plan, wall);  // to exposure end + 0.25 s
+  const MoveResult r = obs.finish("");
+  ASSERT_TRUE(r.estimate.ok()) << to_string(r.estimate.status) << ": " << r.estimate.reason;
+  EXPECT_NEAR(r.estimate.fit.latency, 0.02, 0.001);
+  EXPECT_LT(r.estimate.fit.residual_rms, 0.003);
 }
 
 TEST(MoveObservation, NoExposureIsReportedAfterMaxWait) {
@@ -332,6 +441,11 @@ TEST(MoveObservation, TooFewFramesFallBackToTheExpectedPsf) {
 TEST(MoveObservation, BadOptionsAreRefused) {
   MoveObservationOptions o = options();
   o.settle_time = 0;
+  EXPECT_THROW(MoveObservation(lab_move(), o, 0.0), InvalidArgument);
+  o = options();
+  o.stream_margin = -0.01;
+  EXPECT_THROW(MoveObservation(lab_move(), o, 0.0), InvalidArgument);
+  o.stream_margin = NAN;
   EXPECT_THROW(MoveObservation(lab_move(), o, 0.0), InvalidArgument);
   o = options();
   o.tracker.template_width = 2;
