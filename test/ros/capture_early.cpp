@@ -64,18 +64,8 @@ class FakeStage {
                                                        std::lock_guard<std::mutex> l(mutex_);
                                                        restored_.push_back(m->header.stamp);
                                                      });
-    move_to_ = nh.advertiseService<MoveTo::Request, MoveTo::Response>(
-        "stage_driver/move_to", [](MoveTo::Request& req, MoveTo::Response& res) {
-          res.success = true;
-          res.final_position = req.position;
-          return true;
-        });
-    stop_ = nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
-        "stage_driver/stop", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-          ++stops;
-          res.success = true;
-          return true;
-        });
+    move_to_ = nh.advertiseService("stage_driver/move_to", &FakeStage::move_to, this);
+    stop_ = nh.advertiseService("stage_driver/stop", &FakeStage::stop, this);
     server_.start();
   }
 
@@ -103,6 +93,16 @@ class FakeStage {
   }
 
  private:
+  bool move_to(MoveTo::Request& req, MoveTo::Response& res) {
+    res.success = true;
+    res.final_position = req.position;
+    return true;
+  }
+  bool stop(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    ++stops;
+    res.success = true;
+    return true;
+  }
   void execute(const ExecuteTrajectoryGoal& goal) {
     const StageTrajectory& traj = goal.trajectory;
     Scenario s;
