@@ -9,11 +9,12 @@
 //   2. without them (a driver that sends everything at the end) the capture restores from
 //      the move's result, as before;
 //   3. the exposure event early but the executed PSF only in the result (today's mock stage
-//      driver): the image is waited for mid-move, the deblur with the result's PSF;
+//      driver): the image is taken mid-move, the deblur waits for the result's PSF;
 //   4. a move aborted for lateness after ~restored went out still retries the capture (its
 //      report says so), and the retry succeeds;
 //   5. a cancel during the early deblur (2000 RL iterations) cancels the held move (the fake
-//      sees the preempt and the stop service) and ends the capture naming the deblurring.
+//      sees the preempt and the stop service), ends the capture naming the deblurring, and
+//      its result comes in under half the uncancelled run's deblur time (RL stopped).
 // Order is checked, never speed.
 #include "erfinv_stage/ros/capture_action.hpp"
 #include "erfinv_stage/ros/messages.hpp"
@@ -131,8 +132,8 @@ class FakeStage {
     sensor_msgs::Image image;  // the exposure: a ramp with a bright bar (something to deblur)
     image.header.stamp = e.start;
     image.header.frame_id = "camera";
-    image.width = 320;
-    image.height = 240;
+    image.width = 640;
+    image.height = 480;
     image.encoding = sensor_msgs::image_encodings::MONO8;
     image.step = image.width;
     image.data.resize(image.step * image.height);
@@ -251,7 +252,7 @@ TEST_F(CaptureEarly, WithoutEarlyMessagesItRestoresFromTheMovesResult) {
   EXPECT_EQ(r.psf_used, "executed") << "the result's executed PSF";
 }
 
-TEST_F(CaptureEarly, AnEarlyExposureWithThePsfOnlyInTheResultWaitsForTheImageMidMove) {
+TEST_F(CaptureEarly, AnEarlyExposureWithThePsfOnlyInTheResultDeblursWithTheResultsPsf) {
   Scenario s;
   s.early_psf = false;
   s.hold_until_restored = false;
@@ -286,9 +287,12 @@ TEST_F(CaptureEarly, AMoveAbortedLateAfterTheRestoredImageStillRetriesTheCapture
 }
 
 TEST_F(CaptureEarly, ACancelDuringTheEarlyDeblurStopsTheMoveAndRichardsonLucy) {
-  stage_->play({});
   CaptureGoal g = capture_goal("erfinv", false);
   g.iterations = 2000;
+  stage_->play({});
+  const CaptureReport full = capture(g);  // how long RL takes uncancelled
+  ASSERT_TRUE(full.success) << full.message;
+  stage_->play({});
   std::mutex m;
   std::string phase;
   client_->sendGoal(g, Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
@@ -306,17 +310,23 @@ TEST_F(CaptureEarly, ACancelDuringTheEarlyDeblurStopsTheMoveAndRichardsonLucy) {
     ASSERT_FALSE(client_->getState().isDone()) << client_->getResult()->report.message;
     ros::WallDuration(0.005).sleep();
   }
-  ros::WallDuration(0.1).sleep();
+  ros::WallDuration(0.02).sleep();
   ASSERT_FALSE(stage_->preempted) << "the move must still be running";
+  const ros::WallTime t_cancel = ros::WallTime::now();
   client_->cancelGoal();
   ASSERT_TRUE(client_->waitForResult(ros::Duration(60)));
+  const double after_cancel_ms = (ros::WallTime::now() - t_cancel).toSec() * 1e3;
   EXPECT_EQ(client_->getState(), State::PREEMPTED);
   const CaptureReport& r = client_->getResult()->report;
   EXPECT_FALSE(r.success);
   EXPECT_NE(r.message.find("deblurring"), std::string::npos) << r.message;
   EXPECT_TRUE(stage_->preempted) << "the move was not cancelled";
   EXPECT_GE(stage_->stops, 1) << "stage_driver/stop was not called";
-  EXPECT_FALSE(std::isfinite(r.phase_ms.exposure_end_to_restored)) << "RL ran to its end";
+  EXPECT_FALSE(std::isfinite(r.phase_ms.exposure_end_to_restored)) << "~restored went out";
+  // RL stopped between iterations: a relative bound, as in robustness.cpp
+  ROS_INFO("2000 RL iterations: %.0f ms uncancelled; the cancelled capture's result %.0f ms after the cancel",
+           full.phase_ms.deblur, after_cancel_ms);
+  EXPECT_LT(after_cancel_ms, 0.5 * full.phase_ms.deblur) << "RL ran on after the cancel";
 }
 
 }  // namespace
