@@ -13,7 +13,11 @@
 // capture, even when ~restored of that attempt has already gone out (the report's retries say
 // "after ~restored went out"; a retry publishes its own ~restored). A cancel (or shutdown)
 // during the early deblur stops both: Richardson-Lucy between iterations and the move (its
-// thread cancels the goal; the nodelet then calls stage_driver/stop). Each phase is timed into the report's phase_ms (CapturePhaseTimes.msg), all from
+// thread cancels the goal; the nodelet then calls stage_driver/stop).
+// phase_ms: move = goal sent -> result (on the move's thread), move_after_exposure = exposure end
+// -> the move's result (now mostly after ~restored), image = exposure end -> the image's
+// arrival, estimate = waiting for the executed PSF (mid-move: stage_driver/psf; else the move's
+// result) and the refined one, then deblur and publish. Each phase is timed into the report's phase_ms (CapturePhaseTimes.msg), all from
 // ros::Time::now(): the clock onto which the stage driver maps its CLOCK_MONOTONIC edges, so the
 // exposure end (the driver's stamp) and the coordinator's stamps can be subtracted.
 // The nodelet owns the ROS wiring (action server, subscriptions, publishers) and hands the
