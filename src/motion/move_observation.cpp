@@ -74,7 +74,7 @@ MoveObservation::Due MoveObservation::due(double plan_now, double wall_now) {
   // Early: everything the estimate uses is in, whether the move has ended or not.
   if (exposure_ && executed_psf_ && executed_motion_) {
     const double window_end = exposure_->end + options_.stream_margin;
-    if (model_end_ >= window_end && (camera_done_ || last_stamp_ > window_end))
+    if (model_end_ >= window_end && (camera_done_ || (options_.frame_past_window_ends_stream && last_stamp_ > window_end)))
       return {true, "", true};
   }
   if (plan_now < move_.t_final) return {};
