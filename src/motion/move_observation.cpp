@@ -9,6 +9,7 @@
 namespace erfinv_stage {
 namespace {
 constexpr double kContinuationDt = 0.001;  // s: the plan's samples beyond a played-so-far model
+constexpr double kDrain = 0.05;            // s without a frame after the echo (see due)
 }  // namespace
 
 void MoveObservationOptions::validate() const {
@@ -67,14 +68,18 @@ bool MoveObservation::set_executed_motion(std::vector<TrajectoryState> samples, 
 
 void MoveObservation::camera_done(double wall_now) {
   camera_done_ = true;
-  last_frame_ = wall_now;
+  last_frame_ = wall_now;  // the quiet time (and the drain) count from the echo
 }
 
 MoveObservation::Due MoveObservation::due(double plan_now, double wall_now) {
   // Early: everything the estimate uses is in, whether the move has ended or not.
   if (exposure_ && executed_psf_ && executed_motion_) {
     const double window_end = exposure_->end + options_.stream_margin;
-    if (model_end_ >= window_end && (camera_done_ || (options_.frame_past_window_ends_stream && last_stamp_ > window_end)))
+    // The echo follows the camera's last frame, but that frame may still wait in the stream's
+    // callback queue (another thread): the echo ends the stream once no frame came for kDrain.
+    const bool drained = camera_done_ && wall_now - last_frame_ >= kDrain;
+    if (model_end_ >= window_end &&
+        (drained || (options_.frame_past_window_ends_stream && last_stamp_ > window_end)))
       return {true, "", true};
   }
   if (plan_now < move_.t_final) return {};

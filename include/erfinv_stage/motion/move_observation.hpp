@@ -7,7 +7,8 @@
 // The estimate is due
 //   early, while the move still runs, once the exposure, a model of the executed motion covering
 //   the stream window (the exposure end + stream_margin), the executed PSF and either the
-//   camera's exposure echo or a frame stamped past the window end are in (the stage driver's
+//   camera's exposure echo (then 50 ms without a frame: its last frames may still be queued)
+//   or a frame stamped past the window end are in (the stage driver's
 //   mid-move messages: stage_driver/exposed_executed, ~psf);
 //   else (no early messages: old bags, backends that send them at the end) once the move has
 //   ended (plan time) and the stream has been quiet for settle_time after a frame past the

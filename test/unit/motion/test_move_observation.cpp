@@ -155,7 +155,9 @@ TEST(MoveObservation, EarlyDueOnceEverythingIsInWithoutTheMoveEndOrSettling) {
   ASSERT_LT(mid, move.plan->t_final - 0.5);
   MoveObservation all = early_observation(move, {});
   EXPECT_NEAR(all.model_end(), move.plan->exposure_end + 0.06, 0.001);  // its last sample
-  const MoveObservation::Due due = all.due(mid, 100.0);  // no quiet time at all
+  // Frames sent before the echo may still be queued: 50 ms without one drain them.
+  EXPECT_FALSE(all.due(mid, 100.04).now) << "the echo's frames may still be in the queue";
+  const MoveObservation::Due due = all.due(mid, 100.06);  // not settle_time (0.3 s)
   EXPECT_TRUE(due.now) << "all is in: the estimate must not wait for the move's end";
   EXPECT_TRUE(due.early);
   EXPECT_EQ(due.problem, "");
@@ -165,14 +167,14 @@ TEST(MoveObservation, EarlyDueOnceEverythingIsInWithoutTheMoveEndOrSettling) {
     EarlyInputs in;
     (missing == 0 ? in.exposure : missing == 1 ? in.psf : missing == 2 ? in.model : in.echo) = false;
     MoveObservation obs = early_observation(move, in);
-    EXPECT_FALSE(obs.due(mid, 100.0).now);
+    EXPECT_FALSE(obs.due(mid, 100.06).now);
     EXPECT_FALSE(obs.due(mid, 150.0).now) << "never due before the move's end without it";
   }
   // A model ending inside the stream window does not cover it.
   EarlyInputs short_model;
   short_model.model_until = 0.04;
   MoveObservation obs = early_observation(move, short_model);
-  EXPECT_FALSE(obs.due(mid, 100.0).now);
+  EXPECT_FALSE(obs.due(mid, 100.06).now);
   // ... and then the old rule holds: the move's end and settle_time after the echo.
   const double tf = move.plan->t_final;
   EXPECT_FALSE(obs.due(tf, 100.2).now);
@@ -205,7 +207,7 @@ TEST(MoveObservation, EarlyDueOnAFramePastTheStreamWindowWithoutTheEcho) {
   pulses.add_frame(plan.exposure_end + 0.2, cv::Mat(), 100.0);
   EXPECT_FALSE(pulses.due(plan.t_final, 100.0).now) << "a later pulse is no end of the stream";
   pulses.camera_done(100.0);
-  EXPECT_TRUE(pulses.due(plan.t_final, 100.0).now);
+  EXPECT_TRUE(pulses.due(plan.t_final, 100.06).now);
 }
 
 TEST(MoveObservation, TheWholeExecutedMotionCoversTheWindowAndTheFirstModelStays) {
@@ -221,7 +223,7 @@ TEST(MoveObservation, TheWholeExecutedMotionCoversTheWindowAndTheFirstModelStays
       << "the first model that comes is the model";
   EXPECT_TRUE(std::isinf(obs.model_end()));
   obs.camera_done(0.0);
-  EXPECT_TRUE(obs.due(plan.t_final, 0.0).now) << "all is in (after the move's end too)";
+  EXPECT_TRUE(obs.due(plan.t_final, 0.06).now) << "all is in (after the move's end too)";
 }
 
 // The exposed motion ends 0.06 s after the exposure; frames (and the fit's latency search) go
