@@ -71,7 +71,7 @@ output_dt: 0.0005           # s: sample spacing of ~measured
 stream_margin: 0.05         # s (0 .. 10): the stream window ends this long after the exposure
                             # end (the mock camera's stream_margin; a continuous camera: how much
                             # of the stream past the exposure the estimate waits for; a frame
-                            # past it ends the wait, but in pulse_train only the echo does)
+                            # past it ends the wait). pulse_train: no early estimate.
 settle_time: 0.3            # s without new frames (after the exposure end) before estimating
 max_wait: 5.0               # s without frames after the move ended: estimate with what there is
 frame_id: stage_base        # frame of ~measured_path

@@ -73,13 +73,13 @@ void MoveObservation::camera_done(double wall_now) {
 
 MoveObservation::Due MoveObservation::due(double plan_now, double wall_now) {
   // Early: everything the estimate uses is in, whether the move has ended or not.
-  if (exposure_ && executed_psf_ && executed_motion_) {
+  if (options_.early_estimate && exposure_ && executed_psf_ && executed_motion_) {
     const double window_end = exposure_->end + options_.stream_margin;
     // The echo follows the camera's last frame, but that frame may still wait in the stream's
     // callback queue (another thread): the echo ends the stream once no frame came for kDrain.
     const bool drained = camera_done_ && wall_now - last_frame_ >= kDrain;
     if (model_end_ >= window_end &&
-        (drained || (options_.frame_past_window_ends_stream && last_stamp_ > window_end)))
+        (drained || last_stamp_ > window_end))
       return {true, "", true};
   }
   if (plan_now < move_.t_final) return {};

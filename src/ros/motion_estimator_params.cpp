@@ -55,7 +55,7 @@ MotionEstimatorParams load_motion_estimator_params(const ros::NodeHandle& pnh) {
   s.frame_time_offset = get_in_range(pnh, "frame_time_offset", s.frame_time_offset, -1.0, 1.0);
   s.settle_time = get_in_range(pnh, "settle_time", s.settle_time, 0.01, 60.0);
   s.stream_margin = get_in_range(pnh, "stream_margin", s.stream_margin, 0.0, 10.0);
-  s.frame_past_window_ends_stream = p.stream_mode != StreamMode::PulseTrain;  // its pulses span the move
+  s.early_estimate = p.stream_mode != StreamMode::PulseTrain;  // its pulses span the move
   s.max_wait = get_in_range(pnh, "max_wait", s.max_wait, 0.1, 600.0);
   p.frame_id = get_string(pnh, "frame_id", p.frame_id);
   p.frame_queue_size = get_int_in_range(pnh, "frame_queue_size", p.frame_queue_size, 1, 100000);

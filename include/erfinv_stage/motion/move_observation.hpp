@@ -39,10 +39,10 @@ struct MoveObservationOptions {
   double frame_time_offset = 0;  // s added to each frame's stamp (e.g. half its exposure)
   double settle_time = 0.3;      // s without frames before the estimate
   double stream_margin = 0.05;   // s: the stream window ends this long after the exposure end
-  // A frame stamped past the window end says the window's frames are all in (a stream in time
-  // order). false: only the camera's echo does (pulse_train: the frames are the capture
-  // camera's pulses over the move, not a window).
-  bool frame_past_window_ends_stream = true;
+  // The early rule (see above). false: the move's end and the quiet stream only (pulse_train:
+  // its frames are the capture camera's pulses over the move, not a window, and its driver
+  // sends everything at the move's end).
+  bool early_estimate = true;
   double max_wait = 10.0;        // s without frames after the move's end: estimate with what is there
   // Throws InvalidArgument naming the option and the bound (the tracker options included).
   void validate() const;

@@ -196,18 +196,17 @@ TEST(MoveObservation, EarlyDueOnAFramePastTheStreamWindowWithoutTheEcho) {
   const MoveObservation::Due due = obs.due(mid, 100.0);
   EXPECT_TRUE(due.now);
   EXPECT_TRUE(due.early);
-  // pulse_train: the frames past the window are the capture camera's later pulses; only the
-  // echo says they are all in.
+  // pulse_train: its frames are the capture camera's pulses over the move; no early rule.
   MoveObservationOptions o = options();
-  o.frame_past_window_ends_stream = false;
+  o.early_estimate = false;
   MoveObservation pulses(move, o, 100.0);
   pulses.set_exposure(plan.exposure_start, plan.exposure_end);
   pulses.set_executed_psf(psf_from_profile(*plan.profile, kPxPerMm, 180.0, PsfSource::Executed));
   ASSERT_TRUE(pulses.set_executed_motion(plan.move.sample(0.001)));
   pulses.add_frame(plan.exposure_end + 0.2, cv::Mat(), 100.0);
-  EXPECT_FALSE(pulses.due(plan.t_final, 100.0).now) << "a later pulse is no end of the stream";
   pulses.camera_done(100.0);
-  EXPECT_TRUE(pulses.due(plan.t_final, 100.06).now);
+  EXPECT_FALSE(pulses.due(plan.t_final, 100.06).now) << "pulse_train: the old rule only";
+  EXPECT_TRUE(pulses.due(plan.t_final, 100.4).now);
 }
 
 TEST(MoveObservation, TheWholeExecutedMotionCoversTheWindowAndTheFirstModelStays) {
