@@ -35,6 +35,7 @@
 
 #include "issue_13_messages.hpp"
 #include "node_pid.hpp"
+#include "persistent_services.hpp"
 
 using namespace erfinv_stage;
 using CaptureClient = actionlib::SimpleActionClient<CaptureAction>;
@@ -109,6 +110,7 @@ class Robustness : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     nh_ = new ros::NodeHandle;
+    services_ = new test::PersistentServices;
     spinner_ = new ros::AsyncSpinner(2);
     spinner_->start();
     joints_ = new JointWatch;
@@ -128,6 +130,7 @@ class Robustness : public ::testing::Test {
     delete execute_;
     delete capture_;
     delete subs_;
+    delete services_;
     spinner_->stop();
     delete spinner_;
     delete unhomed_joints_;
@@ -139,12 +142,12 @@ class Robustness : public ::testing::Test {
     MoveTo srv;
     srv.request.position = x;
     srv.request.speed = speed;
-    EXPECT_TRUE(ros::service::call(ns + "/move_to", srv)) << ns << "/move_to call failed";
+    EXPECT_TRUE(call(ns + "/move_to", srv)) << ns << "/move_to call failed";
     return srv.response;
   }
   static std_srvs::Trigger::Response trigger(const std::string& name) {
     std_srvs::Trigger srv;
-    EXPECT_TRUE(ros::service::call(name, srv)) << name << " call failed";
+    EXPECT_TRUE(call(name, srv)) << name << " call failed";
     return srv.response;
   }
   // A move_to running aside; the caller interrupts it.
@@ -156,7 +159,14 @@ class Robustness : public ::testing::Test {
     ASSERT_TRUE(r.success) << r.message;
   }
 
+  // Every service call goes through it: see persistent_services.hpp for why not ros::service::call.
+  template <class Service>
+  static bool call(const std::string& name, Service& srv) {
+    return services_->call(name, srv);
+  }
+
   static ros::NodeHandle* nh_;
+  static test::PersistentServices* services_;
   static ros::AsyncSpinner* spinner_;
   static JointWatch *joints_, *unhomed_joints_;
   static std::vector<ros::Subscriber>* subs_;
@@ -164,6 +174,7 @@ class Robustness : public ::testing::Test {
   static ExecuteClient* execute_;
 };
 ros::NodeHandle* Robustness::nh_ = nullptr;
+test::PersistentServices* Robustness::services_ = nullptr;
 ros::AsyncSpinner* Robustness::spinner_ = nullptr;
 JointWatch* Robustness::joints_ = nullptr;
 JointWatch* Robustness::unhomed_joints_ = nullptr;
@@ -297,7 +308,7 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
     PlanCapture plan;
     plan.request.spec = capture_goal().spec;
     plan.request.spec.t0 = 1e300;  // the issue: refused with the raw "dual 32-bit range"
-    ASSERT_TRUE(ros::service::call("planner/plan", plan));
+    ASSERT_TRUE(call("planner/plan", plan));
     EXPECT_FALSE(plan.response.success);
     EXPECT_NE(plan.response.message.find("t0 = 1e+300"), std::string::npos) << plan.response.message;
     EXPECT_NE(plan.response.message.find("1000000"), std::string::npos) << plan.response.message;
@@ -312,7 +323,7 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
       PlanCapture p;
       p.request.spec = capture_goal().spec;
       bad(p.request);
-      ASSERT_TRUE(ros::service::call("planner/plan", p));
+      ASSERT_TRUE(call("planner/plan", p));
       EXPECT_FALSE(p.response.success) << "accepted a bad request";
     }
   }
@@ -324,10 +335,10 @@ TEST_F(Robustness, BadMessagesEverywhereLeaveTheManagerUpAndACaptureSucceeds) {
   {
     AssertPosition a;
     a.request.position = kNaN;
-    ASSERT_TRUE(ros::service::call("stage_driver/assert_position", a));
+    ASSERT_TRUE(call("stage_driver/assert_position", a));
     EXPECT_FALSE(a.response.success);
     a.request.position = 1e300;
-    ASSERT_TRUE(ros::service::call("stage_driver/assert_position", a));
+    ASSERT_TRUE(call("stage_driver/assert_position", a));
     EXPECT_FALSE(a.response.success) << a.response.message;
   }
 
@@ -607,7 +618,7 @@ TEST_F(Robustness, AnUnhomedDriverRefusesMovesUntilThePositionIsAsserted) {
   EXPECT_TRUE(std::isnan(unhomed_joints_->position())) << "joint_states must say unknown (NaN)";
   AssertPosition a;
   a.request.position = 0.0;
-  ASSERT_TRUE(ros::service::call("unhomed/stage_driver/assert_position", a));
+  ASSERT_TRUE(call("unhomed/stage_driver/assert_position", a));
   EXPECT_TRUE(a.response.success) << a.response.message;
   const MoveTo::Response moved = move_to(5.0, 0, "unhomed/stage_driver");
   EXPECT_TRUE(moved.success) << moved.message;
@@ -618,7 +629,7 @@ TEST_F(Robustness, TheEStopStopsAMoveAndLatchesUntilReset) {
   const std::string ns = "unhomed/stage_driver";
   AssertPosition a;
   a.request.position = 0.0;
-  ASSERT_TRUE(ros::service::call(ns + "/assert_position", a));
+  ASSERT_TRUE(call(ns + "/assert_position", a));
   ASSERT_TRUE(a.response.success) << a.response.message;
   ros::Publisher button = nh_->advertise<std_msgs::Bool>(ns + "/mock/estop", 1, true);
   const auto t0 = SteadyClock::now();
