@@ -34,12 +34,16 @@ bool MoveObservation::add_frame(double t_stamp, const cv::Mat& image, double wal
     return false;
   }
   sequence_.add_frame(t, image);  // an unreadable (empty) image is tracked as lost
+  ++frames_added_;
   last_frame_ = wall_now;
   if (exposure_ && t_stamp > exposure_->end) passed_exposure_ = true;
   return true;
 }
 
-void MoveObservation::set_exposure(double start, double end) { exposure_ = Exposure{start, end}; }
+void MoveObservation::set_exposure(double start, double end, std::size_t frame_pulses) {
+  exposure_ = Exposure{start, end};
+  frame_pulses_ = frame_pulses;
+}
 
 void MoveObservation::set_executed_motion(std::vector<TrajectoryState> samples) {
   executed_motion_ = Trajectory({std::make_shared<SampledSegment>(std::move(samples))});
@@ -55,7 +59,8 @@ MoveObservation::Due MoveObservation::due(double plan_now, double wall_now) {
   if (!ended_) ended_ = wall_now;
   // Quiet: no frame for a while, counted from the move's end at the earliest.
   const double quiet = wall_now - std::max(last_frame_, *ended_);
-  if (exposure_ && quiet >= options_.settle_time && (passed_exposure_ || camera_done_))
+  const bool all_came = frame_pulses_ > 0 ? frames_added_ >= frame_pulses_ : passed_exposure_;
+  if (exposure_ && quiet >= options_.settle_time && (all_came || camera_done_))
     return {true, ""};
   if (quiet > options_.max_wait) return {true, exposure_ ? "" : "no exposure event for the move"};
   return {};

@@ -146,7 +146,7 @@ class MotionEstimatorNodelet : public nodelet::Nodelet {
                           << "' does not belong to the commanded move; ignored");
       return;
     }
-    capture_->observation.set_exposure(plan_time(msg->start), plan_time(msg->end));
+    capture_->observation.set_exposure(plan_time(msg->start), plan_time(msg->end), msg->frame_starts.size());
     capture_->exposure = *msg;
   }
 

@@ -67,8 +67,11 @@ class MoveObservation {
   // be read) is recorded as a lost frame. Returns false, recording nothing, for a frame outside
   // the move (beyond max_latency before its start or after its end).
   bool add_frame(double t, const cv::Mat& image, double wall_now);
-  // The exposure's trigger times (plan time).
-  void set_exposure(double start, double end);
+  // The exposure's trigger times (plan time), and the frame pulses the driver played around it
+  // (pulse_train: one frame each; 0: a free-running stream). With pulses, the estimate waits for
+  // that many frames (or the camera's echo, or max_wait), not for the first frame past the
+  // exposure: a frame taking longer than settle_time (a loaded machine) must not cut the rest off.
+  void set_exposure(double start, double end, std::size_t frame_pulses = 0);
   // The stage driver's executed PSF: the baseline when the fit is not supported (without it,
   // the expected PSF of the plan).
   void set_executed_psf(Psf psf) { executed_psf_ = std::move(psf); }
@@ -102,6 +105,8 @@ class MoveObservation {
   double last_frame_;                // wall time of the last frame (or of the start)
   std::optional<double> ended_;      // wall time the move's end was first seen
   bool passed_exposure_ = false;     // a frame after the exposure end came
+  std::size_t frame_pulses_ = 0;     // frames announced (set_exposure)
+  std::size_t frames_added_ = 0;     // frames recorded for the move
   bool camera_done_ = false;
   int frames_off_move_ = 0;
 };

@@ -101,6 +101,30 @@ TEST(MoveObservation, DueOnlyAfterTheMoveAndTheSettleTime) {
   EXPECT_EQ(due.problem, "");
 }
 
+// pulse_train: 12 frame pulses announced; the 7th frame (the first past the exposure) is
+// followed by a pause longer than settle_time (seen under ASan: "7 tracked of 7 received").
+TEST(MoveObservation, WithFramePulsesItWaitsForEveryPulsesFrame) {
+  const CommandedMove move = lab_move();
+  const double tf = move.plan->t_final, start = move.plan->exposure_start, end = move.plan->exposure_end;
+  MoveObservation obs(move, options(), 0.0);
+  obs.set_exposure(start, end, 12);
+  double wall = 1.0;
+  for (int k = 6; k >= 1; --k) obs.add_frame(start - 0.005 * k, cv::Mat(), wall += 0.001);
+  obs.add_frame(end + 0.004, cv::Mat(), wall += 0.001);
+  EXPECT_FALSE(obs.due(tf, wall).now);  // the move's end is seen now
+  EXPECT_FALSE(obs.due(tf, wall + 0.5).now) << "due with 7 of the 12 pulses' frames";
+  for (int k = 2; k <= 6; ++k) obs.add_frame(end + 0.005 * k - 0.001, cv::Mat(), wall += 0.6);
+  EXPECT_FALSE(obs.due(tf, wall + 0.2).now) << "due within settle_time of the last frame";
+  EXPECT_TRUE(obs.due(tf, wall + 0.31).now) << "all 12 came and settled";
+  // Pulses whose frames never come: max_wait.
+  MoveObservation lost(move, options(), 0.0);
+  lost.set_exposure(start, end, 12);
+  lost.add_frame(end + 0.004, cv::Mat(), 1.0);
+  EXPECT_FALSE(lost.due(tf, 1.0).now);
+  EXPECT_FALSE(lost.due(tf, 2.9).now);
+  EXPECT_TRUE(lost.due(tf, 3.01).now) << "max_wait";
+}
+
 TEST(MoveObservation, WithoutAFramePastTheExposureItWaitsForTheEchoOrMaxWait) {
   const CommandedMove move = lab_move();
   const double tf = move.plan->t_final;
