@@ -65,6 +65,7 @@ residual_smoothing: 3       # frames averaged in that correction
 output_dt: 0.0005           # s: sample spacing of ~measured
 
 # ---- timing of the estimate ----
-settle_time: 0.3            # s without new frames (after the exposure end) before estimating
+settle_time: 0.3            # s without new frames (after the exposure end) before estimating;
+                            # with frame pulses (pulse_train), after every pulse's frame came
 max_wait: 5.0               # s without frames after the move ended: estimate with what there is
 frame_id: stage_base        # frame of ~measured_path
