@@ -72,6 +72,7 @@ stream_margin: 0.05         # s (0 .. 10): the stream window ends this long afte
                             # end (the mock camera's stream_margin; a continuous camera: how much
                             # of the stream past the exposure the estimate waits for; a frame
                             # past it ends the wait). pulse_train: no early estimate.
-settle_time: 0.3            # s without new frames (after the exposure end) before estimating
+settle_time: 0.3            # s without new frames (after the exposure end) before estimating;
+                            # with frame pulses (pulse_train), after every pulse's frame came
 max_wait: 5.0               # s without frames after the move ended: estimate with what there is
 frame_id: stage_base        # frame of ~measured_path
