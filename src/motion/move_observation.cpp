@@ -41,7 +41,10 @@ bool MoveObservation::add_frame(double t_stamp, const cv::Mat& image, double wal
   sequence_.add_frame(t, image);  // an unreadable (empty) image is tracked as lost
   ++frames_added_;
   last_frame_ = wall_now;
-  last_stamp_ = std::max(last_stamp_, t_stamp);
+  if (t_stamp > last_stamp_) {
+    if (last_stamp_ > -HUGE_VAL) frame_period_ = t_stamp - last_stamp_;
+    last_stamp_ = t_stamp;
+  }
   if (exposure_ && t_stamp > exposure_->end) passed_exposure_ = true;
   return true;
 }
@@ -81,9 +84,12 @@ MoveObservation::Due MoveObservation::due(double plan_now, double wall_now) {
     const double window_end = exposure_->end + options_.stream_margin;
     // The echo follows the camera's last frame, but that frame may still wait in the stream's
     // callback queue (another thread): the echo ends the stream once no frame came for kDrain.
+    // No drain is needed once the window's last frame on the stream's grid is in: the frames
+    // of one topic come in order, so every earlier one is in too.
     const bool drained = camera_done_ && wall_now - last_frame_ >= kDrain;
+    const bool last_of_window = camera_done_ && frame_period_ > 0 && last_stamp_ + frame_period_ > window_end;
     if (model_end_ >= window_end &&
-        (drained || last_stamp_ > window_end))
+        (drained || last_of_window || last_stamp_ > window_end))
       return {true, "", true};
   }
   if (plan_now < move_.t_final) return {};

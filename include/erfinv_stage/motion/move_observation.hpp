@@ -125,6 +125,7 @@ class MoveObservation {
   std::optional<Trajectory> executed_motion_;
   double model_end_ = 0;             // plan time; see model_end()
   double last_stamp_ = -HUGE_VAL;    // plan time, the newest frame's stamp
+  double frame_period_ = 0;          // s, the last two frames' stamps apart (0: fewer than two)
   double last_frame_;                // wall time of the last frame (or of the start)
   std::optional<double> ended_;      // wall time the move's end was first seen
   bool passed_exposure_ = false;     // a frame after the exposure end came

@@ -207,6 +207,31 @@ TEST(MoveObservation, EarlyDueOnceEverythingIsInWithoutTheMoveEndOrSettling) {
   EXPECT_FALSE(late.early);
 }
 
+TEST(MoveObservation, EarlyDueWithoutTheDrainOnceTheWindowsLastFrameOnTheGridIsIn) {
+  const CommandedMove move = lab_move();
+  const CapturePlan& plan = *move.plan;
+  const double mid = plan.exposure_end + 0.1;
+  const double window_end = plan.exposure_end + 0.05;
+  // A 200 Hz stream whose grid's last frame in the window is 2 ms before its end.
+  const auto stream_until = [&](double last) {
+    MoveObservation obs = early_observation(move, {});  // echo at wall 100.0
+    for (double t = window_end - 0.002 - 0.1; t <= last + 1e-9; t += 0.005) obs.add_frame(t, cv::Mat(), 100.0);
+    return obs;
+  };
+  MoveObservation all = stream_until(window_end - 0.002);
+  EXPECT_TRUE(all.due(mid, 100.001).now) << "the window's last frame is in: no drain to wait for";
+  // The last frame still queued: the drain decides.
+  MoveObservation queued = stream_until(window_end - 0.007);
+  EXPECT_FALSE(queued.due(mid, 100.001).now) << "a frame of the window may still be queued";
+  EXPECT_TRUE(queued.due(mid, 100.06).now);
+  // Without the echo the camera may still send frames of the window: the grid alone is not enough.
+  EarlyInputs no_echo;
+  no_echo.echo = false;
+  MoveObservation open = early_observation(move, no_echo);
+  for (double t = window_end - 0.102; t <= window_end - 0.002 + 1e-9; t += 0.005) open.add_frame(t, cv::Mat(), 100.0);
+  EXPECT_FALSE(open.due(mid, 100.06).now);
+}
+
 TEST(MoveObservation, EarlyDueOnAFramePastTheStreamWindowWithoutTheEcho) {
   const CommandedMove move = lab_move();
   const CapturePlan& plan = *move.plan;
