@@ -6,9 +6,11 @@
 float64 plan              # planner/plan service calls (every attempt)
 float64 positioning       # stage_driver/move_to to the plan's x0 (every attempt; 0: already there)
 float64 move              # stage_driver/execute, goal sent -> result (every attempt)
-float64 move_after_exposure  # exposure end -> the move's result (the exit; the coordinator waits for it)
+float64 move_after_exposure  # exposure end -> the move's result (the exit; with the stage driver's
+                             # mid-move exposure event mostly after ~restored, which need not wait for it)
 float64 image             # exposure end -> the exposure's image received (its callback)
-float64 estimate          # waiting for the refined PSF on motion_estimator/psf (0: refinement not asked)
+float64 estimate          # waiting for the executed PSF (stage_driver/psf, or the move's result) and the
+                          # refined PSF on motion_estimator/psf (0: refinement not asked and the PSF in)
 float64 deblur            # Richardson-Lucy with the PSF used (and its score)
 float64 publish           # ~restored published
 float64 compare           # after ~restored: RL with the other PSFs (planned, executed), the scores, ~restored_expected

@@ -2,17 +2,12 @@
 
 #include <algorithm>
 
+#include "recent_entries.hpp"
+
 namespace erfinv_stage {
 
 MockCaptureJobs::Entry& MockCaptureJobs::entry(const std::string& id) {
-  auto it = entries_.find(id);
-  if (it != entries_.end()) return it->second;
-  order_.push_back(id);
-  while (order_.size() > capacity_) {
-    entries_.erase(order_.front());
-    order_.pop_front();
-  }
-  return entries_[id];
+  return recent_entry(entries_, order_, capacity_, id);
 }
 
 std::optional<MockCaptureJob> MockCaptureJobs::next(const std::string& id) {
@@ -27,8 +22,7 @@ std::optional<MockCaptureJob> MockCaptureJobs::next(const std::string& id) {
   }
   if (e.whole) {
     job.stream_motion = e.whole;
-    entries_.erase(id);
-    order_.erase(std::find(order_.begin(), order_.end(), id));
+    forget_entry(entries_, order_, id);
     finished_.push_back(id);
     if (finished_.size() > capacity_) finished_.pop_front();
   }
@@ -72,22 +66,14 @@ std::size_t MockCaptureJobs::motions_waiting() const {
 }
 
 MockCaptureEcho::Entry& MockCaptureEcho::entry(const std::string& id) {
-  if (!entries_.count(id)) {
-    order_.push_back(id);
-    while (order_.size() > capacity_) {
-      entries_.erase(order_.front());
-      order_.pop_front();
-    }
-  }
-  return entries_[id];
+  return recent_entry(entries_, order_, capacity_, id);
 }
 
 std::optional<ExposureEvent> MockCaptureEcho::due(const std::string& id) {
   auto it = entries_.find(id);
   if (it == entries_.end() || !it->second.event || !it->second.stream) return std::nullopt;
   std::optional<ExposureEvent> ev = std::move(it->second.event);
-  entries_.erase(it);
-  order_.erase(std::find(order_.begin(), order_.end(), id));
+  forget_entry(entries_, order_, id);
   return ev;
 }
 

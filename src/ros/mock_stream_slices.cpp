@@ -6,6 +6,7 @@
 
 #include "erfinv_stage/core/errors.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
+#include "recent_entries.hpp"
 
 namespace erfinv_stage {
 
@@ -14,14 +15,7 @@ MockStreamSlices::MockStreamSlices(const CaptureRenderSettings& settings, Stream
     : s_(settings), mode_(mode), capacity_(capacity ? capacity : 1) {}
 
 MockStreamSlices::Entry& MockStreamSlices::entry(const std::string& id) {
-  auto it = entries_.find(id);
-  if (it != entries_.end()) return it->second;
-  order_.push_back(id);
-  while (order_.size() > capacity_) {
-    entries_.erase(order_.front());
-    order_.pop_front();
-  }
-  return entries_[id];
+  return recent_entry(entries_, order_, capacity_, id);
 }
 
 std::string MockStreamSlices::first_slice(Entry& e, const StageTrajectory& slice) const {

@@ -319,9 +319,10 @@ TEST_F(StageDriverTest, MidMoveMessagesComeBeforeTheResultAndEqualTheFinalOnes) 
     EXPECT_EQ(s.header.stamp, gt.header.stamp);
     ASSERT_FALSE(s.t.empty());
     const std::size_t skip = i == 0 ? 0 : 1;
-    if (i > 0)
+    if (i > 0) {
       ASSERT_TRUE(s.t[0] == t.back() && s.x[0] == x.back() && s.v[0] == v.back() && s.a[0] == a.back())
           << "slice " << i << " does not continue the one before";
+    }
     t.insert(t.end(), s.t.begin() + skip, s.t.end());
     x.insert(x.end(), s.x.begin() + skip, s.x.end());
     v.insert(v.end(), s.v.begin() + skip, s.v.end());

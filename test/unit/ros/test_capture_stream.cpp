@@ -13,6 +13,7 @@
 #include "erfinv_stage/timing/executed_motion.hpp"
 #include "erfinv_stage/timing/mock_drive.hpp"
 #include "erfinv_stage/timing/step_executor.hpp"
+#include "../timing/timing_test_util.hpp"
 
 using namespace erfinv_stage;
 
@@ -21,15 +22,7 @@ namespace {
 constexpr std::int64_t kStart = 3000000000;
 constexpr double kLag = 0.0004, kLatency = 0.002;
 
-DriveConfig drive() {
-  DriveConfig d = DriveConfig::from_motor(200, 16, 4);
-  d.max_step_rate = 200000;
-  d.min_pulse_width = 1e-6;
-  d.step_pulse_width = 2e-6;
-  d.dir_setup = 5e-6;
-  d.dir_hold = 5e-6;
-  return d;
-}
+DriveConfig drive() { return test::fast_drive(); }
 
 CaptureRequest request() {
   CaptureRequest r;
