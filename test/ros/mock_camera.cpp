@@ -105,6 +105,19 @@ void wait_for_capture(double timeout) {
 
 // Everything the camera published for one capture (executed motion + its trigger). With motion
 // slices the stream's window is theirs (the planned trigger window + latency), else the event's.
+// The trigger of `plan` as the stage driver reports it, on the time base of `motion` (stamp = t 0).
+ExposureEvent planned_exposure(const CapturePlan& plan, const StageTrajectory& motion) {
+  ExposureEvent ev;
+  ev.trajectory_id = motion.trajectory_id;
+  ev.start = motion.header.stamp + ros::Duration(plan.exposure_start);
+  ev.end = motion.header.stamp + ros::Duration(plan.exposure_end);
+  ev.mid = motion.header.stamp + ros::Duration(plan.t_center);
+  ev.header.stamp = ev.start;
+  ev.x_start = plan.move.state(plan.exposure_start).x;
+  ev.x_end = plan.move.state(plan.exposure_end).x;
+  return ev;
+}
+
 void check_capture(const StageTrajectory& executed, const ExposureEvent& ev,
                    const StageTrajectory* first_slice = nullptr) {
   std::lock_guard<std::mutex> lock(rec.m);
@@ -214,14 +227,7 @@ TEST_F(MockCameraTest, SyntheticCaptureYieldsOneExposureAndTheStream) {
   StageTrajectory executed = to_msg(plan, 0.001, "mock-camera-synthetic");
   executed.kind = StageTrajectory::KIND_EXECUTED;
   executed.header.stamp = ros::Time::now();
-  ExposureEvent ev;
-  ev.trajectory_id = executed.trajectory_id;
-  ev.start = executed.header.stamp + ros::Duration(plan.exposure_start);
-  ev.end = executed.header.stamp + ros::Duration(plan.exposure_end);
-  ev.mid = executed.header.stamp + ros::Duration(plan.t_center);
-  ev.header.stamp = ev.start;
-  ev.x_start = plan.move.state(plan.exposure_start).x;
-  ev.x_end = plan.move.state(plan.exposure_end).x;
+  const ExposureEvent ev = planned_exposure(plan, executed);
   exposure_pub.publish(ev);  // the trigger comes first, the executed motion when the move ends
   executed_pub.publish(executed);
   wait_for_capture(40.0);
@@ -307,14 +313,7 @@ void slices_at_real_pace(std::size_t samples_per_slice) {
   StageTrajectory whole = to_msg(plan, 0.001, "mock-camera-slices-" + std::to_string(samples_per_slice));
   whole.kind = StageTrajectory::KIND_EXECUTED;
   whole.header.stamp = ros::Time::now() + ros::Duration(0.3);  // t = 0 of the move
-  ExposureEvent ev;
-  ev.trajectory_id = whole.trajectory_id;
-  ev.start = whole.header.stamp + ros::Duration(whole.exposure_start);
-  ev.end = whole.header.stamp + ros::Duration(whole.exposure_end);
-  ev.mid = whole.header.stamp + ros::Duration(plan.t_center);
-  ev.header.stamp = ev.start;
-  ev.x_start = plan.move.state(plan.exposure_start).x;
-  ev.x_end = plan.move.state(plan.exposure_end).x;
+  const ExposureEvent ev = planned_exposure(plan, whole);
   StageTrajectory exposed = whole;  // up to 60 ms past the exposure, as the stage sends it
   const auto cut = static_cast<std::size_t>(std::lower_bound(whole.t.begin(), whole.t.end(),
                                                              whole.exposure_end + 0.06) - whole.t.begin());
