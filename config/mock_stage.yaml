@@ -110,6 +110,10 @@ joint_state_rate: 50.0
 joint_name: carriage
 # Sample interval of ~executed (dense executed trajectory), s (1e-5 .. 0.1).
 executed_sample_dt: 0.001
+# Mock only: sample interval of the simulated carriage (~ground_truth, ~exposed_ground_truth,
+# ~ground_truth_slice), s (1e-5 .. 0.1; default executed_sample_dt). A stream frame waits for the
+# first sample at or past its exposure end: 0.25 ms keeps that wait short.
+truth_sample_dt: 0.00025
 # Once the move has played this long past the camera's exposure end (s, 0 .. 1; + the mock's
 # trigger latency), the exposure event (~exposure), the executed PSF (~psf) and, on the mock, the
 # simulated carriage so far (~exposed_ground_truth) are published mid-move, so that the camera and
@@ -119,13 +123,14 @@ early_exposure_margin: 0.01
 # ~exposed_executed (the executed motion up to this long past the exposure end, s, 0 .. 1) goes
 # out mid-move for the motion estimator: keep it >= the camera's stream margin (0.05) + 10 ms.
 early_motion_margin: 0.06
-# Mock only: ~ground_truth_slice, the simulated carriage in pieces during a capture, every this
-# many s (0.001 .. 1; at most one per progress report), for the mock camera's live stream: a
-# frame waits for the slice that reaches its exposure end, so 1 ms keeps it within 5 ms.
-truth_slice_period: 0.001
+# Mock only: ~ground_truth_slice, the simulated carriage's positions in pieces during a capture,
+# every this many s (0.0002 .. 1; at most one per progress report), for the mock camera's live
+# stream: a frame waits for the slice that reaches its exposure end.
+truth_slice_period: 0.0005
 # The driver's worker reads the move this often while it plays (mid-move messages), s
-# (0.001 .. 0.1); the action's feedback goes out every feedback_period, s (0.001 .. 10).
-progress_period: 0.001
+# (0.0002 .. 0.1; ~3 us a read on the mock); the action's feedback goes out every
+# feedback_period, s (0.001 .. 10).
+progress_period: 0.0005
 feedback_period: 0.05
 # Points of ~lateness (per-edge lateness of each capture, for plots), 2 .. 1e6; beyond it runs
 # of consecutive edges are shown by their latest edge.

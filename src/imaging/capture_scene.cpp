@@ -71,7 +71,8 @@ void CaptureScene::stream_frame(const SampledMotion& motion, std::size_t k, doub
     tracking_->render_short(motion, t, exposure, out);
   else
     capture_.render_short(motion, t, exposure, out);
-  apply_noise_quantized(out, s_.stream_noise, derive_seed(seed_, k + 1), stream_camera().bit_depth, out);
+  // On this thread alone: the mock camera's stream worker may run at real-time priority.
+  apply_noise_quantized(out, s_.stream_noise, derive_seed(seed_, k + 1), stream_camera().bit_depth, out, false);
 }
 
 }  // namespace erfinv_stage

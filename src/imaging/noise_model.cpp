@@ -181,7 +181,7 @@ void check_expected(const cv::Mat& expected, const NoiseModel& model) {
 // Noise (and, for levels > 0, quantization to `levels` steps) of a checked `expected` into
 // `out`, which has its size and type (it may be `expected`).
 void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed, double levels,
-                cv::Mat& out) {
+                cv::Mat& out, bool parallel = true) {
   const double lambda = model.lambda, sigma = model.sigma;
   const bool alpha_mode = model.mode == NoiseMode::AlphaSampling;
   const bool fixed_alpha = alpha_mode && !std::isnan(model.alpha);
@@ -190,7 +190,7 @@ void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t 
   const int cols = out.cols;
   const int block_rows = std::max(1, kBlockPixels / cols);
   const double stripes = std::max(1.0, std::ceil(double(out.rows) / block_rows));
-  cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
+  const auto rows_into = [&](const cv::Range& rows) {
     const std::size_t block = shot_normals || read_normals ? std::size_t(block_rows) * cols : 0;
     thread_local std::vector<float> z1, z2, u1;  // a stream's frames reuse them
     thread_local std::vector<double> v;
@@ -222,7 +222,11 @@ void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t 
         finish_row(v.data(), divisor, zr, sigma, cols, levels, out.ptr<float>(r));
       }
     }
-  }, stripes);
+  };
+  if (parallel)
+    cv::parallel_for_(cv::Range(0, out.rows), rows_into, stripes);
+  else
+    rows_into(cv::Range(0, out.rows));
 }
 }  // namespace
 
@@ -237,12 +241,12 @@ void apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t
 }
 
 void apply_noise_quantized(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed,
-                           int bit_depth, cv::Mat& out) {
+                           int bit_depth, cv::Mat& out, bool parallel) {
   const double levels = max_digital_number(bit_depth);
   check_expected(expected, model);
   if (model.is_noiseless()) return quantize(expected, bit_depth, out);
   out.create(expected.size(), CV_32FC1);
-  noise_into(expected, model, seed, levels, out);
+  noise_into(expected, model, seed, levels, out, parallel);
 }
 
 }  // namespace erfinv_stage

@@ -117,16 +117,28 @@ class MockCameraNodelet : public nodelet::Nodelet {
     diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_->update(); });
 
     exposure_jobs_.start({}, [this](MockCaptureJob& job) { render_exposure(job.exposure, *job.exposure_motion); });
-    stream_jobs_.start({}, [this](MockStreamJob& job) { render_stream(job); });
+    WorkQueue<MockStreamJob>::Options stream_options;
+    stream_options.on_start = [this] {  // at stream_realtime_priority, or a warning
+      bool raised = false;
+      const std::string sched = raise_stream_worker(p_.stream_realtime_priority, &raised);
+      if (!raised) NODELET_WARN_STREAM("mock camera: the stream worker runs at normal priority: " << sched);
+      std::lock_guard<std::mutex> lock(status_mutex_);
+      stream_sched_ = sched;
+    };
+    stream_jobs_.start(stream_options, [this](MockStreamJob& job) { render_stream(job); });
+    // From the stage manager over TCP, without Nagle's algorithm: it held small messages (a
+    // slice, the exposure) up to 40 ms.
+    const ros::TransportHints no_delay = ros::TransportHints().tcpNoDelay();
     exposure_sub_ = nh.subscribe<ExposureEvent>("stage_driver/exposure", 16, guarded_callback<ExposureEvent>(
-        "mock camera: stage_driver/exposure", [this](const auto& m) { on_exposure(m); }));
+        "mock camera: stage_driver/exposure", [this](const auto& m) { on_exposure(m); }), ros::VoidConstPtr(), no_delay);
     executed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/executed", 4, guarded_callback<StageTrajectory>(
         "mock camera: stage_driver/executed", [this](const auto& m) { on_executed(m); }));
     exposed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/exposed_motion", 4, guarded_callback<StageTrajectory>(
-        "mock camera: stage_driver/exposed_motion", [this](const auto& m) { on_exposed_motion(m); }));
+        "mock camera: stage_driver/exposed_motion", [this](const auto& m) { on_exposed_motion(m); }),
+        ros::VoidConstPtr(), no_delay);
     if (p_.settings.tracking && p_.settings.stream_span == StreamSpan::Window)  // else unused
       slice_sub_ = nh.subscribe<StageTrajectory>("stage_driver/motion_slice", 64, guarded_callback<StageTrajectory>(
-          "mock camera: stage_driver/motion_slice", [this](const auto& m) { on_slice(m); }));
+          "mock camera: stage_driver/motion_slice", [this](const auto& m) { on_slice(m); }), ros::VoidConstPtr(), no_delay);
     NODELET_INFO_STREAM("mock camera ready: " << describe(p_));
   }
 
@@ -272,6 +284,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     stat.add("last render time (s)", last_render_s_);
     stat.add("last stream: published - exposure end p99 (ms)", stream_late_.p99_us * 1e-3);
     stat.add("last stream: frames over 5 ms", stream_late_.over_threshold);
+    stat.add("stream worker", stream_sched_);
     stat.add("queued jobs", queued);
     stat.add("exposure events waiting for motion", pending_exposures);
     stat.add("executed motions waiting for an exposure", pending_executed);
@@ -298,7 +311,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
   std::size_t captures_ = 0, failures_ = 0, stream_frames_ = 0;
   double last_render_s_ = 0;
   LatenessStats stream_late_;
-  std::string last_id_, last_error_;
+  std::string last_id_, last_error_, stream_sched_;
   std::optional<MockStreamRenderer> stream_;  // the stream worker's
   MockStreamRenderer::Publish publish_frame_;
   // Last: their workers use the members above. Two, so the long exposure never holds up a frame.

@@ -213,7 +213,8 @@ class StageDriverNodelet : public nodelet::Nodelet {
   void on_progress(Capture& c, const ExecutorProgress& pr) {
     if (!c.stream) return;  // on_started failed: nothing to map time with
     if (c.stream->feedback_due()) c.gh.publishFeedback(to_msg(pr));
-    const CaptureStreamMessages m = c.stream->poll(pr, driver_->executor());
+    const CaptureStreamMessages m = c.stream->poll(
+        pr, driver_->executor(), [this](const StageTrajectory& s) { stream_topics_->publish_slice(s); });
     if (!m.warning.empty()) NODELET_WARN_STREAM(m.warning);
     stream_topics_->publish(m, psf_pub_, exposure_pub_);
   }

@@ -39,7 +39,7 @@ CaptureOutcome capture_outcome(const CaptureJob& job, const JobReport& rep,
   }
   if (!rep.ground_truth.empty()) {
     ExecutedCapture truth =
-        executed_capture(job.plan(), rep.ground_truth, rep.execution, rep.clock, p.executed_sample_dt);
+        executed_capture(job.plan(), rep.ground_truth, rep.execution, rep.clock, p.truth_sample_dt);
     truth.exposure_start += trigger_latency;
     truth.exposure_end += trigger_latency;
     out.ground_truth = to_msg(truth, goal);

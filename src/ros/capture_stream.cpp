@@ -49,7 +49,7 @@ CaptureStream::CaptureStream(std::shared_ptr<const CaptureJob> job, const StageT
       executed_(clock, params.executed_sample_dt) {
   const bool pulse_train = !job_->schedule()->frame_rise.empty();
   early_ = !pulse_train;
-  if (mock && !pulse_train) truth_ = std::make_unique<MotionResampler>(clock, params.executed_sample_dt);
+  if (mock && !pulse_train) truth_ = std::make_unique<MotionResampler>(clock, params.truth_sample_dt);
 }
 
 void CaptureStream::give_up(const std::string& why) {
@@ -89,20 +89,25 @@ bool CaptureStream::feedback_due() {
   return true;
 }
 
-CaptureStreamMessages CaptureStream::poll(const ExecutorProgress& progress, const MotionExecutor& executor) {
+CaptureStreamMessages CaptureStream::poll(const ExecutorProgress& progress, const MotionExecutor& executor,
+                                          const SendSlice& send_slice) {
   const auto t0 = std::chrono::steady_clock::now();
   CaptureStreamMessages out;
   try {
     if (early_) read_edges(executor);
     if (truth_) read_truth(executor);
+    if (truth_ && t0 - last_slice_ >= std::chrono::duration<double>(p_.truth_slice_period)) {
+      out.ground_truth_slice = make_slice();
+      if (out.ground_truth_slice) last_slice_ = t0;
+      if (out.ground_truth_slice && send_slice) {
+        send_slice(*out.ground_truth_slice);
+        out.ground_truth_slice.reset();
+      }
+    }
     const CapturePlan& plan = job_->plan();
     if (early_ && !exposure_sent_ && progress.t >= plan.exposure_end + latency_ + p_.early_exposure_margin)
       early_exposure(&out);
     if (early_ && !motion_sent_ && progress.t >= plan.exposure_end + p_.early_motion_margin) early_motion(&out);
-    if (truth_ && t0 - last_slice_ >= std::chrono::duration<double>(p_.truth_slice_period)) {
-      out.ground_truth_slice = make_slice();
-      if (out.ground_truth_slice) last_slice_ = t0;
-    }
   } catch (const std::exception& e) {
     give_up(e.what());
     out = CaptureStreamMessages{};
@@ -183,21 +188,24 @@ void CaptureStream::early_motion(CaptureStreamMessages* out) {
   motion_sent_ = true;
 }
 
+// Positions only (v and a empty, which StageTrajectory allows): they are final two grid
+// samples before v and a are, and the mock camera needs no more.
 std::optional<StageTrajectory> CaptureStream::make_slice() {
-  std::vector<TrajectoryState> samples = truth_->next_slice();
-  if (samples.empty()) return std::nullopt;
+  MotionResampler::Positions p = truth_->next_positions();
+  if (p.t.empty()) return std::nullopt;
   const StepSchedule& s = *job_->schedule();
   const CapturePlan& plan = job_->plan();
   ExecutedCapture e;
-  e.samples = std::move(samples);
   e.exposed = s.has_trigger;
   e.exposure_start = s.trigger_rise + latency_;  // planned, as the camera will see it
   e.exposure_end = s.trigger_fall + latency_;
   e.exposure_start_x = plan.move.state(s.trigger_rise).x;
   e.exposure_end_x = plan.move.state(s.trigger_fall).x;
   e.t_center = plan.t_center;
-  e.t_final = e.samples.back().t;
+  e.t_final = p.t.back();
   StageTrajectory msg = to_msg(e, goal_);
+  msg.t = std::move(p.t);
+  msg.x = std::move(p.x);
   msg.header.stamp = t_zero_;
   msg.header.frame_id = p_.stage.frames.stage_base;
   ++slices_;

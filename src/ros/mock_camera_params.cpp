@@ -76,6 +76,8 @@ MockCameraParams load_mock_camera_params(const ros::NodeHandle& pnh) {
       get_one_of(pnh, "stream_span", to_string(s.stream_span), {"window", "move"}));
   s.stream_margin = get_in_range(pnh, "stream_margin", s.stream_margin, 0.0, 100.0);
   p.stream_queue_size = get_int_in_range(pnh, "stream_queue_size", p.stream_queue_size, 1, 1000000);
+  p.stream_realtime_priority =
+      get_int_in_range(pnh, "stream_realtime_priority", p.stream_realtime_priority, 0, 98);
   if (p.stream_mode == StreamMode::SecondCamera) {
     s.tracking = load_tracking_camera(pnh);
     p.tracking_encoding = s.tracking->camera.bit_depth == 8 ? enc::MONO8 : enc::MONO16;

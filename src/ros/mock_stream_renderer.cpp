@@ -7,6 +7,7 @@
 #include "erfinv_stage/imaging/capture_renderer.hpp"
 #include "erfinv_stage/ros/mock_capture_inputs.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
+#include "erfinv_stage/timing/realtime.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -19,6 +20,20 @@ struct AddElapsed {
 };
 
 }  // namespace
+
+std::string raise_stream_worker(int priority, bool* raised) {
+  *raised = true;
+  if (priority <= 0) return "normal scheduling (stream_realtime_priority 0)";
+  RealtimeConfig c;
+  c.priority = priority;
+  c.lock_memory = false;
+  const RealtimeStatus s = make_thread_realtime(c);
+  if (s.fifo) return "SCHED_FIFO priority " + std::to_string(priority);
+  *raised = false;
+  std::string why;
+  for (const std::string& w : s.warnings) why += (why.empty() ? "" : "; ") + w;
+  return why;
+}
 
 MockStreamRenderer::MockStreamRenderer(const MockCameraParams& p) : p_(p) {
   header_.frame_id = p_.settings.tracking ? p_.tracking_frame_id : p_.frame_id;
@@ -43,9 +58,15 @@ void MockStreamRenderer::emit(const cv::Mat& frame, const ros::Time& stamp, cons
 bool MockStreamRenderer::publish(const StreamBatch& b, const Publish& publish) {
   Capture& c = capture(b.trajectory_id);
   const AddElapsed timed{c.render_s};
+  const double e = p_.settings.stream_exposure;
+  if (!c.scene) {
+    c.scene.emplace(p_.scene, p_.settings, b.x_ref, b.trajectory_id);
+    try {  // a frame at x_ref, dropped: the first due frame then finds the buffers touched
+      c.scene->stream_frame(SampledMotion({0.0, 1.0}, {b.x_ref, b.x_ref}), 0, 0.5, e, frame_);
+    } catch (const std::exception&) {  // a due frame's view check says why
+    }
+  }
   if (b.end > b.begin) {
-    if (!c.scene) c.scene.emplace(p_.scene, p_.settings, b.x_ref, b.trajectory_id);
-    const double e = p_.settings.stream_exposure;
     for (std::size_t k = b.begin; k < b.end && ros::ok(); ++k) {
       const double t = b.grid.time(k);
       c.scene->check_views(*b.motion, t - e / 2, t + e / 2);

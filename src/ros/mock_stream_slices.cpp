@@ -80,7 +80,8 @@ std::optional<StreamBatch> MockStreamSlices::add_slice(const StageTrajectory& sl
   const double half = s_.stream_exposure / 2, covered = e.t.back();
   std::size_t end = e.next;
   while (end < e.grid.count && e.grid.time(end) + half <= covered) ++end;
-  if (end == e.next || e.t.size() < 2) return std::nullopt;
+  if (!first && (end == e.next || e.t.size() < 2)) return std::nullopt;
+  if (e.t.size() < 2) end = e.next;  // the first slice, one sample: no frame yet, only the scene
   StreamBatch b;
   b.trajectory_id = slice.trajectory_id;
   b.stamp = e.stamp;
@@ -88,7 +89,7 @@ std::optional<StreamBatch> MockStreamSlices::add_slice(const StageTrajectory& sl
   b.grid = e.grid;
   b.begin = e.next;
   b.end = end;
-  b.motion = covering(e, e.grid.time(b.begin) - half, e.grid.time(end - 1) + half);
+  if (end > b.begin) b.motion = covering(e, e.grid.time(b.begin) - half, e.grid.time(end - 1) + half);
   b.complete = end == e.grid.count;
   e.next = end;
   return b;

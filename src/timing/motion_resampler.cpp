@@ -97,11 +97,12 @@ std::vector<TrajectoryState> MotionResampler::states(std::size_t begin, std::siz
   return out;
 }
 
-std::vector<TrajectoryState> MotionResampler::next_slice() {
-  const std::size_t r = ready();
-  if (r == 0 || r <= sliced_) return {};
-  std::vector<TrajectoryState> out = states(sliced_ == 0 ? 0 : sliced_ - 1, r);
-  sliced_ = r;
+MotionResampler::Positions MotionResampler::next_positions() {
+  const std::size_t n = known();
+  if (n == 0 || n <= sliced_) return {};
+  const auto from = static_cast<std::ptrdiff_t>(sliced_ == 0 ? 0 : sliced_ - 1);
+  Positions out{{t_.begin() + from, t_.end()}, {x_.begin() + from, x_.end()}};
+  sliced_ = n;
   return out;
 }
 

@@ -267,7 +267,7 @@ TEST_F(StageDriverTest, PlanExecutesAndStatesMatchThePlan) {
 
 // 1b. Mid-move (test/stage_driver.test: the mock): ~exposure, ~psf and ~exposed_executed come
 // before the action's result, once, equal to the result's exposure, PSF and executed motion
-// (its prefix); the ~ground_truth_slice messages join up to ~ground_truth.
+// (its prefix); the ~ground_truth_slice messages (positions only) join up to ~ground_truth's t and x.
 TEST_F(StageDriverTest, MidMoveMessagesComeBeforeTheResultAndEqualTheFinalOnes) {
   const double x0 = current_position();
   const CapturePlan plan = plan_capture(request(x0, 20.0));
@@ -313,23 +313,20 @@ TEST_F(StageDriverTest, MidMoveMessagesComeBeforeTheResultAndEqualTheFinalOnes) 
   const StageTrajectory& gt = rec.ground_truth[0].second;
   ASSERT_GT(rec.slices.size(), 10u);
   EXPECT_LT(rec.slices.front().first, result_at);
-  std::vector<double> t, x, v, a;
+  std::vector<double> t, x;
   for (std::size_t i = 0; i < rec.slices.size(); ++i) {
     const StageTrajectory& s = rec.slices[i].second;
     EXPECT_EQ(s.header.stamp, gt.header.stamp);
     ASSERT_FALSE(s.t.empty());
+    ASSERT_TRUE(s.v.empty() && s.a.empty()) << "slice " << i << ": positions only";
     const std::size_t skip = i == 0 ? 0 : 1;
     if (i > 0) {
-      ASSERT_TRUE(s.t[0] == t.back() && s.x[0] == x.back() && s.v[0] == v.back() && s.a[0] == a.back())
-          << "slice " << i << " does not continue the one before";
+      ASSERT_TRUE(s.t[0] == t.back() && s.x[0] == x.back()) << "slice " << i << " does not continue the one before";
     }
     t.insert(t.end(), s.t.begin() + skip, s.t.end());
     x.insert(x.end(), s.x.begin() + skip, s.x.end());
-    v.insert(v.end(), s.v.begin() + skip, s.v.end());
-    a.insert(a.end(), s.a.begin() + skip, s.a.end());
   }
-  EXPECT_TRUE(t == gt.t && x == gt.x && v == gt.v && a == gt.a)
-      << t.size() << " joined samples, " << gt.t.size() << " in ~ground_truth";
+  EXPECT_TRUE(t == gt.t && x == gt.x) << t.size() << " joined samples, " << gt.t.size() << " in ~ground_truth";
   std::cout << "mid-move: exposure " << (result_at - rec.exposure_arrivals[0]).toSec() * 1e3
             << " ms before the result, exposed_executed " << (result_at - rec.exposed_executed[0].first).toSec() * 1e3
             << " ms before; " << rec.slices.size() << " slices; lateness p99 " << res->timing.p99_us

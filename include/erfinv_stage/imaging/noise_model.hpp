@@ -57,8 +57,11 @@ double poisson_count(double mean, double z, std::mt19937_64& rng);
 
 // apply_noise, then the camera's quantize(.., bit_depth), in one pass: the same bits as
 // quantize(apply_noise(expected, model, seed), bit_depth). `out` may be `expected`.
+// parallel false: on the calling thread alone, the same bits (each row draws from its own
+// seed). The mock camera's stream worker runs at real-time priority and must not wait for a
+// normal-priority pool thread.
 void apply_noise_quantized(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed,
-                           int bit_depth, cv::Mat& out);
+                           int bit_depth, cv::Mat& out, bool parallel = true);
 
 // A seed for one image of a series (e.g. frame k of a capture), or one pixel's counter-based
 // draw within a row: SplitMix64 (Steele, Lea, Flood 2014) output `index` of the stream seeded

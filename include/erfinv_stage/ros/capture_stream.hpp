@@ -7,8 +7,9 @@
 //  - at plan time exposure end + early_motion_margin: ~exposed_executed, the final ~executed's
 //    samples up to the first one at or past that time (same header, spec and exposure fields;
 //    t_final: its last sample);
-//  - mock only, every truth_slice_period: ~ground_truth_slice, the final ~ground_truth's samples
-//    since the last slice (the first repeats the last of the previous one), with the PLANNED
+//  - mock only, every truth_slice_period: ~ground_truth_slice, the final ~ground_truth's t and x
+//    since the last slice, each as soon as it is known (v and a empty; the first sample repeats
+//    the last of the previous slice), with the PLANNED
 //    trigger window + latency; the last one at the move's end (last_slice).
 // Nothing early for pulse_train jobs (their frame pulses follow the exposure), for an executor
 // that cannot tell its played edges (HAL's servo stream), or once a stop ramp played before the
@@ -23,6 +24,7 @@
 #include <ros/time.h>
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -55,6 +57,7 @@ class CaptureStreamTopics {
   CaptureStreamTopics(ros::NodeHandle& pnh, bool mock);
   // In the camera's order: slice, exposed ground truth, PSF, the exposure, the exposed motion.
   void publish(const CaptureStreamMessages& m, const ros::Publisher& psf, const ros::Publisher& exposure) const;
+  void publish_slice(const StageTrajectory& slice) const { slice_.publish(slice); }
   // At the move's end, before ~ground_truth: the last slice; returns what to log (the slices'
   // count and cost, or why there is no last one), empty when the stream does not slice.
   std::string publish_last_slice(CaptureStream& stream, const MotionExecutor& executor) const;
@@ -75,7 +78,11 @@ class CaptureStream {
   // One progress report: reads what the executor played since the last call and returns what
   // is due now (a slice once truth_slice_period has passed since the last one). When a message
   // cannot be built (times beyond ros::Time) it gives up (warning): the move's end sends it.
-  CaptureStreamMessages poll(const ExecutorProgress& progress, const MotionExecutor& executor);
+  // `send_slice` set: the slice goes to it at once, not into the result, before the exposure's
+  // executed PSF is built in the same poll (~2 ms, which a stream frame would wait for).
+  using SendSlice = std::function<void(const StageTrajectory&)>;
+  CaptureStreamMessages poll(const ExecutorProgress& progress, const MotionExecutor& executor,
+                             const SendSlice& send_slice = {});
   // At the move's end (before ~ground_truth): the rest of the ground truth as the last slice.
   std::optional<StageTrajectory> last_slice(const MotionExecutor& executor);
   // The action's feedback is due (feedback_period since the last).

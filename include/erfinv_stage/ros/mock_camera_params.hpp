@@ -25,6 +25,9 @@ struct MockCameraParams {
   std::string tracking_frame_id = "tracking_camera";
   cv::Mat scene;
   int stream_queue_size = 2000;
+  // SCHED_FIFO priority of the stream worker (0: normal scheduling), as a sensor's frames are
+  // not held up by the host's other work.
+  int stream_realtime_priority = 10;
 };
 
 MockCameraParams load_mock_camera_params(const ros::NodeHandle& pnh);

@@ -4,6 +4,8 @@
 //   publish(batch)        frames due from motion slices (ros/mock_stream_slices.hpp), or the
 //                         rest of them from the whole motion: CaptureScene at the batch's x_ref
 //                         (kept for the capture), each frame's views checked against the scene;
+//                         a batch without frames (the capture's first slice) builds the scene
+//                         and renders one frame to drop, ahead of the first due frame (~4 ms);
 //   publish_whole(ev, m)  the whole stream from the whole move's motion, as after the move
 //                         (CaptureRenderer + stream_frame_times: pulse_train, span move, or no
 //                         slices); its views checked before any frame.
@@ -30,6 +32,11 @@
 #include "erfinv_stage/timing/lateness_stats.hpp"
 
 namespace erfinv_stage {
+
+// Puts the calling thread (the stream worker) at SCHED_FIFO `priority` (0: normal scheduling,
+// left as it is; memory is not locked). Returns what it runs at, with the reason where the OS
+// refused (then false in *raised).
+std::string raise_stream_worker(int priority, bool* raised);
 
 // One job of the stream worker: frames due from slices, or the capture's whole motion.
 struct MockStreamJob {

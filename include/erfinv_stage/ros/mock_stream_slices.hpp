@@ -1,13 +1,15 @@
 // Which stream frames the mock camera can render mid-move, from the stage driver's motion slices
 // (stage_driver/motion_slice: StageTrajectory, header.stamp = ROS time of plan t = 0, the whole
-// ground truth's sample grid, the first sample of slice n + 1 repeating the last of slice n,
+// ground truth's sample grid (t and x: v and a are not read), the first sample of slice n + 1 repeating the last of slice n,
 // exposure_start/end = the planned trigger window + trigger latency, spec and trajectory_id set).
 //
 // Per capture (trajectory id): the slices are joined; the stream grid (CaptureScene's
 // stream_grid) comes from the first slice's window, open at the end; frame k is due as soon as the
 // samples reach its exposure end, time(k) + stream_exposure / 2, and is handed out once, in
 // order (a StreamBatch: the frames with the samples that cover them, which render exactly as the
-// same frames from the whole motion). The stream is complete at the window's last frame.
+// same frames from the whole motion). The capture's first slice always gives a batch, maybe
+// without frames, so that the worker can build the scene before the first frame is due. The
+// stream is complete at the window's last frame.
 // The slices are not used (the whole move's motion renders the stream after the move, as
 // before) when the mode is not second_camera, the span is not window, the first slice starts
 // after the first frame's exposure (the grid would depend on the motion's start), or x_eps or

@@ -39,6 +39,7 @@ struct StageDriverParams {
   double joint_state_rate = 50;    // Hz
   std::string joint_name = "carriage";
   double executed_sample_dt = 0.001;     // s
+  double truth_sample_dt = 0.001;        // s: the mock's ~ground_truth and its slices
   double early_exposure_margin = 0.01;   // s past the exposure end: ~exposure, ~psf mid-move
   double early_motion_margin = 0.06;     // s past the exposure end: ~exposed_executed
   double truth_slice_period = 0.005;     // s between ~ground_truth_slice messages (mock)

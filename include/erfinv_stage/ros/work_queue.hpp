@@ -26,6 +26,7 @@ class WorkQueue {
   struct Options {
     BusyPolicy policy = BusyPolicy::Queue;
     std::size_t capacity = std::numeric_limits<std::size_t>::max();  // waiting jobs (>= 1)
+    std::function<void()> on_start;  // run first on the worker thread (its scheduling, say)
   };
   enum class Outcome {
     Started,        // the worker was idle: it runs the job now
@@ -107,6 +108,12 @@ class WorkQueue {
 
  private:
   void run() {
+    if (options_.on_start) {
+      try {
+        options_.on_start();
+      } catch (...) {  // as a job's: reported by the caller's function
+      }
+    }
     for (;;) {
       Job job;
       {

@@ -5,7 +5,9 @@
 //  - a grid time t_first + i dt is final once a motion sample after it is in (the join between
 //    the samples around it is then known);
 //  - v and a (finite_difference of x and of v: central inside) need the two grid samples after
-//    it, so ready() lags the known grid by two samples until finish().
+//    it, so ready() lags the known grid (known()) by two samples until finish(). The slices
+//    (next_positions) carry t and x only, as soon as they are known: the mock camera needs no
+//    more, and two samples are 2 ms at the mock's 1 ms grid.
 // Cost per add: the new samples; memory: the grid (t, x) and the motion not yet passed.
 #pragma once
 
@@ -32,18 +34,23 @@ class MotionResampler {
   bool finished() const { return finished_; }
 
   std::size_t motion_samples() const { return added_; }
-  // Grid samples whose t, x, v and a are final.
+  // Grid samples whose t and x are final (v and a of the last two may still change).
+  std::size_t known() const { return t_.size(); }
+  // Grid samples whose t, x, v and a are final (<= known()).
   std::size_t ready() const;
   // Plan time of the last ready sample (-infinity when none is).
   double ready_until() const;
   // Samples [begin, end) (end <= ready()) with v and a.
   std::vector<TrajectoryState> states(std::size_t begin, std::size_t end) const;
 
-  // The next slice: samples [k - 1, ready()) where k is the end of the last slice (the first
-  // sample repeats the last one of the previous slice; the first slice starts at 0). Empty when
-  // no sample became ready since.
-  std::vector<TrajectoryState> next_slice();
-  std::size_t sliced() const { return sliced_; }  // samples handed out by next_slice()
+  // The next slice of positions: t and x of samples [k - 1, known()) where k is the end of the
+  // last slice (the first sample repeats the last one of the previous slice; the first slice
+  // starts at 0). Empty when the grid did not grow since.
+  struct Positions {
+    std::vector<double> t, x;
+  };
+  Positions next_positions();
+  std::size_t sliced() const { return sliced_; }  // samples handed out by next_positions()
 
  private:
   double time_of(std::size_t j) const;  // plan time of motion_[j - motion_offset_]

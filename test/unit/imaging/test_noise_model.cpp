@@ -331,9 +331,10 @@ TEST(NoiseModel, NormalsAreIndependentStandardNormals) {
   EXPECT_LT(std::abs(corr(z1.rowRange(0, 255), z1.rowRange(1, 256))), 1.01 * corr_bound) << "along columns";
 }
 
-// One pass of noise and quantization gives the bits of the two passes, in place or not.
+// One pass of noise and quantization gives the bits of the two passes, in place or not, on
+// the pool or on the calling thread alone (the stream worker's).
 TEST(NoiseModel, NoiseQuantizedInOnePassIsQuantizeOfNoise) {
-  cv::Mat b(64, 90, CV_32FC1);
+  cv::Mat b(300, 90, CV_32FC1);  // rows beyond one block of normals
   cv::randu(b, 0.0, 1.05);  // saturating pixels too
   for (NoiseMode mode : {NoiseMode::Sampled, NoiseMode::AlphaSampling})
     for (int bits : {8, 12, 16}) {
@@ -348,6 +349,9 @@ TEST(NoiseModel, NoiseQuantizedInOnePassIsQuantizeOfNoise) {
       cv::Mat in_place = b.clone();
       apply_noise_quantized(in_place, m, 4, bits, in_place);
       EXPECT_EQ(cv::norm(in_place, expected, cv::NORM_INF), 0.0) << bits;
+      cv::Mat serial;
+      apply_noise_quantized(b, m, 4, bits, serial, false);
+      EXPECT_EQ(cv::norm(serial, expected, cv::NORM_INF), 0.0) << bits << ", on this thread";
     }
   NoiseModel none;
   cv::Mat out;

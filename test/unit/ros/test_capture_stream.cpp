@@ -117,11 +117,13 @@ struct Sent {
   StageTrajectory msg;
 };
 
-void expect_prefix(const StageTrajectory& part, const StageTrajectory& whole, std::size_t offset, const std::string& what) {
+// positions_only: t and x (the slices carry no v and a).
+void expect_prefix(const StageTrajectory& part, const StageTrajectory& whole, std::size_t offset,
+                   const std::string& what, bool positions_only = false) {
   ASSERT_LE(offset + part.t.size(), whole.t.size()) << what;
   for (std::size_t k = 0; k < part.t.size(); ++k)
     ASSERT_TRUE(part.t[k] == whole.t[offset + k] && part.x[k] == whole.x[offset + k] &&
-                part.v[k] == whole.v[offset + k] && part.a[k] == whole.a[offset + k])
+                (positions_only || (part.v[k] == whole.v[offset + k] && part.a[k] == whole.a[offset + k])))
         << what << ": sample " << offset + k;
 }
 
@@ -197,25 +199,27 @@ TEST(CaptureStream, MidMoveMessagesAreTheFinalOnesAndSlicesJoinToTheGroundTruth)
   EXPECT_TRUE(same == fin) << "header, spec or exposure fields differ from ~executed";
   EXPECT_EQ(ex.t_final, ex.t.back());
 
-  // Slices: each starts with the last sample of the one before; together, the ground truth.
+  // Slices: positions only; each starts with the last sample of the one before; together, the
+  // ground truth's t and x.
   ASSERT_GT(slices.size(), 50u);
   StageTrajectory joined = slices.front();
-  for (std::size_t i = 1; i < slices.size(); ++i) {
+  for (std::size_t i = 0; i < slices.size(); ++i) {
     const StageTrajectory& s = slices[i];
     ASSERT_FALSE(s.t.empty());
-    ASSERT_TRUE(s.t.front() == joined.t.back() && s.x.front() == joined.x.back() &&
-                s.v.front() == joined.v.back() && s.a.front() == joined.a.back())
+    ASSERT_EQ(s.x.size(), s.t.size());
+    ASSERT_TRUE(s.v.empty() && s.a.empty()) << "slice " << i << " carries v or a";
+    EXPECT_EQ(s.t_final, s.t.back());
+    if (i == 0) continue;
+    ASSERT_TRUE(s.t.front() == joined.t.back() && s.x.front() == joined.x.back())
         << "slice " << i << " does not continue slice " << i - 1;
     joined.t.insert(joined.t.end(), s.t.begin() + 1, s.t.end());
     joined.x.insert(joined.x.end(), s.x.begin() + 1, s.x.end());
-    joined.v.insert(joined.v.end(), s.v.begin() + 1, s.v.end());
-    joined.a.insert(joined.a.end(), s.a.begin() + 1, s.a.end());
     EXPECT_EQ(s.header.stamp, out.ground_truth->header.stamp);
     EXPECT_EQ(s.header.frame_id, out.ground_truth->header.frame_id);
     EXPECT_EQ(s.trajectory_id, "cap");
   }
   ASSERT_EQ(joined.t.size(), out.ground_truth->t.size());
-  expect_prefix(joined, *out.ground_truth, 0, "joined slices");
+  expect_prefix(joined, *out.ground_truth, 0, "joined slices", true);
   // The planned trigger window + latency.
   EXPECT_DOUBLE_EQ(slices.front().exposure_start, c.job->schedule()->trigger_rise + kLatency);
   EXPECT_DOUBLE_EQ(slices.front().exposure_end, c.job->schedule()->trigger_fall + kLatency);
@@ -233,4 +237,32 @@ TEST(CaptureStream, NothingEarlyWhereTheEdgesCannotBeRead) {
   }
   EXPECT_FALSE(stream.exposure_sent());
   EXPECT_FALSE(stream.last_slice(replay));
+}
+
+// With send_slice, each slice goes to it during the poll (before the exposure's PSF is built),
+// not into the result: the same slices, the exposure still in the result.
+TEST(CaptureStream, SendSliceGetsTheSlicesAtOnce) {
+  Capture c;
+  Replay replay(c.report.execution, c.report.ground_truth, true);
+  CaptureStream plain(c.job, c.goal, c.params, c.report.clock, c.t_zero, kLatency, true);
+  CaptureStream sending(c.job, c.goal, c.params, c.report.clock, c.t_zero, kLatency, true);
+  std::vector<StageTrajectory> want, got;
+  bool exposure = false;
+  const std::int64_t end_ns = c.report.execution.edges.back().actual_ns;
+  for (replay.until = kStart; replay.until < end_ns; replay.until += 5000000) {
+    ExecutorProgress pr;
+    pr.t = c.report.clock.plan_time(replay.until);
+    const CaptureStreamMessages a = plain.poll(pr, replay);
+    if (a.ground_truth_slice) want.push_back(*a.ground_truth_slice);
+    const std::size_t before = got.size();
+    const CaptureStreamMessages b = sending.poll(pr, replay, [&](const StageTrajectory& s) { got.push_back(s); });
+    ASSERT_FALSE(b.ground_truth_slice);
+    ASSERT_EQ(got.size() - before, a.ground_truth_slice ? 1u : 0u);
+    ASSERT_EQ(bool(b.exposure), bool(a.exposure));
+    exposure |= bool(b.exposure);
+  }
+  EXPECT_TRUE(exposure);
+  ASSERT_GT(got.size(), 50u);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(got[i].t == want[i].t && got[i].x == want[i].x) << i;
 }

@@ -76,8 +76,9 @@ constexpr std::size_t kFrames = 41;  // [0.35, 0.55] s at 200 Hz
 
 // Sends slices of `step` samples every step (all, or up to sample `stop`), checking each batch.
 struct Feed {
-  std::vector<StreamBatch> batches;
-  std::vector<double> covered;  // the samples' end when each batch came
+  std::vector<StreamBatch> batches;  // with frames
+  std::vector<double> covered;       // the samples' end when each batch came
+  std::size_t prepares = 0;          // batches without frames
 };
 Feed feed(MockStreamSlices& slices, int step, int stop = kSamples - 1, int skip_from = -1) {
   Feed f;
@@ -85,6 +86,12 @@ Feed feed(MockStreamSlices& slices, int step, int stop = kSamples - 1, int skip_
     const int i1 = std::min(i0 + step, stop);
     if (i0 == skip_from) continue;  // a lost slice
     if (auto b = slices.add_slice(slice(i0, i1))) {
+      if (b->end == b->begin) {
+        EXPECT_TRUE(f.batches.empty() && f.prepares == 0) << "a batch without frames after the first slice";
+        EXPECT_FALSE(b->motion);
+        ++f.prepares;
+        continue;
+      }
       f.batches.push_back(*b);
       f.covered.push_back(i1 * kDt);
     }
@@ -100,6 +107,8 @@ TEST(MockStreamSlices, EveryFrameOnceInOrderAsSoonAsTheSamplesReachItsExposureEn
     MockStreamSlices slices(s, StreamMode::SecondCamera);
     const Feed f = feed(slices, step);
     ASSERT_FALSE(f.batches.empty()) << "step " << step;
+    // The first slice (no frame due yet) prepares the scene.
+    EXPECT_EQ(f.prepares, 1u) << "step " << step;
     std::size_t next = 0;
     for (std::size_t i = 0; i < f.batches.size(); ++i) {
       const StreamBatch& b = f.batches[i];

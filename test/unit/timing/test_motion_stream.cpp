@@ -67,26 +67,27 @@ void expect_same_states(const std::vector<TrajectoryState>& got, const std::vect
 }
 
 // Feeds `motion` in pieces of random size; after each, the ready samples are the final ones'
-// prefix, and the slices join (each starts with the last of the previous one) to the final.
+// prefix, the position slices reach every known sample (two past the ready ones), and they join
+// (each starts with the last of the previous one) to the final t and x.
 void check_pieces(const std::vector<MotionSample>& motion, const PlanClock& clock, double t_end,
                   double dt, unsigned seed, std::size_t min_slices = 10) {
   const std::vector<TrajectoryState> whole = resample_motion(motion, clock, t_end, dt);
   MotionResampler r(clock, dt);
   std::mt19937 rng(seed);
   std::uniform_int_distribution<std::size_t> piece(0, 40);
-  std::vector<TrajectoryState> joined;
+  std::vector<double> t, x;
   std::size_t slices = 0;
   const auto take = [&] {
-    const std::vector<TrajectoryState> s = r.next_slice();
-    if (s.empty()) return;
-    if (!joined.empty()) {
-      ASSERT_TRUE(s.front().t == joined.back().t && s.front().x == joined.back().x &&
-                  s.front().v == joined.back().v && s.front().a == joined.back().a)
+    const MotionResampler::Positions s = r.next_positions();
+    ASSERT_EQ(s.x.size(), s.t.size());
+    if (s.t.empty()) return;
+    if (!t.empty()) {
+      ASSERT_TRUE(s.t.front() == t.back() && s.x.front() == x.back())
           << "slice " << slices << " does not start with the last sample of the one before";
-      joined.insert(joined.end(), s.begin() + 1, s.end());
-    } else {
-      joined = s;
     }
+    const std::size_t skip = t.empty() ? 0 : 1;
+    t.insert(t.end(), s.t.begin() + skip, s.t.end());
+    x.insert(x.end(), s.x.begin() + skip, s.x.end());
     ++slices;
   };
   for (std::size_t i = 0; i < motion.size();) {
@@ -94,14 +95,19 @@ void check_pieces(const std::vector<MotionSample>& motion, const PlanClock& cloc
     r.add(motion.data() + i, n);
     i += n;
     ASSERT_LE(r.ready(), whole.size());
-    if (r.ready() > 0) ASSERT_NO_FATAL_FAILURE(expect_same_states(r.states(r.ready() - 1, r.ready()), whole, r.ready() - 1, "ready"));
+    if (r.ready() > 0) {
+      ASSERT_NO_FATAL_FAILURE(expect_same_states(r.states(r.ready() - 1, r.ready()), whole, r.ready() - 1, "ready"));
+      ASSERT_EQ(r.known(), r.ready() + 2);
+    }
     ASSERT_NO_FATAL_FAILURE(take());
+    ASSERT_EQ(t.size(), r.known());
   }
   r.finish(t_end);
   ASSERT_NO_FATAL_FAILURE(take());
   EXPECT_GE(slices, min_slices);
-  ASSERT_EQ(joined.size(), whole.size());
-  expect_same_states(joined, whole, 0, "joined slices");
+  ASSERT_EQ(t.size(), whole.size());
+  for (std::size_t k = 0; k < t.size(); ++k)
+    ASSERT_TRUE(t[k] == whole[k].t && x[k] == whole[k].x) << "joined slices: sample " << k;
 }
 
 }  // namespace
@@ -249,6 +255,7 @@ TEST(MotionResampler, NothingIsReadyUntilLaterMotionFixesItAndBadInputIsRefused)
   EXPECT_EQ(r.ready(), 0u);
   const std::vector<MotionSample> later = {{kStart + 10000000, 1.0}};
   r.add(later);  // the grid 0 .. 9 ms is fixed; v and a of the last two wait for more
+  EXPECT_EQ(r.known(), 10u);
   EXPECT_EQ(r.ready(), 8u);
   EXPECT_DOUBLE_EQ(r.ready_until(), 0.007);
   r.finish(0.0);
@@ -257,7 +264,7 @@ TEST(MotionResampler, NothingIsReadyUntilLaterMotionFixesItAndBadInputIsRefused)
   EXPECT_TRUE(test::throws_naming([&] { MotionResampler(clock, 0.0); }, {"executed sample dt"}));
   MotionResampler empty(clock, 0.001);
   EXPECT_TRUE(test::throws_naming([&] { empty.finish(1.0); }, {"executed motion samples"}));
-  EXPECT_TRUE(empty.next_slice().empty());
+  EXPECT_TRUE(empty.next_positions().t.empty());
 }
 
 TEST(StepSchedule, EdgeCountIsTheNumberOfEdges) {
