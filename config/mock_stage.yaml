@@ -124,13 +124,14 @@ early_exposure_margin: 0.01
 # out mid-move for the motion estimator: keep it >= the camera's stream margin (0.05) + 10 ms.
 early_motion_margin: 0.06
 # Mock only: ~ground_truth_slice, the simulated carriage's positions in pieces during a capture,
-# every this many s (0.0002 .. 1; at most one per progress report), for the mock camera's live
+# every this many s (0.001 .. 1; at most one per progress report), for the mock camera's live
 # stream: a frame waits for the slice that reaches its exposure end.
-truth_slice_period: 0.0005
+truth_slice_period: 0.001
 # The driver's worker reads the move this often while it plays (mid-move messages), s
-# (0.0002 .. 0.1; ~3 us a read on the mock); the action's feedback goes out every
-# feedback_period, s (0.001 .. 10).
-progress_period: 0.0005
+# (0.001 .. 0.1; ~3 us a read on the mock); the action's feedback goes out every
+# feedback_period, s (0.001 .. 10). Measured with bench/demo_reliability: at 0.5 ms the step
+# thread's worst edges were 11-22 ms late in 5 of 6 idle runs, at 1 ms 3.5-7 ms (one 14.6).
+progress_period: 0.001
 feedback_period: 0.05
 # Points of ~lateness (per-edge lateness of each capture, for plots), 2 .. 1e6; beyond it runs
 # of consecutive edges are shown by their latest edge.

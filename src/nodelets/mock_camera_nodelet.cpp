@@ -137,7 +137,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
         "mock camera: stage_driver/exposed_motion", [this](const auto& m) { on_exposed_motion(m); }),
         ros::VoidConstPtr(), no_delay);
     if (p_.settings.tracking && p_.settings.stream_span == StreamSpan::Window)  // else unused
-      // ~1 s of 0.5 ms slices: a lost one (a gap) sends the rest of the stream after the move.
+      // ~2 s of 1 ms slices: a lost one (a gap) sends the rest of the stream after the move.
       slice_sub_ = nh.subscribe<StageTrajectory>("stage_driver/motion_slice", 2000, guarded_callback<StageTrajectory>(
           "mock camera: stage_driver/motion_slice", [this](const auto& m) { on_slice(m); }), ros::VoidConstPtr(), no_delay);
     NODELET_INFO_STREAM("mock camera ready: " << describe(p_));

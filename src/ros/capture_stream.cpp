@@ -12,7 +12,7 @@ CaptureStreamTopics::CaptureStreamTopics(ros::NodeHandle& pnh, bool mock) {
   exposed_executed_ = pnh.advertise<StageTrajectory>("exposed_executed", 2, true);
   if (!mock) return;
   exposed_ground_truth_ = pnh.advertise<StageTrajectory>("exposed_ground_truth", 2, true);
-  slice_ = pnh.advertise<StageTrajectory>("ground_truth_slice", 2000);  // ~1 s of 0.5 ms slices
+  slice_ = pnh.advertise<StageTrajectory>("ground_truth_slice", 2000);  // ~2 s of 1 ms slices
 }
 
 void CaptureStreamTopics::publish(const CaptureStreamMessages& m, const ros::Publisher& psf,

@@ -61,7 +61,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
     throw InvalidArgument(pnh.resolveName("stop_deceleration"), "0",
                           "must be > 0 when the stage has no a_max (a stop needs a ramp)");
   p.driver.lead_time = get_in_range(pnh, "lead_time", 0.05, 0.001, 5.0);
-  p.driver.progress_period = get_in_range(pnh, "progress_period", 0.005, 0.0002, 0.1);
+  p.driver.progress_period = get_in_range(pnh, "progress_period", 0.005, 0.001, 0.1);
   p.driver.position_known_at_start = get_bool(pnh, "position_known_at_start", false);
   p.driver.heartbeat_timeout = get_in_range(pnh, "heartbeat_timeout", 1.0, 0.0, 3600.0);
   p.estop.offset = get_int_in_range(pnh, "estop/offset", -1, -1, 1023);
@@ -124,7 +124,7 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
   p.truth_sample_dt = get_in_range(pnh, "truth_sample_dt", p.executed_sample_dt, 1e-5, 0.1);
   p.early_exposure_margin = get_in_range(pnh, "early_exposure_margin", 0.01, 0.0, 1.0);
   p.early_motion_margin = get_in_range(pnh, "early_motion_margin", 0.06, 0.0, 1.0);
-  p.truth_slice_period = get_in_range(pnh, "truth_slice_period", 0.005, 0.0002, 1.0);
+  p.truth_slice_period = get_in_range(pnh, "truth_slice_period", 0.005, 0.001, 1.0);
   p.feedback_period = get_in_range(pnh, "feedback_period", 0.05, 0.001, 10.0);
   p.lateness_max_points = get_int_in_range(pnh, "lateness_max_points", 2000, 2, 1000000);
   p.setup.sample_tolerance = get_in_range(pnh, "sample_tolerance", 1e-6, 1e-12, 1.0);
