@@ -254,6 +254,8 @@ TEST_F(HalStageTest, CancelMidMoveRampsToRest) {
   const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(30);
   while (progress.load() < 0.05 && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
   ASSERT_GE(progress.load(), 0.05) << "no progress within 30 s: " << client_->getState().toString();
+  // Feedback and the goal's status come on different topics: the feedback can come first.
+  while (client_->getState() == State::PENDING && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
   ASSERT_EQ(client_->getState(), State::ACTIVE) << client_->getState().toString();
   client_->cancelGoal();
   ASSERT_TRUE(client_->waitForResult(ros::Duration(20)));
