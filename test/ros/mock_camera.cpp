@@ -103,8 +103,6 @@ void wait_for_capture(double timeout) {
   ros::WallDuration(1.0).sleep();
 }
 
-// Everything the camera published for one capture (executed motion + its trigger). With motion
-// slices the stream's window is theirs (the planned trigger window + latency), else the event's.
 // The trigger of `plan` as the stage driver reports it, on the time base of `motion` (stamp = t 0).
 ExposureEvent planned_exposure(const CapturePlan& plan, const StageTrajectory& motion) {
   ExposureEvent ev;
@@ -118,6 +116,8 @@ ExposureEvent planned_exposure(const CapturePlan& plan, const StageTrajectory& m
   return ev;
 }
 
+// Everything the camera published for one capture (executed motion + its trigger). With motion
+// slices the stream's window is theirs (the planned trigger window + latency), else the event's.
 void check_capture(const StageTrajectory& executed, const ExposureEvent& ev,
                    const StageTrajectory* first_slice = nullptr) {
   std::lock_guard<std::mutex> lock(rec.m);
