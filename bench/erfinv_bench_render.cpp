@@ -5,11 +5,13 @@
 // (second_camera, config/tracking_camera.yaml: 640x480 at 16 px/mm) and for a 640x480 ROI of the
 // capture camera (pulse_train). Beside the noise, on the same images, its peers: the previous
 // sampler (exact Boost PTRS draws below a mean of 1000, cv::RNG normals, then quantize) and the
-// per-pixel std::poisson_distribution.
+// per-pixel std::poisson_distribution; beside the tracking frame's resampling (AffineResampler),
+// cv::warpAffine.
 //   erfinv_bench_render [N=10] [threads=0]
 // The last line is JSON. Timings on a loaded machine are upper bounds (give `uptime`).
 #include <boost/random/poisson_distribution.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -22,9 +24,11 @@
 #include <string>
 #include <vector>
 
+#include "erfinv_stage/imaging/affine_resampler.hpp"
 #include "erfinv_stage/imaging/camera_model.hpp"
 #include "erfinv_stage/imaging/capture_renderer.hpp"
 #include "erfinv_stage/imaging/scene.hpp"
+#include "erfinv_stage/imaging/tracking_camera.hpp"
 
 using namespace erfinv_stage;
 
@@ -184,6 +188,28 @@ int main(int argc, char** argv) {
   const Stats exposure = time_it(n, [&](int) { cv::Mat e = full.exposure(); });
   const StreamFigures tf = time_stream(tracking, st, motion, scene);
   const StreamFigures pf = time_stream(pulse, sp, motion, scene);
+  // The tracking frame's resampling alone (footprint -> 640x480), against its peer cv::warpAffine
+  // with OpenCV's pool (the process CPU above the wall time is the pool's share).
+  const TrackingRenderer tr(scene, s.camera, *st.tracking, 80.0);
+  cv::Mat fp(tr.footprint_size(), CV_32FC1);
+  cv::randu(fp, 0.0, 1.0);
+  const cv::Size roi = st.tracking->camera.effective_roi().size();
+  const AffineResampler resampler(tr.footprint_map(), fp.size(), roi);
+  cv::Mat warped;
+  const auto process_cpu_ms = [](auto f, int calls) {  // per call, every thread of the process
+    timespec a, b;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &a);
+    for (int i = 0; i < calls; ++i) f(i);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &b);
+    return ((b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) * 1e-6) / calls;
+  };
+  const auto resample_once = [&](int) { resampler.apply(fp, warped); };
+  const auto warp_once = [&](int) {
+    cv::warpAffine(fp, warped, cv::Mat(tr.footprint_map()), roi, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_REPLICATE);
+  };
+  const Stats resample = time_it(10 * n, resample_once), warp_affine = time_it(10 * n, warp_once);
+  const double resample_cpu = process_cpu_ms(resample_once, 10 * n), warp_cpu = process_cpu_ms(warp_once, 10 * n);
   const cv::Mat b = full.latent();
   const Stats noise = time_it(n, [&](int i) { cv::Mat e = apply_noise(b, s.noise, i); });
   const Stats noise_std = time_it(n, [&](int i) { cv::Mat e = peer_poisson(b, s.noise.lambda, i, std_poisson); });
@@ -192,6 +218,10 @@ int main(int argc, char** argv) {
               exposure.p50, exposure.max);
   print_stream("640x480 tracking camera (second_camera)", tf);
   print_stream("640x480 capture-camera ROI (pulse_train)", pf);
+  std::printf("resample %dx%d -> %dx%d (%s): AffineResampler p50 %.3f ms (process CPU %.3f ms a call), "
+              "cv::warpAffine with its pool p50 %.3f ms (process CPU %.3f ms a call)\n",
+              fp.cols, fp.rows, roi.width, roi.height, resampler.separable() ? "separable" : "warpAffine strips",
+              resample.p50, resample_cpu, warp_affine.p50, warp_cpu);
   std::printf("noise 1936x1216: %.1f ms p50 (previous sampler: %.1f ms; std::poisson_distribution "
               "per pixel, shot noise only: %.1f ms)\n", noise.p50, noise_previous.p50, noise_std.p50);
   std::printf("{\"sensor\":\"1936x1216\",\"threads\":%d,\"exposure_p50_ms\":%.2f,"
@@ -199,9 +229,11 @@ int main(int argc, char** argv) {
               "\"stream_stages_p50_ms\":{\"blur_view\":%.3f,\"noise\":%.3f,\"quantize\":%.3f,"
               "\"noise_quantize\":%.3f,\"previous_noise_quantize\":%.3f},"
               "\"pulse_train_640x480_p50_ms\":%.3f,\"pulse_train_640x480_p99_ms\":%.3f,\"pulse_train_640x480_cpu_p50_ms\":%.3f,"
+              "\"resample_p50_ms\":%.3f,\"warp_affine_p50_ms\":%.3f,"
               "\"noise_p50_ms\":%.2f,\"noise_previous_p50_ms\":%.2f,\"noise_std_poisson_p50_ms\":%.2f}\n",
               cv::getNumThreads(), exposure.p50, tf.frame.p50, tf.frame.p99, tf.frame.cpu_p50, tf.render.p50,
               tf.noise.p50, tf.quantize.p50, tf.noise_quantize.p50, tf.previous.p50, pf.frame.p50,
-              pf.frame.p99, pf.frame.cpu_p50, noise.p50, noise_previous.p50, noise_std.p50);
+              pf.frame.p99, pf.frame.cpu_p50, resample.p50, warp_affine.p50, noise.p50, noise_previous.p50,
+              noise_std.p50);
   return 0;
 }

@@ -91,8 +91,11 @@ stream_margin: 0.05
 stream_queue_size: 2000
 # SCHED_FIFO priority of the stream worker (0 .. 98; 0: normal scheduling), so that the long
 # exposure's render, the tracker and the restoration do not hold up a frame, as they do not a
-# real sensor's. Below the step thread's (realtime_priority, 80). Where the OS does not permit it
-# (no rtprio limit: README, real-time set-up) the worker warns once and runs at normal priority.
+# real sensor's. Below the step thread's (realtime_priority, 80). The slices are received at the
+# same priority: a thread of their own, and the manager's roscpp network (poll) thread, which
+# then stays raised for the whole process. Where the OS does not permit it (no rtprio limit:
+# README, real-time set-up) the worker warns once and they run at normal priority (diagnostics:
+# stream worker, slices).
 stream_realtime_priority: 10
 # Noise of the stream frames (the same meaning as above; a short exposure with gain has fewer
 # photo-electrons).

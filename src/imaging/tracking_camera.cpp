@@ -77,7 +77,8 @@ TrackingRenderer::TrackingRenderer(const cv::Mat& scene, const TrackingCamera& t
     : tracking_(tracking),
       map_(l.map),
       prefilter_sigma_(l.sigma),
-      footprint_(scene, l.footprint, scene_center_x_mm, l.view_offset) {}
+      footprint_(scene, l.footprint, scene_center_x_mm, l.view_offset),
+      resampler_(l.map, footprint_.camera().effective_roi().size(), tracking.camera.effective_roi().size()) {}
 
 cv::Point2d TrackingRenderer::scene_point(cv::Point2d p, double x) const {
   const cv::Point2d f(map_(0, 0) * p.x + map_(0, 1) * p.y + map_(0, 2),
@@ -101,9 +102,7 @@ void TrackingRenderer::resample(const cv::Mat& footprint, cv::Mat& out) const {
     cv::GaussianBlur(footprint, blurred, cv::Size(), prefilter_sigma_);
     src = &blurred;
   }
-  const cv::Rect roi = tracking_.camera.effective_roi();
-  cv::warpAffine(*src, out, cv::Mat(map_), roi.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_REPLICATE);
+  resampler_.apply(*src, out);
 }
 
 cv::Mat TrackingRenderer::view(double x) const {

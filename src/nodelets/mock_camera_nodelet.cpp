@@ -56,6 +56,7 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include <chrono>
+#include <memory>
 #include <mutex>
 #include <optional>
 
@@ -68,14 +69,19 @@
 #include "erfinv_stage/ros/mock_capture_jobs.hpp"
 #include "erfinv_stage/ros/mock_stream_renderer.hpp"
 #include "erfinv_stage/ros/mock_stream_slices.hpp"
+#include "erfinv_stage/ros/realtime_receiver.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
 #include "erfinv_stage/ros/work_queue.hpp"
+#include "erfinv_stage/timing/pi_mutex.hpp"
 
 namespace erfinv_stage {
 
 class MockCameraNodelet : public nodelet::Nodelet {
  public:
-  ~MockCameraNodelet() override { stream_jobs_.stop(), exposure_jobs_.stop(); }
+  ~MockCameraNodelet() override {
+    slice_sub_.shutdown(), receiver_.reset();  // no slice callback after this
+    stream_jobs_.stop(), exposure_jobs_.stop();
+  }
 
  private:
   void onInit() override {
@@ -120,7 +126,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     WorkQueue<MockStreamJob>::Options stream_options;
     stream_options.on_start = [this] {  // at stream_realtime_priority, or a warning
       bool raised = false;
-      const std::string sched = raise_stream_worker(p_.stream_realtime_priority, &raised);
+      const std::string sched = raise_thread(p_.stream_realtime_priority, &raised);
       if (!raised) NODELET_WARN_STREAM("mock camera: the stream worker runs at normal priority: " << sched);
       std::lock_guard<std::mutex> lock(status_mutex_);
       stream_sched_ = sched;
@@ -136,10 +142,13 @@ class MockCameraNodelet : public nodelet::Nodelet {
     exposed_sub_ = nh.subscribe<StageTrajectory>("stage_driver/exposed_motion", 4, guarded_callback<StageTrajectory>(
         "mock camera: stage_driver/exposed_motion", [this](const auto& m) { on_exposed_motion(m); }),
         ros::VoidConstPtr(), no_delay);
-    if (p_.settings.tracking && p_.settings.stream_span == StreamSpan::Window)  // else unused
+    if (p_.settings.tracking && p_.settings.stream_span == StreamSpan::Window) {  // else unused
       // ~2 s of 1 ms slices: a lost one (a gap) sends the rest of the stream after the move.
-      slice_sub_ = nh.subscribe<StageTrajectory>("stage_driver/motion_slice", 2000, guarded_callback<StageTrajectory>(
-          "mock camera: stage_driver/motion_slice", [this](const auto& m) { on_slice(m); }), ros::VoidConstPtr(), no_delay);
+      // Received at the stream worker's priority, the manager's network thread too.
+      receiver_ = std::make_unique<RealtimeReceiver>(p_.stream_realtime_priority, true);
+      slice_sub_ = receiver_->subscribe<StageTrajectory>(nh, "stage_driver/motion_slice", 2000, guarded_callback<StageTrajectory>(
+          "mock camera: stage_driver/motion_slice", [this](const auto& m) { on_slice(m); }), no_delay);
+    }
     NODELET_INFO_STREAM("mock camera ready: " << describe(p_));
   }
 
@@ -153,23 +162,23 @@ class MockCameraNodelet : public nodelet::Nodelet {
   }
   void on_exposure(const ExposureEvent::ConstPtr& msg) {
     validate_exposure_msg(*msg);  // a bad one is dropped (guarded), never paired
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     dispatch(pending_.add_exposure(*msg));
   }
   void on_executed(const StageTrajectory::ConstPtr& msg) {
     validate_trajectory_msg(*msg);
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     dispatch(pending_.add_motion(*msg));
   }
   void on_exposed_motion(const StageTrajectory::ConstPtr& msg) {
     validate_trajectory_msg(*msg);
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     dispatch(pending_.add_exposed_motion(*msg));
   }
   void on_slice(const StageTrajectory::ConstPtr& msg) {
     validate_trajectory_msg(*msg);
     std::string stopped;
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     if (auto batch = slices_->add_slice(*msg, &stopped)) stream_jobs_.push({std::move(batch), std::nullopt, {}});
     if (!stopped.empty())
       NODELET_WARN_STREAM("mock camera: '" << msg->trajectory_id << "': motion slices not used ("
@@ -219,7 +228,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     }
     std::optional<ExposureEvent> echo;
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<PiMutex> lock(mutex_);
       echo = echo_.exposure_out(ev);
     }
     if (echo) publish_echo(*echo);
@@ -246,7 +255,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
       NODELET_ERROR_STREAM("mock camera: no more stream frames for '" << id << "' (stream_mode "
                            << to_string(p_.stream_mode) << "): " << e.what());
       failed(std::string("stream: ") + e.what());
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<PiMutex> lock(mutex_);
       slices_->abandon(id);
     }
     if (!complete) return;
@@ -254,7 +263,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     NODELET_INFO_STREAM("mock camera: '" << id << "' " << done.line);
     std::optional<ExposureEvent> echo;
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<PiMutex> lock(mutex_);
       echo = echo_.stream_out(id);
     }
     {
@@ -268,7 +277,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::size_t pending_exposures = 0, pending_executed = 0, queued = 0;
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<PiMutex> lock(mutex_);
       pending_exposures = pending_.exposures_waiting();
       pending_executed = pending_.motions_waiting();
       queued = exposure_jobs_.stats().waiting + stream_jobs_.stats().waiting;
@@ -286,6 +295,7 @@ class MockCameraNodelet : public nodelet::Nodelet {
     stat.add("last stream: published - exposure end p99 (ms)", stream_late_.p99_us * 1e-3);
     stat.add("last stream: frames over 5 ms", stream_late_.over_threshold);
     stat.add("stream worker", stream_sched_);
+    stat.add("slices", receiver_ ? receiver_->status() : std::string("not used"));
     stat.add("queued jobs", queued);
     stat.add("exposure events waiting for motion", pending_exposures);
     stat.add("executed motions waiting for an exposure", pending_executed);
@@ -303,7 +313,8 @@ class MockCameraNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::Timer diag_timer_;
 
-  std::mutex mutex_;  // pending_, slices_, echo_
+  std::unique_ptr<RealtimeReceiver> receiver_;  // the slices' callbacks (stopped first)
+  PiMutex mutex_;  // pending_, slices_, echo_: the slices' receiver may be real-time
   MockCaptureJobs pending_;  // the last 8 unfinished captures
   std::optional<MockStreamSlices> slices_;
   MockCaptureEcho echo_;

@@ -7,7 +7,6 @@
 #include "erfinv_stage/imaging/capture_renderer.hpp"
 #include "erfinv_stage/ros/mock_capture_inputs.hpp"
 #include "erfinv_stage/ros/ros_time.hpp"
-#include "erfinv_stage/timing/realtime.hpp"
 
 namespace erfinv_stage {
 namespace {
@@ -20,20 +19,6 @@ struct AddElapsed {
 };
 
 }  // namespace
-
-std::string raise_stream_worker(int priority, bool* raised) {
-  *raised = true;
-  if (priority <= 0) return "normal scheduling (stream_realtime_priority 0)";
-  RealtimeConfig c;
-  c.priority = priority;
-  c.lock_memory = false;
-  const RealtimeStatus s = make_thread_realtime(c);
-  if (s.fifo) return "SCHED_FIFO priority " + std::to_string(priority);
-  *raised = false;
-  std::string why;
-  for (const std::string& w : s.warnings) why += (why.empty() ? "" : "; ") + w;
-  return why;
-}
 
 MockStreamRenderer::MockStreamRenderer(const MockCameraParams& p) : p_(p) {
   header_.frame_id = p_.settings.tracking ? p_.tracking_frame_id : p_.frame_id;

@@ -19,10 +19,13 @@
 //      the whole motion came; how late each came after its exposure end is printed (p50, p99),
 //      not asserted.
 //      Slices of 5 ms (the stage's default period) and of 1 ms: a frame waits for the slice that
-//      reaches its exposure end, up to one slice period.
+//      reaches its exposure end, up to one slice period. Then the diagnostics' "slices" key says
+//      how the receiver and the manager's network thread run (both started).
 #include "erfinv_stage/ros/conversions.hpp"
 
 #include <actionlib/client/simple_action_client.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <ros/topic.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -375,6 +378,24 @@ TEST_F(MockCameraTest, SlicesAtRealPaceGiveEveryFrameOnceEqualToTheBurst) {
     SCOPED_TRACE("slices of " + std::to_string(n) + " samples");
     slices_at_real_pace(n);
   }
+  // The slices' receive path has started both threads (at real-time priority where permitted:
+  // the diagnostics say which, not asserted) after those slices.
+  std::string slices;
+  ros::NodeHandle nh;
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(10.0);
+  while (ros::ok() && slices.empty() && ros::WallTime::now() < give_up) {
+    const auto diag = ros::topic::waitForMessage<diagnostic_msgs::DiagnosticArray>("/diagnostics", nh, ros::Duration(2.0));
+    if (!diag) continue;
+    for (const auto& st : diag->status)
+      if (st.name.find("mock camera") != std::string::npos)
+        for (const auto& kv : st.values)
+          if (kv.key == "slices") slices = kv.value;
+  }
+  std::printf("mock camera diagnostics, slices: %s\n", slices.c_str());
+  EXPECT_EQ(slices.rfind("receiver: ", 0), 0u) << slices;
+  EXPECT_NE(slices.find("; network thread: "), std::string::npos) << slices;
+  EXPECT_EQ(slices.find("pending"), std::string::npos) << slices;
+  EXPECT_EQ(slices.find("starting"), std::string::npos) << slices;
 }
 
 }  // namespace

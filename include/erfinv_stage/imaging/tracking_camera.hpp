@@ -16,14 +16,15 @@
 //
 // Rendering (TrackingRenderer): the footprint of the tracking sensor on the scene is rendered at
 // the scene's (the capture camera's) resolution by an ExposureRenderer, motion blur included,
-// then resampled once to the tracking sensor by a fixed affine map (cv::warpAffine, bilinear;
-// Gaussian prefilter when the tracking camera is coarser than the scene). The map is the same
-// for every frame, so its 1/32 px interpolation grid adds no frame-to-frame motion error; the
+// then resampled once to the tracking sensor by a fixed affine map (AffineResampler, bilinear, on
+// the calling thread; Gaussian prefilter when the tracking camera is coarser than the scene). The
+// map is the same for every frame, so its interpolation adds no frame-to-frame motion error; the
 // motion itself is rendered with exact sub-pixel weights.
 #pragma once
 
 #include <opencv2/core.hpp>
 
+#include "erfinv_stage/imaging/affine_resampler.hpp"
 #include "erfinv_stage/imaging/camera_model.hpp"
 #include "erfinv_stage/imaging/exposure_renderer.hpp"
 #include "erfinv_stage/imaging/sampled_motion.hpp"
@@ -83,6 +84,7 @@ class TrackingRenderer {
   cv::Matx23d map_;
   double prefilter_sigma_ = 0;  // footprint px
   ExposureRenderer footprint_;
+  AffineResampler resampler_;  // footprint -> tracking ROI, by map_
 };
 
 }  // namespace erfinv_stage

@@ -33,11 +33,6 @@
 
 namespace erfinv_stage {
 
-// Puts the calling thread (the stream worker) at SCHED_FIFO `priority` (0: normal scheduling,
-// left as it is; memory is not locked). Returns what it runs at, with the reason where the OS
-// refused (then false in *raised).
-std::string raise_stream_worker(int priority, bool* raised);
-
 // One job of the stream worker: frames due from slices, or the capture's whole motion.
 struct MockStreamJob {
   std::optional<StreamBatch> batch;
