@@ -143,17 +143,35 @@ void standard_normals(std::uint64_t seed, int r0, int r1, int cols, float* u1, f
   box_muller(u1, n, z1, z2);
 }
 
-// The exact counts of one row come from std::mt19937_64 seeded with this index of the row's
-// stream (no pixel's: pixels use 0 .. cols - 1).
+// The exact counts of one row come from this index of the row's stream (no pixel's: pixels use
+// 0 .. cols - 1), pixel c's from a CounterEngine keyed with output c of that.
 constexpr std::uint64_t kExactStreamIndex = ~0ull;
-}  // namespace
 
-double poisson_count(double mean, double z, std::mt19937_64& rng) {
+// A counter-based engine for one pixel's exact count: its i-th value is derive_seed(key, i), so
+// it needs no set-up. (A std::mt19937_64 per row costs ~2 us to seed, and a tracking frame of
+// the Solvay scene has ~200 rows with a pixel below kPoissonNormalMinMean: 0.4 ms a frame.)
+class CounterEngine {
+ public:
+  using result_type = std::uint64_t;
+  explicit CounterEngine(std::uint64_t key) : key_(key) {}
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  result_type operator()() { return derive_seed(key_, i_++); }
+
+ private:
+  std::uint64_t key_, i_ = 0;
+};
+
+template <class Engine>
+double poisson_count_from(double mean, double z, Engine& rng) {
   if (!(mean > 0)) return 0.0;
   if (std::isinf(mean)) return mean;
   if (mean >= kPoissonNormalMinMean) return normal_count(mean, z);
   return static_cast<double>(boost::random::poisson_distribution<long long, double>(mean)(rng));
 }
+}  // namespace
+
+double poisson_count(double mean, double z, std::mt19937_64& rng) { return poisson_count_from(mean, z, rng); }
 
 cv::Mat apply_noise(const cv::Mat& expected, const NoiseModel& model, std::uint64_t seed) {
   cv::Mat out;
@@ -208,11 +226,12 @@ void noise_into(const cv::Mat& expected, const NoiseModel& model, std::uint64_t 
                     sigma * sigma, cols, v.data());  // eq. 5-7
         } else if (lambda > 0) {
           if (normal_counts(b, zs, lambda, cols, v.data())) {
-            // Seeded only for a row that needs it (its 2.5 KB state costs ~2 us to seed).
-            std::mt19937_64 rng(derive_seed(derive_seed(seed, static_cast<std::uint64_t>(r)), kExactStreamIndex));
+            const std::uint64_t exact = derive_seed(derive_seed(seed, static_cast<std::uint64_t>(r)), kExactStreamIndex);
             for (int c = 0; c < cols; ++c) {
               const double mean = lambda * b[c];
-              if (needs_exact_count(mean)) v[c] = poisson_count(mean, 0.0, rng);
+              if (!needs_exact_count(mean)) continue;
+              CounterEngine rng(derive_seed(exact, static_cast<std::uint64_t>(c)));
+              v[c] = poisson_count_from(mean, 0.0, rng);
             }
           }
           divisor = lambda;

@@ -8,8 +8,8 @@
 //                  alpha ~ N(0,1) per pixel (a Gaussian approximation of the same noise), or one
 //                  fixed alpha for the whole image (|alpha| = 1 is the paper's worst case).
 // Deterministic: the same (image, model, seed) gives the same noise, whatever the thread count:
-// pixel (row, col)'s normals come from a counter-based draw of (seed, row, col), and the exact
-// counts of a row from a generator seeded from (seed, row).
+// pixel (row, col)'s normals, and the uniforms of its exact count, come from counter-based
+// draws of (seed, row, col).
 // The result is not clipped: the camera's quantize() saturates it.
 #pragma once
 

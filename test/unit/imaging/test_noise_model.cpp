@@ -331,6 +331,23 @@ TEST(NoiseModel, NormalsAreIndependentStandardNormals) {
   EXPECT_LT(std::abs(corr(z1.rowRange(0, 255), z1.rowRange(1, 256))), 1.01 * corr_bound) << "along columns";
 }
 
+// The exact counts (a mean below kPoissonNormalMinMean: each pixel's own counter-based engine)
+// are uncorrelated with their neighbours along rows and columns, and between two seeds, at kLevel.
+TEST(NoiseModel, ExactCountsOfNeighbouringPixelsAreIndependent) {
+  NoiseModel m;
+  m.lambda = 5.0;  // mean 5 electrons at B = 1: every pixel exact
+  const cv::Mat a = apply_noise(flat(1.0), m, 23) - 1.0, b = apply_noise(flat(1.0), m, 24) - 1.0;
+  const double n = a.total();
+  const double corr_bound = boost::math::quantile(boost::math::normal(), 1 - kLevel / 2) / std::sqrt(n);
+  const auto corr = [](const cv::Mat& x, const cv::Mat& y) {
+    return x.dot(y) / std::sqrt(x.dot(x) * y.dot(y));  // both of mean ~0
+  };
+  EXPECT_NEAR(cv::mean(a)[0], 0.0, 6 * std::sqrt(1.0 / 5 / n));
+  EXPECT_LT(std::abs(corr(a, b)), 1.01 * corr_bound) << "two seeds";
+  EXPECT_LT(std::abs(corr(a.colRange(0, 255), a.colRange(1, 256))), 1.01 * corr_bound) << "along rows";
+  EXPECT_LT(std::abs(corr(a.rowRange(0, 255), a.rowRange(1, 256))), 1.01 * corr_bound) << "along columns";
+}
+
 // One pass of noise and quantization gives the bits of the two passes, in place or not, on
 // the pool or on the calling thread alone (the stream worker's).
 TEST(NoiseModel, NoiseQuantizedInOnePassIsQuantizeOfNoise) {
