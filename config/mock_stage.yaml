@@ -132,6 +132,10 @@ truth_slice_period: 0.001
 # feedback_period, s (0.001 .. 10). Measured with bench/demo_reliability: at 0.5 ms the step
 # thread's worst edges were 11-22 ms late in 5 of 6 idle runs, at 1 ms 3.5-7 ms (one 14.6).
 progress_period: 0.001
+# SCHED_FIFO priority of that loop while a move plays (0 .. 98, below realtime_priority; 0:
+# normal scheduling). At normal priority it waited up to ~3 ms for a CPU beside the mock
+# camera's renderer, and the slices with it (bench/erfinv_bench_capture).
+progress_realtime_priority: 10
 feedback_period: 0.05
 # Points of ~lateness (per-edge lateness of each capture, for plots), 2 .. 1e6; beyond it runs
 # of consecutive edges are shown by their latest edge.

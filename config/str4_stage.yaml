@@ -73,6 +73,7 @@ executed_sample_dt: 0.001    # s
 early_exposure_margin: 0.01  # ~exposure and ~psf mid-move this long past the exposure end, s (gpiod; hal: at the end)
 early_motion_margin: 0.06    # ~exposed_executed to this long past the exposure end, s (>= stream margin + 10 ms)
 progress_period: 0.005       # the worker reads the playing move this often, s (0.001 .. 0.1)
+progress_realtime_priority: 0  # its SCHED_FIFO priority while a move plays (0: normal; below realtime_priority)
 feedback_period: 0.05        # action feedback period, s
 lateness_max_points: 2000    # points of ~lateness per capture (2 .. 1e6; beyond: each run's latest edge)
 sample_tolerance: 1.0e-6     # mm

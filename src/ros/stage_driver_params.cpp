@@ -62,6 +62,11 @@ StageDriverParams load_stage_driver_params(const ros::NodeHandle& pnh) {
                           "must be > 0 when the stage has no a_max (a stop needs a ramp)");
   p.driver.lead_time = get_in_range(pnh, "lead_time", 0.05, 0.001, 5.0);
   p.driver.progress_period = get_in_range(pnh, "progress_period", 0.005, 0.001, 0.1);
+  p.driver.progress_priority = get_int_in_range(pnh, "progress_realtime_priority", 0, 0, 98);
+  if (p.driver.progress_priority >= x.realtime.priority)
+    throw InvalidArgument(pnh.resolveName("progress_realtime_priority"), p.driver.progress_priority,
+                          "must be below realtime_priority (" + std::to_string(x.realtime.priority) +
+                              "): the step thread comes first");
   p.driver.position_known_at_start = get_bool(pnh, "position_known_at_start", false);
   p.driver.heartbeat_timeout = get_in_range(pnh, "heartbeat_timeout", 1.0, 0.0, 3600.0);
   p.estop.offset = get_int_in_range(pnh, "estop/offset", -1, -1, 1023);

@@ -238,6 +238,18 @@ void StageDriver::run(const Active& active) {
       }
     }
     fifo.reset();
+    // The progress reports (mid-move messages, the mock's slices) at their own priority, below
+    // the step thread's: at normal priority the loop waited up to ~3 ms for a CPU.
+    std::optional<ScopedFifo> progress_fifo;
+    if (config_.progress_priority > 0) {
+      RealtimeConfig c = executor_.realtime();
+      c.enabled = true;
+      c.priority = config_.progress_priority;
+      progress_fifo.emplace(c);
+      if (!progress_fifo->raised() && !progress_fifo_warned_.exchange(true))
+        warn("progress reports at normal priority: SCHED_FIFO " + std::to_string(c.priority) +
+             " not permitted (README, real-time set-up)");
+    }
     const auto period = std::chrono::duration<double>(config_.progress_period);
     while (executor_.busy()) {
       watch_heartbeat();

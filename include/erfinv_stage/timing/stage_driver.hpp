@@ -52,6 +52,9 @@ struct StageDriverConfig {
   double progress_period = 0.05;  // s between progress callbacks while a job plays
   bool position_known_at_start = false;  // true: the carriage is at `home` (else assert first)
   double heartbeat_timeout = 0;   // s; 0: no heartbeat watch (see above)
+  // SCHED_FIFO priority of the progress callbacks while a job plays (0: normal scheduling),
+  // below the step thread's; where the OS refuses, normal scheduling and one warning.
+  int progress_priority = 0;
 };
 
 // What became of a job.
@@ -170,6 +173,7 @@ class StageDriver {
   bool stop_pending_ = false, canceled_ = false, started_ = false;
   std::string stop_reason_;
   std::atomic<bool> playing_{false};
+  std::atomic<bool> progress_fifo_warned_{false};  // once per driver
   bool position_known_ = false, estop_ = false;
   std::string estop_reason_;
   std::int64_t submitted_ns_ = 0;               // the running job's submission

@@ -2,12 +2,18 @@
 // carriage's count, and a stop or cancel that reaches any job (queued, playing, positioning).
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <thread>
 #include <future>
 #include <mutex>
+#include <string>
+#include <vector>
 
 #include "erfinv_stage/timing/capture_job.hpp"
 #include "erfinv_stage/timing/clock.hpp"
@@ -49,7 +55,7 @@ class Gate {
 
 struct Rig {
   explicit Rig(SimulatedClock::Lateness lateness = nullptr,
-               StageDriverConfig config = StageDriverConfig{0.01, 0.001, true})
+               StageDriverConfig config = StageDriverConfig{0.01, 0.001, true}, StageDriver::Log warn = nullptr)
       : setup(test::stage_setup()), mock([&] {
           MockDriveConfig c;
           c.drive = setup.drive;
@@ -60,7 +66,7 @@ struct Rig {
           ExecutorConfig e;
           e.stop_deceleration = 20000;
           return e;
-        }(), setup.drive.grid(0.0), config) {
+        }(), setup.drive.grid(0.0), config, std::move(warn)) {
     driver.set_enabled(true);
   }
   StageDriver::JobFactory positioning(double target) {
@@ -383,5 +389,52 @@ TEST(StageDriverSafety, APositioningMoveBeyondMaxMoveDurationIsRefused) {
     EXPECT_NE(std::string(e.what()).find("max_move_duration 600"), std::string::npos) << e.what();
     EXPECT_GT(e.nearest_feasible(), 10.0 / 600) << e.what();
     EXPECT_NO_THROW(PositioningJob::make(10.0, e.nearest_feasible() * 1.001, setup, carriage));
+  }
+}
+
+// The progress callbacks run at progress_priority (SCHED_FIFO) while the job plays, where the
+// OS permits it (else one warning says so), and at normal scheduling with 0; the worker is
+// back at its own scheduling after the job.
+TEST(StageDriver, ProgressCallbacksRunAtTheirOwnPriority) {
+  sched_param probe{};
+  probe.sched_priority = 5;
+  pthread_t self = pthread_self();
+  int policy = 0;
+  sched_param old{};
+  pthread_getschedparam(self, &policy, &old);
+  const bool permitted = pthread_setschedparam(self, SCHED_FIFO, &probe) == 0;
+  if (permitted) pthread_setschedparam(self, policy, &old);
+  for (const int priority : {0, 5}) {
+    SCOPED_TRACE("progress_priority " + std::to_string(priority));
+    StageDriverConfig config{0.01, 0.001, true};
+    config.progress_priority = priority;
+    std::mutex m;
+    std::vector<std::string> warnings;
+    Rig rig(slow, config, [&](const std::string& w) {
+      std::lock_guard<std::mutex> lock(m);
+      warnings.push_back(w);
+    });
+    std::vector<int> policies, priorities;
+    StageDriver::Callbacks cb;
+    cb.progress = [&](const ExecutorProgress&) {
+      int p = 0;
+      sched_param sp{};
+      pthread_getschedparam(pthread_self(), &p, &sp);
+      std::lock_guard<std::mutex> lock(m);
+      policies.push_back(p), priorities.push_back(sp.sched_priority);
+    };
+    ASSERT_TRUE(rig.run(rig.positioning(1.0), cb).success);
+    ASSERT_FALSE(policies.empty());
+    const bool fifo = priority > 0 && permitted;
+    for (std::size_t i = 0; i < policies.size(); ++i) {
+      EXPECT_EQ(policies[i], fifo ? SCHED_FIFO : SCHED_OTHER) << i;
+      if (fifo) {
+        EXPECT_EQ(priorities[i], priority) << i;
+      }
+    }
+    const bool warned = std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
+      return w.find("progress reports at normal priority") != std::string::npos;
+    });
+    EXPECT_EQ(warned, priority > 0 && !permitted);
   }
 }
