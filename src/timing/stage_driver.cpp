@@ -242,8 +242,7 @@ void StageDriver::run(const Active& active) {
     // the step thread's: at normal priority the loop waited up to ~3 ms for a CPU.
     std::optional<ScopedFifo> progress_fifo;
     if (config_.progress_priority > 0) {
-      RealtimeConfig c = executor_.realtime();
-      c.enabled = true;
+      RealtimeConfig c;
       c.priority = config_.progress_priority;
       progress_fifo.emplace(c);
       if (!progress_fifo->raised() && !progress_fifo_warned_.exchange(true))

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <ros/callback_queue_interface.h>
 
+#include <pthread.h>
 #include <sched.h>
 
 #include <chrono>
@@ -63,12 +64,24 @@ TEST(RealtimeReceiver, ItsQueueRunsOnItsOwnThreadInOrder) {
   }
 }
 
+// Whether this process may use SCHED_FIFO (then the receiver must).
+bool fifo_permitted() {
+  bool permitted = false;
+  std::thread([&] {
+    sched_param p{};
+    p.sched_priority = 7;
+    permitted = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+  }).join();
+  return permitted;
+}
+
 TEST(RealtimeReceiver, ItsThreadRunsAtTheGivenPriorityOrSaysWhyNot) {
   Recorder r;
   RealtimeReceiver receiver(7, false);
   receiver.queue()->addCallback(boost::make_shared<Record>(&r, 0));
   ASSERT_TRUE(wait_for(r, 1));
   const std::string s = receiver.status();
+  EXPECT_EQ(r.policies.front() == SCHED_FIFO, fifo_permitted()) << s;
   if (r.policies.front() == SCHED_FIFO) {
     EXPECT_EQ(s.rfind("receiver: SCHED_FIFO priority 7;", 0), 0u) << s;
   } else {  // not permitted here: a reason, not a claim
